@@ -1,0 +1,27 @@
+"""granshear: rapid granular shear flows of inelastic disks in a sliding periodic cell.
+
+The quick path is one call::
+
+    import granshear as gs
+    r = gs.simulate(nu=0.3, e=0.5, L=41.63, seed=1)
+    print(r.stress.table())
+"""
+
+from ._core import __version__
+from .errors import NoSteadyStateWarning, ParameterError, SimulationError
+from .result import Period, Result, Stress
+from .run import simulate
+from .scene import CLASSIC_L, Scene
+
+__all__ = [
+    "CLASSIC_L",
+    "NoSteadyStateWarning",
+    "ParameterError",
+    "Period",
+    "Result",
+    "Scene",
+    "SimulationError",
+    "Stress",
+    "__version__",
+    "simulate",
+]

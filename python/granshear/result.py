@@ -1,0 +1,194 @@
+"""What a run returns: stresses with error bars, the per-period history and diagnostics."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .scene import Scene
+
+__all__ = ["Stress", "Period", "Result"]
+
+_COMPONENTS = (("T11", 0, 0), ("T12", 0, 1), ("T21", 1, 0), ("T22", 1, 1))
+
+
+def _frozen(a: Any) -> np.ndarray:
+    arr = np.array(a, dtype=np.float64, order="C")
+    arr.flags.writeable = False
+    return arr
+
+
+@dataclass(frozen=True)
+class Stress:
+    """Stress tensors, dimensionless by rho d^2 gamma^2 with rho = 4 m / (pi d^2) (SPEC 5).
+
+    Each is a (2, 2) array ``[[T11, T12], [T21, T22]]``, pressure-like: normal stresses are
+    positive in compression and, for gamma > 0, ``T21 < 0``; ``shear_stress = -T21``.
+
+    - ``kinetic``: T_k* = nu <C C> / (d gamma)^2, time-averaged, C the peculiar velocity.
+    - ``collisional``: T_c* = (pi/4) sum_collisions d (m/2)(1 + e)(g.k) k k / (L^2 Theta).
+    - ``*_err``: standard errors from batch means over the measured period.
+    """
+
+    kinetic: np.ndarray
+    collisional: np.ndarray
+    kinetic_err: np.ndarray
+    collisional_err: np.ndarray
+    total_err: np.ndarray
+
+    @property
+    def total(self) -> np.ndarray:
+        return _frozen(self.kinetic + self.collisional)
+
+    @property
+    def shear_stress(self) -> float:
+        """-T21 of the total stress."""
+        return float(-self.total[1, 0])
+
+    def table(self) -> str:
+        """A readable table of T11, -T21, T22 (and T12) for each part, with errors."""
+        rows = [("kinetic", self.kinetic, self.kinetic_err),
+                ("collisional", self.collisional, self.collisional_err),
+                ("total", self.total, self.total_err)]
+        head = f"{'T / (rho d^2 gamma^2)':<22}" + "".join(
+            f"{c:>18}" for c in ("T11", "-T21", "T22", "-T12"))
+        lines = [head]
+        for name, t, err in rows:
+            vals = [(t[0, 0], err[0, 0]), (-t[1, 0], err[1, 0]),
+                    (t[1, 1], err[1, 1]), (-t[0, 1], err[0, 1])]
+            lines.append(f"{name:<22}" + "".join(f"{v:>10.4f} ± {s:<6.4f}" for v, s in vals))
+        return "\n".join(lines)
+
+    def to_dict(self) -> dict[str, float]:
+        out: dict[str, float] = {}
+        for part in ("kinetic", "collisional", "total"):
+            t = getattr(self, part)
+            err = getattr(self, f"{part}_err")
+            for name, i, j in _COMPONENTS:
+                out[f"{part}_{name}"] = float(t[i, j])
+                out[f"{part}_{name}_err"] = float(err[i, j])
+        return out
+
+
+@dataclass(frozen=True)
+class Period:
+    """One period of the run protocol (each disk has `collisions_per_disk` collisions)."""
+
+    index: int
+    stress: Stress
+    temperature: float
+    duration: float
+    steps: int
+    collisions: int
+    collisions_per_disk: float
+    mean_overlap: float
+    repeat_fraction: float
+    dt_mean: float
+    wall_time: float
+
+
+@dataclass(frozen=True)
+class Result:
+    """The outcome of :func:`granshear.simulate`.
+
+    ``stress`` holds the measured period's stresses; ``periods`` every period's, so the
+    approach to the steady state can be checked. Counting convention: a collision involves two
+    disks, so ``collisions_per_disk = 2 N_coll / J`` and ``steps_per_collision`` is the number of
+    steps in the mean time between one disk's collisions, ``steps J / (2 N_coll)``.
+    """
+
+    scene: Scene
+    stress: Stress
+    periods: tuple[Period, ...]
+    temperature: float
+    temperature_err: float
+    anisotropy: dict[str, float]
+    steps: int
+    collisions: int
+    collisions_per_disk: float
+    steps_per_collision: float
+    mean_overlap: float
+    mean_overlap_first: float
+    max_overlap: float
+    repeat_fraction: float
+    steady: bool
+    steady_reason: str
+    measured_period: int
+    wall_time: float
+    threads: int
+    dt_history: np.ndarray
+    controller: dict[str, int]
+    positions: np.ndarray = field(repr=False)
+    velocities: np.ndarray = field(repr=False)
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def n_disks(self) -> int:
+        return self.scene.n_disks
+
+    @property
+    def nu(self) -> float:
+        """The area fraction the disks really fill, J pi d^2 / (4 L^2)."""
+        return self.scene.real_nu
+
+    @property
+    def L(self) -> float:  # noqa: N802 (the paper's symbol)
+        return self.scene.L
+
+    @property
+    def e(self) -> float:
+        return self.scene.e
+
+    def __repr__(self) -> str:
+        return (f"Result(nu={self.nu:.4f}, e={self.e}, L={self.L}, n_disks={self.n_disks}, "
+                f"seed={self.scene.seed}, steady={self.steady}, "
+                f"shear_stress={self.stress.shear_stress:.4f})")
+
+    def summary(self) -> str:
+        """The stress table with the scene, the protocol and the method's diagnostics."""
+        s = self.scene
+        state = (f"steady ({self.steady_reason}); measured over period {self.measured_period}"
+                 if self.steady else f"NOT STEADY: {self.steady_reason}; values of the last period")
+        lines = [
+            f"granshear: nu = {self.nu:.4f} (J = {self.n_disks}), e = {s.e}, L/d = {s.L:.2f}, "
+            f"tolerance = {100 * s.tolerance:.3g}% of d, seed = {s.seed}",
+            state,
+            self.stress.table(),
+            f"temperature T/(gamma d)^2 = {self.temperature:.4f} ± {self.temperature_err:.4f};"
+            f" anisotropy <uu>/tr = {self.anisotropy['uu']:.4f}, <vv>/tr = "
+            f"{self.anisotropy['vv']:.4f}, -<uv>/tr = {self.anisotropy['uv']:.4f}",
+            f"{self.steps} steps, {self.collisions} collisions "
+            f"({self.collisions_per_disk:.0f} per disk, counted 2 N/J), "
+            f"{self.steps_per_collision:.1f} steps per collision time; mean overlap "
+            f"{self.mean_overlap:.4f} d ({100 * self.repeat_fraction:.0f}% repeat contacts), "
+            f"wall {self.wall_time:.2f} s on {self.threads} thread(s)",
+        ]
+        return "\n".join(lines)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Flat, JSON-friendly: one row of a sweep's DataFrame."""
+        d: dict[str, Any] = dict(
+            nu=self.nu, nu_requested=self.scene.nu, e=self.e, L=self.L, seed=self.scene.seed,
+            n_disks=self.n_disks, tolerance=self.scene.tolerance, gamma=self.scene.gamma,
+            overlap_rule=self.scene.overlap_rule, steady=self.steady,
+            steady_reason=self.steady_reason,
+        )
+        d.update(self.stress.to_dict())
+        d.update(
+            temperature=self.temperature, temperature_err=self.temperature_err,
+            anisotropy_uu=self.anisotropy["uu"], anisotropy_vv=self.anisotropy["vv"],
+            anisotropy_uv=self.anisotropy["uv"], steps=self.steps, collisions=self.collisions,
+            collisions_per_disk=self.collisions_per_disk,
+            steps_per_collision=self.steps_per_collision, mean_overlap=self.mean_overlap,
+            mean_overlap_first=self.mean_overlap_first, max_overlap=self.max_overlap,
+            repeat_fraction=self.repeat_fraction, periods=len(self.periods),
+            wall_time=self.wall_time, threads=self.threads,
+        )
+        d.update({f"controller_{k}": v for k, v in self.controller.items()})
+        return d
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2)

@@ -1,0 +1,114 @@
+"""The scene: what is simulated (SPEC sections 1 and 8)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from . import _core
+
+__all__ = ["Scene", "CLASSIC_L"]
+
+#: The paper's cell sizes L = N a d, a = 0.92/sqrt(2), N = 32, 64, 128, 256 (SPEC section 1).
+CLASSIC_L = {n: n * 0.92 / math.sqrt(2.0) for n in (32, 64, 128, 256)}
+
+
+def _number(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        try:
+            import numpy as np
+
+            if isinstance(value, np.generic) and np.issubdtype(type(value), np.number):
+                return float(value)  # type: ignore[arg-type]
+        except ImportError:  # pragma: no cover
+            pass
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A sheared cell of identical smooth inelastic disks, validated on creation.
+
+    Parameters
+    ----------
+    nu : float
+        Area fraction nu of the disks, 0 < nu < 0.9069; what the initializer can place depends
+        on L (random insertion up to 0.5, a perturbed triangular lattice above).
+    e : float
+        Normal coefficient of restitution, 0 <= e <= 1. At e = 1 shear heats the flow without
+        bound and there is no steady state.
+    L : float
+        Side of the square periodic cell in disk diameters d, L >= 4. The paper's cells are
+        ``CLASSIC_L[32] = 20.82``, ``CLASSIC_L[64] = 41.63``, 83.27 and 166.53.
+    seed : int
+        Seed of the initial state (positions and velocity fluctuations).
+    tolerance : float or None
+        Target mean overlap of detected collisions as a fraction of d, 0 < tolerance <= 0.1.
+        ``None`` picks the classic value for nu (2% at 0.1, 1% at 0.3, 0.5% at 0.6,
+        interpolated in log).
+    gamma : float
+        Shear rate gamma > 0 (stresses, scaled by rho d^2 gamma^2, do not depend on it).
+    overlap_rule : {"all", "first"}
+        Which collisions the step controller averages the overlap over: ``"all"`` (the paper's
+        literal rule, repeat contacts included) or ``"first"`` (only pairs that did not overlap
+        the step before).
+    dt_floor : float
+        The step never falls below this fraction of what the first-contact rule asks for, so
+        repeat contacts in dense inelastic flows cannot collapse it; 0 <= dt_floor <= 1.
+    """
+
+    nu: float
+    e: float
+    L: float
+    seed: int = 0
+    tolerance: float | None = None
+    gamma: float = 1.0
+    overlap_rule: str = "all"
+    dt_floor: float = 0.1
+    n_disks: int = field(init=False)
+    real_nu: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        for name in ("nu", "e", "L", "gamma", "dt_floor"):
+            object.__setattr__(self, name, _number(name, getattr(self, name)))
+        if self.tolerance is not None:
+            object.__setattr__(self, "tolerance", _number("tolerance", self.tolerance))
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise TypeError(f"seed must be a non-negative integer, got {self.seed!r}")
+        if self.overlap_rule not in ("all", "first"):
+            raise ValueError(f"overlap_rule = {self.overlap_rule!r} is not one of 'all', 'first'")
+        if not (self.gamma > 0.0):
+            from .errors import ParameterError
+
+            raise ParameterError(f"gamma = {self.gamma} is out of range: 0 < gamma <= 1e12")
+        n, real_nu, tol = _core.check_scene(
+            area_fraction=self.nu,
+            restitution=self.e,
+            box_length=self.L,
+            shear_rate=self.gamma,
+            tolerance=self.tolerance,
+            dt_floor=self.dt_floor,
+        )
+        object.__setattr__(self, "tolerance", tol)
+        object.__setattr__(self, "n_disks", n)
+        object.__setattr__(self, "real_nu", real_nu)
+
+    @property
+    def steady_possible(self) -> bool:
+        """False for e = 1: nothing dissipates the viscous heating."""
+        return self.e < 1.0
+
+    def core_kwargs(self) -> dict:
+        """The keyword arguments of ``_core.Simulation`` for this scene."""
+        return dict(
+            area_fraction=self.nu,
+            restitution=self.e,
+            box_length=self.L,
+            shear_rate=self.gamma,
+            seed=self.seed,
+            tolerance=self.tolerance,
+            overlap_rule=self.overlap_rule,
+            dt_floor=self.dt_floor,
+            initial_fluctuation=0.1 * self.gamma,
+        )

@@ -1,0 +1,186 @@
+//! Initial states (SPEC section 4, "Start"): random insertion up to nu = 0.5, a perturbed
+//! triangular lattice above, and velocities of the imposed shear plus a small fluctuation.
+
+use crate::boundary::LeesEdwards;
+use crate::error::{Error, Result};
+use crate::params::Params;
+use crate::state::DiskState;
+use rand::{RngExt, SeedableRng};
+use rand_distr::StandardNormal;
+use rand_pcg::Pcg64Mcg;
+
+/// Above this concentration the disks start from a perturbed lattice.
+pub const RANDOM_INSERTION_LIMIT: f64 = 0.5;
+
+/// Place `params.n_disks()` non-overlapping disks of diameter 1 and give them velocities.
+pub fn initial_state(params: &Params) -> Result<DiskState> {
+    let mut rng = Pcg64Mcg::seed_from_u64(params.seed);
+    let n = params.n_disks();
+    let l = params.box_length;
+    let (x, y) = if params.area_fraction <= RANDOM_INSERTION_LIMIT {
+        random_insertion(n, l, &mut rng).map_or_else(|| lattice(n, l, params, &mut rng), Ok)?
+    } else {
+        lattice(n, l, params, &mut rng)?
+    };
+    let le = LeesEdwards::new(l, params.shear_rate);
+    let (u, v) = velocities(&y, &le, params.initial_fluctuation, &mut rng);
+    Ok(DiskState { x, y, u, v })
+}
+
+/// Velocities u = gamma (y - L/2) + C_x, v = C_y with Gaussian C of the given rms per
+/// component and zero total peculiar momentum.
+fn velocities(y: &[f64], le: &LeesEdwards, rms: f64, rng: &mut Pcg64Mcg) -> (Vec<f64>, Vec<f64>) {
+    let n = y.len();
+    let mut cx: Vec<f64> = (0..n)
+        .map(|_| rms * rng.sample::<f64, _>(StandardNormal))
+        .collect();
+    let mut cy: Vec<f64> = (0..n)
+        .map(|_| rms * rng.sample::<f64, _>(StandardNormal))
+        .collect();
+    for c in [&mut cx, &mut cy] {
+        let mean = c.iter().sum::<f64>() / n as f64;
+        c.iter_mut().for_each(|v| *v -= mean);
+    }
+    let u = cx
+        .iter()
+        .zip(y)
+        .map(|(c, &yy)| c + le.stream_velocity(yy))
+        .collect();
+    (u, cy)
+}
+
+/// Random sequential insertion on a grid of cells of width >= 1; `None` if it stalls.
+fn random_insertion(n: usize, l: f64, rng: &mut Pcg64Mcg) -> Option<(Vec<f64>, Vec<f64>)> {
+    let nc = (l.floor() as usize).max(1);
+    let w = l / nc as f64;
+    // A cell of width >= 1 holds a few centres at most: a short list per cell.
+    let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nc * nc];
+    let (mut x, mut y): (Vec<f64>, Vec<f64>) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let max_attempts = 2000 * n as u64 + 100_000;
+    let mut attempts = 0u64;
+    while x.len() < n {
+        attempts += 1;
+        if attempts > max_attempts {
+            return None;
+        }
+        let (px, py) = (rng.random::<f64>() * l, rng.random::<f64>() * l);
+        let (cx, cy) = (
+            ((px / w) as usize).min(nc - 1),
+            ((py / w) as usize).min(nc - 1),
+        );
+        let free = (0..9).all(|k| {
+            let ox = (cx + nc + k % 3 - 1) % nc;
+            let oy = (cy + nc + k / 3 - 1) % nc;
+            cells[oy * nc + ox].iter().all(|&j| {
+                let mut dx = px - x[j as usize];
+                let mut dy = py - y[j as usize];
+                dx -= l * (dx / l).round();
+                dy -= l * (dy / l).round();
+                dx * dx + dy * dy >= 1.0
+            })
+        });
+        if free {
+            cells[cy * nc + cx].push(x.len() as u32);
+            x.push(px);
+            y.push(py);
+        }
+    }
+    Some((x, y))
+}
+
+/// The triangular-like lattice of `rows` x `cols` sites that fits the periodic cell, with its
+/// nearest-neighbour distance. `rows` is even so alternate rows close up across the boundary.
+fn best_lattice(n: usize, l: f64) -> (usize, usize, f64) {
+    let mut best = (2, n.div_ceil(2), 0.0);
+    let mut rows = 2;
+    while rows <= 2 * n {
+        let cols = n.div_ceil(rows);
+        let (ax, ay) = (l / cols as f64, l / rows as f64);
+        let dmin = ax.min((0.25 * ax * ax + ay * ay).sqrt()).min(2.0 * ay);
+        if dmin > best.2 {
+            best = (rows, cols, dmin);
+        }
+        rows += 2;
+    }
+    best
+}
+
+fn lattice(n: usize, l: f64, params: &Params, rng: &mut Pcg64Mcg) -> Result<(Vec<f64>, Vec<f64>)> {
+    let (rows, cols, dmin) = best_lattice(n, l);
+    if dmin < 1.0 {
+        return Err(Error::Overpacked {
+            nu: params.area_fraction,
+            n_disks: n,
+            box_length: l,
+            max: params.real_area_fraction() * dmin * dmin,
+        });
+    }
+    let (ax, ay) = (l / cols as f64, l / rows as f64);
+    // Choose n of the sites at random (a partial Fisher-Yates shuffle), then move each disk by
+    // a random amount small enough that no two can overlap.
+    let mut sites: Vec<usize> = (0..rows * cols).collect();
+    for k in 0..n {
+        let last = sites.len() - 1;
+        let pick = k + (rng.random::<f64>() * (sites.len() - k) as f64) as usize;
+        sites.swap(k, pick.min(last));
+    }
+    let slack = 0.5 * (dmin - 1.0) * (1.0 - 1e-9);
+    let (mut x, mut y) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for &s in &sites[..n] {
+        let (r, c) = (s / cols, s % cols);
+        let shift = if r % 2 == 1 { 0.5 * ax } else { 0.0 };
+        let radius = slack * rng.random::<f64>().sqrt();
+        let angle = std::f64::consts::TAU * rng.random::<f64>();
+        let px = (c as f64 + 0.25) * ax + shift + radius * angle.cos();
+        let py = (r as f64 + 0.5) * ay + radius * angle.sin();
+        x.push(crate::boundary::wrap_coordinate(px, l));
+        y.push(crate::boundary::wrap_coordinate(py, l));
+    }
+    Ok((x, y))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn min_distance(s: &DiskState, l: f64) -> f64 {
+        let le = LeesEdwards::new(l, 0.0);
+        let mut m = f64::INFINITY;
+        for i in 0..s.len() {
+            for j in 0..i {
+                let d = le.separation(s.x[i], s.y[i], s.x[j], s.y[j]);
+                m = m.min((d.dx * d.dx + d.dy * d.dy).sqrt());
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn states_do_not_overlap_up_to_nu_085() {
+        for &(nu, l) in &[
+            (0.1, 20.82),
+            (0.3, 20.82),
+            (0.5, 20.82),
+            (0.6, 20.82),
+            (0.85, 20.82),
+            (0.85, 41.63),
+            (0.7, 4.0),
+            (0.7, 6.0),
+        ] {
+            let p = Params::new(nu, 0.5, l).validate().unwrap();
+            let s = initial_state(&p).unwrap();
+            assert_eq!(s.len(), p.n_disks());
+            assert!(min_distance(&s, l) >= 1.0 - 1e-12, "nu {nu} L {l}");
+            assert!(s.x.iter().chain(&s.y).all(|&c| (0.0..l).contains(&c)));
+            let px: f64 = (0..s.len()).map(|i| s.u[i] - (s.y[i] - l / 2.0)).sum();
+            let py: f64 = s.v.iter().sum();
+            assert!(px.abs() < 1e-12 * s.len() as f64 && py.abs() < 1e-12 * s.len() as f64);
+        }
+    }
+
+    #[test]
+    fn overpacked_is_an_error() {
+        let p = Params::new(0.85, 0.5, 4.0).validate().unwrap();
+        assert!(matches!(initial_state(&p), Err(Error::Overpacked { .. })));
+    }
+}

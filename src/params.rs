@@ -1,0 +1,178 @@
+//! Scene parameters, validated once: `Params::validate` is the single source of truth for ranges.
+
+use crate::error::{check_range, Error, Result};
+use std::f64::consts::PI;
+
+/// Densest packing of equal disks, pi / (2 sqrt 3).
+pub const CLOSE_PACKING: f64 = 0.906_899_682_117_108_9;
+/// Largest number of disks a scene may hold.
+pub const MAX_DISKS: usize = 50_000_000;
+
+/// Which detected collisions the step controller averages the overlap over (SPEC section 4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OverlapRule {
+    /// Every detected collision, repeat contacts included (the paper's literal rule).
+    All,
+    /// Only first contacts: pairs that did not overlap one step before.
+    First,
+}
+
+/// Everything that defines a run of the overlap method. Lengths in d, masses in m.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Params {
+    /// Area fraction nu of the disks (the requested one; the real one follows from `n_disks`).
+    pub area_fraction: f64,
+    /// Normal coefficient of restitution e.
+    pub restitution: f64,
+    /// Side L of the square periodic cell.
+    pub box_length: f64,
+    /// Shear rate gamma; 0 gives a plain periodic box.
+    pub shear_rate: f64,
+    /// Seed of the initial state.
+    pub seed: u64,
+    /// Target mean overlap of detected collisions, as a fraction of d.
+    pub tolerance: f64,
+    /// Which collisions the controller averages over.
+    pub overlap_rule: OverlapRule,
+    /// The step never drops below this fraction of the step that the first-contact rule asks
+    /// for, so repeat contacts cannot collapse it (1 makes the two rules equal).
+    pub dt_floor: f64,
+    /// Rms of each initial fluctuation velocity component, in d per unit time.
+    pub initial_fluctuation: f64,
+}
+
+impl Params {
+    /// The classic tolerance for a concentration (SPEC section 4): 2% of d at nu = 0.1, 1% at
+    /// 0.3, 0.5% at 0.6, interpolated linearly in log(tolerance) and held beyond the ends.
+    pub fn classic_tolerance(nu: f64) -> f64 {
+        let pts = [(0.1, 0.02f64), (0.3, 0.01), (0.6, 0.005)];
+        if nu <= pts[0].0 {
+            return pts[0].1;
+        }
+        for w in pts.windows(2) {
+            let ((a, ta), (b, tb)) = (w[0], w[1]);
+            if nu <= b {
+                let s = (nu - a) / (b - a);
+                return (ta.ln() + s * (tb.ln() - ta.ln())).exp();
+            }
+        }
+        pts[2].1
+    }
+
+    pub fn new(area_fraction: f64, restitution: f64, box_length: f64) -> Self {
+        Self {
+            area_fraction,
+            restitution,
+            box_length,
+            shear_rate: 1.0,
+            seed: 0,
+            tolerance: Self::classic_tolerance(area_fraction),
+            overlap_rule: OverlapRule::All,
+            dt_floor: 0.1,
+            initial_fluctuation: 0.1,
+        }
+    }
+
+    /// J = round(nu L^2 / (pi d^2 / 4)).
+    pub fn n_disks(&self) -> usize {
+        (self.area_fraction * self.box_length * self.box_length / (PI / 4.0)).round() as usize
+    }
+
+    /// The area fraction that `n_disks` really gives.
+    pub fn real_area_fraction(&self) -> f64 {
+        self.n_disks() as f64 * PI / 4.0 / (self.box_length * self.box_length)
+    }
+
+    pub fn validate(self) -> Result<Self> {
+        check_range(
+            "L",
+            self.box_length,
+            4.0,
+            1.0e5,
+            "4 <= L <= 1e5 (in units of d)",
+        )?;
+        check_range(
+            "nu",
+            self.area_fraction,
+            f64::MIN_POSITIVE,
+            CLOSE_PACKING,
+            "0 < nu < 0.9069 (hexagonal close packing)",
+        )?;
+        if self.area_fraction >= CLOSE_PACKING {
+            return Err(Error::InvalidParameter {
+                name: "nu",
+                value: self.area_fraction,
+                expected: "0 < nu < 0.9069 (hexagonal close packing)".into(),
+            });
+        }
+        check_range("e", self.restitution, 0.0, 1.0, "0 <= e <= 1")?;
+        check_range("gamma", self.shear_rate, 0.0, 1.0e12, "0 <= gamma <= 1e12")?;
+        if !(self.tolerance > 0.0 && self.tolerance <= 0.1) {
+            return Err(Error::InvalidParameter {
+                name: "tolerance",
+                value: self.tolerance,
+                expected: "0 < tolerance <= 0.1 (a fraction of d)".into(),
+            });
+        }
+        check_range("dt_floor", self.dt_floor, 0.0, 1.0, "0 <= dt_floor <= 1")?;
+        check_range(
+            "initial_fluctuation",
+            self.initial_fluctuation,
+            0.0,
+            1.0e12,
+            "0 <= initial_fluctuation <= 1e12",
+        )?;
+        let n = self.n_disks();
+        if n < 2 {
+            return Err(Error::InvalidParameter {
+                name: "nu",
+                value: self.area_fraction,
+                expected: format!(
+                    "nu * L^2 / (pi/4) >= 1.5, so that the cell holds at least 2 disks (L = {})",
+                    self.box_length
+                ),
+            });
+        }
+        if n > MAX_DISKS {
+            return Err(Error::InvalidParameter {
+                name: "L",
+                value: self.box_length,
+                expected: format!("at most {MAX_DISKS} disks (this scene has {n})"),
+            });
+        }
+        Ok(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn classic_tolerance_hits_the_papers_values() {
+        assert!((Params::classic_tolerance(0.1) - 0.02).abs() < 1e-15);
+        assert!((Params::classic_tolerance(0.3) - 0.01).abs() < 1e-15);
+        assert!((Params::classic_tolerance(0.6) - 0.005).abs() < 1e-15);
+        assert!(Params::classic_tolerance(0.45) < 0.01 && Params::classic_tolerance(0.45) > 0.005);
+    }
+
+    #[test]
+    fn validate_names_the_parameter() {
+        let bad = [
+            (Params::new(0.0, 0.5, 20.0), "nu"),
+            (Params::new(0.95, 0.5, 20.0), "nu"),
+            (Params::new(0.3, 1.5, 20.0), "e"),
+            (Params::new(0.3, 0.5, 3.0), "L"),
+            (Params::new(0.3, f64::NAN, 20.0), "e"),
+        ];
+        for (p, name) in bad {
+            match p.validate() {
+                Err(Error::InvalidParameter { name: n, .. }) => assert_eq!(n, name),
+                other => panic!("expected an error for {name}, got {other:?}"),
+            }
+        }
+        let mut p = Params::new(0.3, 0.5, 20.0);
+        p.tolerance = 0.2;
+        assert!(p.validate().is_err());
+    }
+}

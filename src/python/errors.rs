@@ -1,0 +1,17 @@
+//! Core errors become the exception classes of `granshear.errors`; a new variant does not
+//! compile until it is mapped here.
+
+use crate::error::Error;
+use pyo3::import_exception;
+use pyo3::PyErr;
+
+import_exception!(granshear.errors, ParameterError);
+import_exception!(granshear.errors, SimulationError);
+
+pub fn to_pyerr(err: Error) -> PyErr {
+    let msg = err.to_string();
+    match err {
+        Error::InvalidParameter { .. } | Error::Overpacked { .. } => ParameterError::new_err(msg),
+        Error::NonFinite { .. } => SimulationError::new_err(msg),
+    }
+}

@@ -1,0 +1,256 @@
+//! The overlap method (SPEC section 4): one `Simulation` owns the state and the scratch, and
+//! `step` runs the stages in order.
+
+use crate::boundary::LeesEdwards;
+use crate::cells::CellGrid;
+use crate::collision::{CollisionSums, ContactLaw, Smooth};
+use crate::controller::DtController;
+use crate::error::{Error, Result};
+use crate::init::initial_state;
+use crate::measure::BatchStats;
+use crate::params::Params;
+use crate::state::DiskState;
+use rayon::prelude::*;
+
+/// Disks per chunk of the free-flight pass; partial sums are added in chunk order, so the
+/// result does not depend on the thread count.
+const CHUNK: usize = 2048;
+/// Fewer disks than this fly on the calling thread only.
+const PARALLEL_MIN_DISKS: usize = 8192;
+
+/// Per-chunk sums of the free flight: sum C_x^2, C_x C_y, C_y^2 and the largest |C|^2.
+type FlightSums = [f64; 4];
+
+pub struct Simulation<L: ContactLaw = Smooth> {
+    params: Params,
+    law: L,
+    pub cell: LeesEdwards,
+    pub state: DiskState,
+    grid: CellGrid,
+    partials: Vec<FlightSums>,
+    controller: DtController,
+    time: f64,
+    steps: u64,
+    total_collisions: u64,
+    batch: BatchStats,
+}
+
+impl Simulation<Smooth> {
+    /// A smooth-disk scene with its initial state from `params.seed`.
+    pub fn new(params: Params) -> Result<Self> {
+        let params = params.validate()?;
+        let state = initial_state(&params)?;
+        let law = Smooth {
+            restitution: params.restitution,
+        };
+        Self::with_state(params, law, state)
+    }
+}
+
+impl<L: ContactLaw> Simulation<L> {
+    /// A scene from a given state (positions are wrapped into the cell).
+    pub fn with_state(params: Params, law: L, mut state: DiskState) -> Result<Self> {
+        let params = params.validate()?;
+        let n = state.len();
+        let lens = [state.y.len(), state.u.len(), state.v.len()];
+        if n < 2 || lens.iter().any(|&m| m != n) {
+            return Err(Error::InvalidParameter {
+                name: "positions",
+                value: n as f64,
+                expected: "at least 2 disks, with as many velocities as positions".into(),
+            });
+        }
+        let cell = LeesEdwards::new(params.box_length, params.shear_rate);
+        for k in 0..n {
+            let finite = [state.x[k], state.y[k], state.u[k], state.v[k]]
+                .iter()
+                .all(|c| c.is_finite());
+            if !finite {
+                return Err(Error::NonFinite { step: 0, disk: k });
+            }
+            cell.wrap(&mut state.x[k], &mut state.y[k], &mut state.u[k]);
+        }
+        Ok(Self {
+            grid: CellGrid::new(params.box_length, 1.0, n),
+            partials: vec![[0.0; 4]; n.div_ceil(CHUNK)],
+            controller: DtController::new(&params, n),
+            params,
+            law,
+            cell,
+            state,
+            time: 0.0,
+            steps: 0,
+            total_collisions: 0,
+            batch: BatchStats::default(),
+        })
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    pub fn total_collisions(&self) -> u64 {
+        self.total_collisions
+    }
+    pub fn dt(&self) -> f64 {
+        self.controller.dt
+    }
+    pub fn controller(&self) -> &DtController {
+        &self.controller
+    }
+    /// The (time, dt) pairs recorded since the last call.
+    pub fn take_dt_history(&mut self) -> Vec<[f64; 2]> {
+        std::mem::take(&mut self.controller.history)
+    }
+
+    /// The sums gathered since the last call, and a fresh batch.
+    pub fn take_batch(&mut self) -> BatchStats {
+        std::mem::take(&mut self.batch)
+    }
+    pub fn batch(&self) -> &BatchStats {
+        &self.batch
+    }
+
+    /// Total peculiar momentum sum_i C_i (conserved by flight, wraps and collisions).
+    pub fn peculiar_momentum(&self) -> [f64; 2] {
+        let s = &self.state;
+        let px = (0..s.len())
+            .map(|k| s.u[k] - self.cell.stream_velocity(s.y[k]))
+            .sum();
+        [px, s.v.iter().sum()]
+    }
+
+    /// Kinetic energy of the peculiar motion, sum_i |C_i|^2 / 2.
+    pub fn peculiar_energy(&self) -> f64 {
+        let s = &self.state;
+        (0..s.len())
+            .map(|k| (s.u[k] - self.cell.stream_velocity(s.y[k])).powi(2) + s.v[k].powi(2))
+            .sum::<f64>()
+            * 0.5
+    }
+
+    /// Step until the batch holds `collisions` collisions or `max_steps` steps were taken;
+    /// true when the collision target was reached.
+    pub fn run_collisions(&mut self, collisions: u64, max_steps: u64) -> Result<bool> {
+        for _ in 0..max_steps {
+            if self.batch.collisions.count >= collisions {
+                return Ok(true);
+            }
+            self.step()?;
+        }
+        Ok(self.batch.collisions.count >= collisions)
+    }
+
+    pub fn run_steps(&mut self, steps: u64) -> Result<()> {
+        for _ in 0..steps {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// One step of the overlap method:
+    /// 1. free flight (landing exactly on the next zero of the offset), wraps, kinetic sums;
+    /// 2. find the pairs that overlap and approach;
+    /// 3. apply their impulses in the fixed contact order, re-checking each approach;
+    /// 4. record the sums and retune dt.
+    pub fn step(&mut self) -> Result<()> {
+        let to_zero = self.cell.time_to_zero_offset();
+        let lands = to_zero <= self.controller.dt;
+        let dt = if lands { to_zero } else { self.controller.dt };
+        if lands {
+            self.cell.offset = 0.0;
+        } else {
+            self.cell.advance(dt);
+        }
+        let flight = self.free_flight(dt)?;
+
+        self.grid.rebuild(&self.state);
+        self.grid.find_contacts(&self.state, &self.cell, 1.0, dt);
+        let mut sums = CollisionSums::default();
+        for c in self.grid.contacts() {
+            self.law.collide(c, 1.0, &mut self.state, &mut sums);
+        }
+
+        self.time += dt;
+        self.steps += 1;
+        self.total_collisions += sums.count;
+        let b = &mut self.batch;
+        b.duration += dt;
+        b.steps += 1;
+        for k in 0..3 {
+            b.kinetic[k] += dt * flight[k];
+        }
+        b.collisions.add(&sums);
+        b.dt_min = b.dt_min.min(dt);
+        b.dt_max = b.dt_max.max(dt);
+        b.zero_offset_instants += lands as u64;
+        let shear = self.params.shear_rate;
+        self.controller
+            .after_step(&sums, flight[3].sqrt(), shear, self.time);
+        Ok(())
+    }
+
+    /// Move every disk by dt (the offset already advanced), wrap it, and return the sums of its
+    /// peculiar velocity at mid-flight; a non-finite state is an error naming the disk.
+    fn free_flight(&mut self, dt: f64) -> Result<FlightSums> {
+        let le = &self.cell;
+        let s = &mut self.state;
+        let fly = |(((x, y), (u, v)), part): (
+            ((&mut [f64], &mut [f64]), (&mut [f64], &mut [f64])),
+            &mut FlightSums,
+        )| {
+            let mut acc = [0.0; 4];
+            for k in 0..x.len() {
+                let cx = u[k] - le.stream_velocity(y[k] + 0.5 * dt * v[k]);
+                let cy = v[k];
+                acc[0] += cx * cx;
+                acc[1] += cx * cy;
+                acc[2] += cy * cy;
+                acc[3] = acc[3].max(cx * cx + cy * cy);
+                x[k] += dt * u[k];
+                y[k] += dt * v[k];
+                le.wrap(&mut x[k], &mut y[k], &mut u[k]);
+            }
+            *part = acc;
+        };
+        if s.len() >= PARALLEL_MIN_DISKS {
+            s.x.par_chunks_mut(CHUNK)
+                .zip(s.y.par_chunks_mut(CHUNK))
+                .zip(s.u.par_chunks_mut(CHUNK).zip(s.v.par_chunks_mut(CHUNK)))
+                .zip(self.partials.par_iter_mut())
+                .for_each(fly);
+        } else {
+            s.x.chunks_mut(CHUNK)
+                .zip(s.y.chunks_mut(CHUNK))
+                .zip(s.u.chunks_mut(CHUNK).zip(s.v.chunks_mut(CHUNK)))
+                .zip(self.partials.iter_mut())
+                .for_each(fly);
+        }
+        let mut total = [0.0; 4];
+        for p in &self.partials {
+            total[0] += p[0];
+            total[1] += p[1];
+            total[2] += p[2];
+            total[3] = total[3].max(p[3]);
+        }
+        if !(total[0] + total[2]).is_finite() {
+            let disk = (0..s.len())
+                .find(|&k| {
+                    ![s.x[k], s.y[k], s.u[k], s.v[k]]
+                        .iter()
+                        .all(|c| c.is_finite())
+                })
+                .unwrap_or(0);
+            return Err(Error::NonFinite {
+                step: self.steps,
+                disk,
+            });
+        }
+        Ok(total)
+    }
+}
