@@ -43,13 +43,14 @@ impl Simulation<Smooth> {
         let law = Smooth {
             restitution: params.restitution,
         };
-        Self::with_state(params, law, state)
+        Self::with_state(params, law, state, 0.0)
     }
 }
 
 impl<L: ContactLaw> Simulation<L> {
-    /// A scene from a given state (positions are wrapped into the cell).
-    pub fn with_state(params: Params, law: L, mut state: DiskState) -> Result<Self> {
+    /// A scene from a given state, with the sliding offset D at `offset` (positions are wrapped
+    /// into the cell).
+    pub fn with_state(params: Params, law: L, mut state: DiskState, offset: f64) -> Result<Self> {
         let params = params.validate()?;
         let n = state.len();
         let lens = [state.y.len(), state.u.len(), state.v.len()];
@@ -60,7 +61,15 @@ impl<L: ContactLaw> Simulation<L> {
                 expected: "at least 2 disks, with as many velocities as positions".into(),
             });
         }
-        let cell = LeesEdwards::new(params.box_length, params.shear_rate);
+        let mut cell = LeesEdwards::new(params.box_length, params.shear_rate);
+        if !(0.0..params.box_length).contains(&offset) {
+            return Err(Error::InvalidParameter {
+                name: "offset",
+                value: offset,
+                expected: format!("0 <= offset < L = {}", params.box_length),
+            });
+        }
+        cell.offset = offset;
         for k in 0..n {
             let finite = [state.x[k], state.y[k], state.u[k], state.v[k]]
                 .iter()

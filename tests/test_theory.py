@@ -4,10 +4,9 @@ import dataclasses
 
 import numpy as np
 import pytest
+from granshear import theory
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from granshear import theory
 
 # THEORY.md section 3: e, kappa11, kappa12, kappa22, <uu>/tr, <vv>/tr, -<uv>/tr
 DILUTE_TABLE = [
@@ -68,13 +67,19 @@ def test_dilute_table(row):
 def test_dense_table(row):
     e, k11, k12, ratio, tau11, mtau12 = row
     res = theory.dense(nu=0.5, e=e)
-    K, tau = res.second_moment, res.stress / (res.nu**2 * res.g0)
-    for computed, printed in [(K[0, 0], k11), (K[1, 1], k11), (K[0, 1], k12),
-                              (tau[0, 0], tau11), (tau[1, 1], tau11), (-tau[1, 0], mtau12)]:
+    moment, tau = res.second_moment, res.stress / (res.nu**2 * res.g0)
+    for computed, printed in [
+        (moment[0, 0], k11),
+        (moment[1, 1], k11),
+        (moment[0, 1], k12),
+        (tau[0, 0], tau11),
+        (tau[1, 1], tau11),
+        (-tau[1, 0], mtau12),
+    ]:
         assert computed == pytest.approx(printed, abs=ROUND6)
         assert _rel_to_published(computed, printed) < 5e-3
     assert res.anisotropy[2] == pytest.approx(ratio, abs=ROUND4)
-    assert res.temperature == pytest.approx(K[0, 0], rel=1e-12)
+    assert res.temperature == pytest.approx(moment[0, 0], rel=1e-12)
 
 
 # --- Published values (HL91 Table I) --------------------------------------------------------
@@ -87,8 +92,14 @@ def test_published_values_are_the_packaged_csv():
     for r in rows:
         assert set(r) == {"limit", "nu", "e", "T11", "mT21", "T22"}
         assert all(isinstance(r[k], float) for k in ("nu", "e", "T11", "mT21", "T22"))
-    assert rows[0] == {"limit": "dilute", "nu": 0.1, "e": 0.2, "T11": 0.478, "mT21": 0.151,
-                       "T22": 0.133}
+    assert rows[0] == {
+        "limit": "dilute",
+        "nu": 0.1,
+        "e": 0.2,
+        "T11": 0.478,
+        "mT21": 0.151,
+        "T22": 0.133,
+    }
 
 
 def test_every_published_value_within_half_a_percent():
@@ -111,8 +122,9 @@ def test_published_row_direct(row):
 
 
 # THEORY.md section 7: HL91's dense values at nu = 0.5 (not in the csv): e, T11 = T22, -T21
-@pytest.mark.parametrize("e, t11, mt21", [(0.2, 0.140, 0.097), (0.5, 0.303, 0.179),
-                                          (0.9, 2.385, 0.694)])
+@pytest.mark.parametrize(
+    "e, t11, mt21", [(0.2, 0.140, 0.097), (0.5, 0.303, 0.179), (0.9, 2.385, 0.694)]
+)
 def test_dense_nu_05_values_of_hl91(e, t11, mt21):
     res = theory.dense(nu=0.5, e=e)
     assert res.T11 == pytest.approx(t11, rel=5e-3)
@@ -150,8 +162,9 @@ def test_dense_normal_stresses_equal():
     for nu in (0.05, 0.5, 0.6, 0.85):
         res = theory.dense(nu=nu, e=e)
         np.testing.assert_allclose(res.T11, res.T22, rtol=1e-12, atol=0)
-        np.testing.assert_allclose(res.second_moment[:, 0, 0], res.second_moment[:, 1, 1],
-                                   rtol=1e-15, atol=0)
+        np.testing.assert_allclose(
+            res.second_moment[:, 0, 0], res.second_moment[:, 1, 1], rtol=1e-15, atol=0
+        )
 
 
 def test_dense_second_moment_independent_of_nu():
@@ -160,18 +173,25 @@ def test_dense_second_moment_independent_of_nu():
     for nu in (0.01, 0.3, 0.6, 0.89):
         res = theory.dense(nu=nu, e=e)
         np.testing.assert_array_equal(res.second_moment, ref.second_moment)
-        np.testing.assert_allclose(res.stress / (nu**2 * res.g0[:, None, None]),
-                                   ref.stress / (0.5**2 * ref.g0[:, None, None]), rtol=1e-14)
+        np.testing.assert_allclose(
+            res.stress / (nu**2 * res.g0[:, None, None]),
+            ref.stress / (0.5**2 * ref.g0[:, None, None]),
+            rtol=1e-14,
+        )
 
 
 @settings(max_examples=40, deadline=None, database=None)
-@given(nu=st.floats(1e-3, 0.899), e=st.floats(0.0, 0.99),
-       g0=st.sampled_from(sorted(theory.G0_FUNCTIONS)))
+@given(
+    nu=st.floats(1e-3, 0.899),
+    e=st.floats(0.0, 0.99),
+    g0=st.sampled_from(sorted(theory.G0_FUNCTIONS)),
+)
 def test_dilute_stress_scales_as_inverse_nu_g0_squared(nu, e, g0):
     res = theory.dilute(e=e, nu=nu, g0=g0)
     ref = theory.dilute(e=e, nu=0.1, g0=g0)
-    np.testing.assert_allclose(res.stress * nu * res.g0**2, ref.stress * 0.1 * ref.g0**2,
-                               rtol=1e-13)
+    np.testing.assert_allclose(
+        res.stress * nu * res.g0**2, ref.stress * 0.1 * ref.g0**2, rtol=1e-13
+    )
     np.testing.assert_allclose(res.anisotropy, ref.anisotropy, rtol=1e-14)
 
 
@@ -212,11 +232,11 @@ def test_full_parts_and_fields():
 def test_full_tends_to_dilute_as_nu_to_zero(nu):
     res = theory.full(nu=nu, e=E_FULL)
     dil = theory.dilute(nu=nu, e=E_FULL)
-    G = nu * res.g0[:, None, None]
+    nu_g0 = nu * res.g0.max()
     rel = np.abs(res.kinetic / dil.stress - 1.0)
-    assert np.max(rel) < 3.0 * G.max()  # the correction is O(nu g0)
-    np.testing.assert_allclose(res.stress, dil.stress, rtol=4.0 * G.max())
-    assert np.max(np.abs(res.collisional / res.kinetic)) < 3.0 * G.max()
+    assert np.max(rel) < 3.0 * nu_g0  # the correction is O(nu g0)
+    np.testing.assert_allclose(res.stress, dil.stress, rtol=4.0 * nu_g0)
+    assert np.max(np.abs(res.collisional / res.kinetic)) < 3.0 * nu_g0
 
 
 def test_full_dilute_correction_is_first_order():
@@ -232,14 +252,32 @@ def _constant_g0(value):
     return lambda nu: np.full(np.shape(nu), value)
 
 
-@pytest.mark.parametrize("G", [1e4, 1e6])
-def test_full_tends_to_dense_as_nu_g0_to_infinity(G):
-    g0 = _constant_g0(G / 0.5)
+@pytest.mark.parametrize("nu_g0", [1e4, 1e6])
+def test_full_tends_to_dense_as_nu_g0_to_infinity(nu_g0):
+    g0 = _constant_g0(nu_g0 / 0.5)
     res = theory.full(nu=0.5, e=E_FULL, g0=g0)
     den = theory.dense(nu=0.5, e=E_FULL, g0=g0)
-    np.testing.assert_allclose(res.collisional, den.stress, rtol=10.0 / G)
-    np.testing.assert_allclose(res.second_moment, den.second_moment, rtol=10.0 / G)
-    assert np.max(np.abs(res.kinetic / res.collisional)) < 2.0 / G
+    np.testing.assert_allclose(res.collisional, den.stress, rtol=10.0 / nu_g0)
+    np.testing.assert_allclose(res.second_moment, den.second_moment, rtol=10.0 / nu_g0)
+    assert np.max(np.abs(res.kinetic / res.collisional)) < 2.0 / nu_g0
+
+
+@pytest.mark.parametrize("nu", [0.01, 0.1, 0.3, 0.6, 0.85])
+def test_full_elastic_limit_is_the_enskog_viscosity(nu):
+    # Linearising the full balance for e -> 1 gives the hard-disk Enskog viscosity, part by part.
+    e = np.array([0.999, 0.9999])
+    res = theory.full(nu=nu, e=e)
+    g0 = res.g0
+    mu = theory.viscosity_enskog_elastic(res.temperature, nu=nu, g0=g0)
+    mu0 = theory.viscosity_dilute_elastic(res.temperature)
+    kinetic = mu0 * (1 + nu * g0) / g0
+    collisional = mu0 * (nu * (1 + nu * g0) + 8 / np.pi * nu**2 * g0)
+    np.testing.assert_allclose(kinetic + collisional, mu, rtol=1e-14)
+    np.testing.assert_allclose(mu, mu0 * (1 / g0 + 2 * nu + (1 + 8 / np.pi) * nu**2 * g0))
+    for part, expected in ((res.kinetic, kinetic), (res.collisional, collisional)):
+        ratio = -part[:, 1, 0] / expected
+        assert np.all(np.abs(ratio - 1) < 2 * (1 - e))
+    assert abs(res.shear_stress[1] / mu[1] - 1) < abs(res.shear_stress[0] / mu[0] - 1) / 5
 
 
 def test_full_converges_everywhere():
@@ -364,5 +402,5 @@ def test_g0_values():
 
 def test_henderson_equation_of_state():
     nu = np.linspace(0.01, 0.89, 50)
-    Z = (1 + nu**2 / 8) / (1 - nu) ** 2
-    np.testing.assert_allclose(1 + 2 * nu * theory.g0_henderson(nu), Z, rtol=1e-14)
+    z = (1 + nu**2 / 8) / (1 - nu) ** 2
+    np.testing.assert_allclose(1 + 2 * nu * theory.g0_henderson(nu), z, rtol=1e-14)

@@ -56,6 +56,7 @@ __all__ = [
     "g0_verlet_levesque",
     "published_values",
     "viscosity_dilute_elastic",
+    "viscosity_enskog_elastic",
 ]
 
 # ---------------------------------------------------------------------------------------------
@@ -149,6 +150,35 @@ def viscosity_dilute_elastic(T, *, g0=1.0):
     """
     T = np.asarray(T, dtype=float)
     return np.sqrt(np.pi * T) / (8.0 * np.asarray(g0, dtype=float))
+
+
+def viscosity_enskog_elastic(T, *, nu, g0):
+    """Enskog shear viscosity of elastic hard disks at area fraction ``nu``.
+
+    ``mu = mu0 [(1 + nu g0)^2 / g0 + (8 / pi) nu^2 g0]`` with ``mu0 = (m / (2 d)) sqrt(T / pi)``:
+    the kinetic part is ``mu0 (1 + nu g0) / g0`` and the collisional part
+    ``mu0 [nu (1 + nu g0) + (8 / pi) nu^2 g0]``. This is the linearisation of :func:`full` for
+    ``e -> 1`` (derived in ``docs/theory.md``), and the form quoted for the first-Sonine Enskog
+    theory of hard disks, ``mu0 [1 / g0 + 2 nu + (1 + 8 / pi) nu^2 g0]``.
+
+    Parameters
+    ----------
+    T : array_like
+        Granular temperature ``T / (gamma d)^2``.
+    nu : array_like
+        Area fraction.
+    g0 : array_like
+        Radial distribution function at contact, ``g0(nu)`` (a value, not a name).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``mu / (rho d^2 gamma)``, in the units of :func:`viscosity_dilute_elastic`.
+    """
+    nu = np.asarray(nu, dtype=float)
+    g0 = np.asarray(g0, dtype=float)
+    mu0 = viscosity_dilute_elastic(T)
+    return mu0 * ((1.0 + nu * g0) ** 2 / g0 + 8.0 / np.pi * nu**2 * g0)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -328,7 +358,8 @@ def _integrals(K, e, *, shifted):
     """Angular integrals of (A) and (B) for second moments ``K`` (n, 3) and restitution ``e`` (n,).
 
     ``shifted`` keeps the exact mean-velocity difference across a contact, ``mu = -k1 k2``;
-    otherwise ``mu = 0`` (dilute limit).
+    otherwise ``mu = 0`` (dilute limit). ``S = gain - loss`` is the bracket of (A) integrated
+    over theta, so that the collisional source is ``aleph = ((1+e) m d g0 n^2 / 2) S``.
     """
     k11, k12, k22 = (K[:, i, None] for i in range(3))
     kKk = k11 * _K1**2 + 2.0 * k12 * _K1 * _K2 + k22 * _K2**2
@@ -404,8 +435,9 @@ def _newton(residual, x0, params, admissible, what):
             lam[todo] /= 2.0
         x[active], f[active], err[active] = xa, fa, erra
     bad = ~(err < _RTOL)
+    worst = np.nan_to_num(err[bad], nan=np.inf).max()
     raise ValueError(
-        f"the {what} did not converge (relative residual {np.nanmax(err[bad]):.1e}) "
+        f"the {what} did not converge (relative residual {worst:.1e}) "
         f"for {bad.sum()} of {len(x)} parameter sets"
     )
 

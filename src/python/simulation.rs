@@ -42,7 +42,7 @@ impl PySimulation {
     #[new]
     #[pyo3(signature = (*, area_fraction, restitution, box_length, shear_rate = 1.0, seed = 0,
         tolerance = None, overlap_rule = "all", dt_floor = 0.1, initial_fluctuation = 0.1,
-        threads = None, positions = None, velocities = None))]
+        threads = None, positions = None, velocities = None, offset = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         area_fraction: f64,
@@ -57,6 +57,7 @@ impl PySimulation {
         threads: Option<usize>,
         positions: Option<PyReadonlyArray2<'_, f64>>,
         velocities: Option<PyReadonlyArray2<'_, f64>>,
+        offset: f64,
     ) -> PyResult<Self> {
         let overlap_rule = match overlap_rule {
             "all" => OverlapRule::All,
@@ -94,7 +95,7 @@ impl PySimulation {
                 let law = Smooth {
                     restitution: params.restitution,
                 };
-                Simulation::with_state(params, law, DiskState { x, y, u, v })
+                Simulation::with_state(params, law, DiskState { x, y, u, v }, offset)
             }
             _ => {
                 return Err(PyValueError::new_err(

@@ -1,0 +1,149 @@
+"""The public API: validation of every parameter, the shape of results, the run protocol."""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import granshear as gs
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(nu=0.0, e=0.5, L=20), "nu"),
+        (dict(nu=-0.1, e=0.5, L=20), "nu"),
+        (dict(nu=0.95, e=0.5, L=20), "nu"),
+        (dict(nu=0.001, e=0.5, L=20), "nu"),  # fewer than 2 disks
+        (dict(nu=0.3, e=-0.1, L=20), "e"),
+        (dict(nu=0.3, e=1.01, L=20), "e"),
+        (dict(nu=0.3, e=0.5, L=3.9), "L"),
+        (dict(nu=0.3, e=0.5, L=20, tolerance=0.0), "tolerance"),
+        (dict(nu=0.3, e=0.5, L=20, tolerance=0.2), "tolerance"),
+        (dict(nu=0.3, e=0.5, L=20, gamma=0.0), "gamma"),
+        (dict(nu=0.3, e=0.5, L=20, gamma=-1.0), "gamma"),
+        (dict(nu=0.3, e=0.5, L=20, dt_floor=2.0), "dt_floor"),
+        (dict(nu=float("nan"), e=0.5, L=20), "nu"),
+        (dict(nu=0.3, e=float("inf"), L=20), "e"),
+        (dict(nu=0.3, e=0.5, L=float("nan")), "L"),
+    ],
+)
+def test_bad_scene_names_the_parameter_and_range(kwargs, name):
+    with pytest.raises(gs.ParameterError, match=rf"^{name} = .* out of range: ") as info:
+        gs.Scene(**kwargs)
+    assert isinstance(info.value, ValueError)
+
+
+def test_overpacked_scene_is_a_parameter_error():
+    # 17 disks (nu = 0.85) do not fit a 4 x 4 periodic cell in any lattice the initializer has.
+    with pytest.raises(gs.ParameterError, match="cannot be placed"):
+        gs.simulate(nu=0.85, e=0.5, L=4.0, collisions_per_disk=5)
+
+
+@pytest.mark.parametrize("kwargs", [dict(nu="0.3", e=0.5, L=20), dict(nu=0.3, e=None, L=20),
+                                    dict(nu=0.3, e=0.5, L=20, seed=1.5),
+                                    dict(nu=0.3, e=0.5, L=20, seed=-1)])
+def test_wrong_types_are_type_errors(kwargs):
+    with pytest.raises(TypeError):
+        gs.Scene(**kwargs)
+
+
+@pytest.mark.parametrize("kwargs, name", [(dict(collisions_per_disk=0), "collisions_per_disk"),
+                                          (dict(max_periods=1), "max_periods"),
+                                          (dict(threads=0), "threads")])
+def test_bad_run_arguments(kwargs, name):
+    with pytest.raises(gs.ParameterError, match=name):
+        gs.simulate(nu=0.3, e=0.5, L=20.82, **kwargs)
+
+
+@settings(max_examples=40, deadline=None)
+@given(nu=st.floats(-1, 2), e=st.floats(-1, 2), L=st.floats(-10, 100))
+def test_scene_is_valid_or_a_parameter_error(nu, e, L):
+    try:
+        s = gs.Scene(nu=nu, e=e, L=L)
+    except gs.ParameterError as err:
+        assert str(err).split(" = ")[0] in ("nu", "e", "L")
+    else:
+        assert 0 < s.nu < 0.907 and 0 <= s.e <= 1 and L >= 4
+        assert s.n_disks >= 2 and abs(s.real_nu - s.n_disks * math.pi / 4 / L**2) < 1e-12
+
+
+def test_classic_tolerance_and_real_nu():
+    s = gs.Scene(nu=0.3, e=0.5, L=gs.CLASSIC_L[64])
+    assert s.tolerance == pytest.approx(0.01)
+    assert s.n_disks == round(0.3 * s.L**2 / (math.pi / 4))
+    assert gs.CLASSIC_L[32] == pytest.approx(20.82, abs=0.005)
+
+
+@pytest.fixture(scope="module")
+def result():
+    return gs.simulate(nu=0.3, e=0.5, L=20.82, seed=1, collisions_per_disk=100, progress=False)
+
+
+def test_result_arrays_are_read_only_float64(result):
+    for arr in (result.stress.kinetic, result.stress.collisional, result.stress.total,
+                result.stress.kinetic_err, result.positions, result.dt_history):
+        assert arr.dtype == np.float64 and not arr.flags.writeable
+    with pytest.raises(ValueError):
+        result.stress.kinetic[0, 0] = 1.0
+
+
+def test_result_physics_signs(result):
+    s = result.stress
+    assert s.kinetic[0, 0] > 0 and s.kinetic[1, 1] > 0 and s.kinetic[1, 0] < 0
+    assert s.collisional[0, 0] > 0 and s.collisional[1, 0] < 0
+    assert s.kinetic[0, 1] == s.kinetic[1, 0]  # kinetic stress is symmetric
+    assert s.shear_stress == pytest.approx(-s.total[1, 0])
+    assert np.all(s.kinetic_err > 0) and np.all(np.isfinite(s.collisional_err))
+    a = result.anisotropy
+    assert a["uu"] + a["vv"] == pytest.approx(1.0)
+    assert a["uu"] > a["vv"] and a["uv"] > 0
+    # T = <C.C>/2 and T_k = nu <CC>: the trace of the kinetic stress is 2 nu T.
+    assert np.trace(s.kinetic) == pytest.approx(2 * result.nu * result.temperature, rel=1e-9)
+
+
+def test_result_protocol_and_counts(result):
+    assert result.steady and len(result.periods) >= 3
+    assert result.collisions_per_disk == pytest.approx(100, rel=0.02)
+    assert result.collisions == sum(p.collisions for p in result.periods)
+    assert result.steps == sum(p.steps for p in result.periods)
+    assert result.mean_overlap == pytest.approx(result.scene.tolerance, rel=0.1)
+    assert 0 <= result.repeat_fraction < 0.2
+    assert result.steps_per_collision > 5
+    d = result.to_dict()
+    assert d["kinetic_T11"] == result.stress.kinetic[0, 0] and d["n_disks"] == result.n_disks
+    text = result.stress.table()
+    assert "kinetic" in text and "collisional" in text and "-T21" in text
+    assert "steady" in result.summary() and "Result(nu=" in repr(result)
+
+
+def test_elastic_shear_reports_no_steady_state():
+    with pytest.warns(gs.NoSteadyStateWarning, match="no steady state"):
+        r = gs.simulate(nu=0.3, e=1.0, L=20.82, collisions_per_disk=30, max_periods=3)
+    assert not r.steady and "e = 1" in r.steady_reason
+    assert "NOT STEADY" in r.summary()
+    # Heating without bound: every period hotter than the one before.
+    temps = [p.temperature for p in r.periods]
+    assert all(b > a for a, b in zip(temps, temps[1:]))
+    assert np.all(np.isfinite(r.stress.total))
+
+
+def test_results_do_not_depend_on_gamma_exactly_for_powers_of_two():
+    """gamma = 2^k scales every velocity and step exactly in floating point: same bits."""
+    a = gs.simulate(nu=0.3, e=0.5, L=20.82, seed=4, collisions_per_disk=30, gamma=1.0)
+    for g in (2.0**-20, 2.0**20):
+        b = gs.simulate(nu=0.3, e=0.5, L=20.82, seed=4, collisions_per_disk=30, gamma=g)
+        np.testing.assert_allclose(b.stress.total, a.stress.total, rtol=1e-12)
+
+
+def test_dimensionless_stresses_agree_for_gamma_1e6_and_1e_minus_6():
+    """Other rates round differently, so trajectories part; the statistics must agree."""
+    runs = [gs.simulate(nu=0.3, e=0.5, L=20.82, seed=4, collisions_per_disk=200, gamma=g)
+            for g in (1e-6, 1.0, 1e6)]
+    ref = runs[1].stress
+    for r in (runs[0], runs[2]):
+        err = np.hypot(r.stress.total_err, ref.total_err)
+        assert np.all(np.abs(r.stress.total - ref.total) <= 4 * err + 0.02 * np.abs(ref.total))

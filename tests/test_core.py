@@ -1,0 +1,173 @@
+"""Physics of the overlap stepper through the Python API: conservation laws, exact two-body
+outcomes, the sliding boundary, determinism."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import granshear as gs
+from granshear import _core
+
+
+def make(positions, velocities, *, L=10.0, e=0.5, gamma=1.0, offset=0.0, threads=1):
+    positions = np.asarray(positions, dtype=float)
+    velocities = np.asarray(velocities, dtype=float)
+    nu = len(positions) * math.pi / 4 / L**2
+    return _core.Simulation(area_fraction=nu, restitution=e, box_length=L, shear_rate=gamma,
+                            positions=positions, velocities=velocities, offset=offset,
+                            threads=threads)
+
+
+def peculiar(sim, L, gamma):
+    pos, vel = sim.positions(), sim.velocities()
+    c = vel.copy()
+    c[:, 0] -= gamma * (pos[:, 1] - L / 2)
+    return c
+
+
+@settings(max_examples=25, deadline=None)
+@given(nu=st.floats(0.05, 0.7), e=st.floats(0.0, 1.0), L=st.floats(4.0, 30.0),
+       seed=st.integers(0, 2**32))
+def test_peculiar_momentum_is_conserved(nu, e, L, seed):
+    try:
+        sim = _core.Simulation(area_fraction=nu, restitution=e, box_length=L, seed=seed, threads=1)
+    except gs.ParameterError:
+        return  # too few disks, or not placeable in so small a cell
+    sim.run_steps(400)
+    px, py = sim.peculiar_momentum()
+    # Momentum scale: sum of |C| over disks.
+    scale = np.abs(peculiar(sim, L, 1.0)).sum() + 1e-300
+    assert sim.collisions > 0 or nu < 0.2
+    assert abs(px) / scale < 1e-12 and abs(py) / scale < 1e-12
+
+
+def test_energy_is_conserved_for_e1_without_shear():
+    sim = _core.Simulation(area_fraction=0.4, restitution=1.0, box_length=20.0, shear_rate=0.0,
+                           seed=3, initial_fluctuation=1.0, threads=1)
+    e0 = sim.peculiar_energy()
+    sim.run_steps(3000)
+    assert sim.collisions > 10_000
+    assert abs(sim.peculiar_energy() / e0 - 1.0) < 1e-12
+
+
+def test_inelastic_collisions_lose_energy_without_shear():
+    sim = _core.Simulation(area_fraction=0.4, restitution=0.8, box_length=20.0, shear_rate=0.0,
+                           seed=3, initial_fluctuation=1.0, threads=1)
+    e0 = sim.peculiar_energy()
+    sim.run_steps(500)
+    assert sim.peculiar_energy() < 0.9 * e0
+
+
+@settings(max_examples=60, deadline=None)
+@given(angle=st.floats(0, 2 * math.pi), e=st.floats(0, 1), speed=st.floats(0.1, 2.0),
+       tx=st.floats(-1, 1))
+def test_two_disk_collision_is_exact(angle, e, speed, tx):
+    """Two overlapping, approaching disks: after one step their velocities are the exact
+    outcome of the impulse rule along the line of centres at detection."""
+    k = np.array([math.cos(angle), math.sin(angle)])
+    t = np.array([-k[1], k[0]])
+    ri = np.array([5.0, 5.0])
+    rj = ri + 0.995 * k
+    ci = speed * k + tx * t
+    cj = -speed * k
+    sim = make([ri, rj], [ci, cj], e=e, gamma=0.0)
+    dt = sim.dt
+    sim.run_steps(1)
+    ri1, rj1 = ri + dt * ci, rj + dt * cj
+    kk = (rj1 - ri1) / np.linalg.norm(rj1 - ri1)
+    gk = (ci - cj) @ kk
+    assert gk > 0
+    p = 0.5 * (1 + e) * gk * kk
+    vel = sim.velocities()
+    np.testing.assert_allclose(vel[0], ci - p, atol=1e-12)
+    np.testing.assert_allclose(vel[1], cj + p, atol=1e-12)
+    assert sim.collisions == 1
+
+
+@pytest.mark.parametrize("direction", [+1, -1])
+def test_wrap_keeps_peculiar_velocity(direction):
+    L, gamma = 10.0, 1.0
+    y0 = L - 0.05 if direction > 0 else 0.05
+    pos = [[3.0, y0], [7.0, 5.0]]
+    c = np.array([[0.3, direction * 2.0], [0.0, 0.0]])
+    vel = c.copy()
+    vel[:, 0] += gamma * (np.array(pos)[:, 1] - L / 2)
+    sim = make(pos, vel, gamma=gamma, offset=3.7)
+    sim.run_steps(5)
+    y = sim.positions()[0, 1]
+    assert (y < 1.0) if direction > 0 else (y > L - 1.0)  # it went through
+    # In free flight C_x drifts by -gamma v t (u is constant while y changes); the wrap itself
+    # must add nothing to that.
+    expect = c[0] - [gamma * c[0, 1] * sim.time, 0.0]
+    np.testing.assert_allclose(peculiar(sim, L, gamma)[0], expect, atol=1e-12)
+
+
+@settings(max_examples=30, deadline=None)
+@given(offset=st.floats(0.0, 9.99), angle=st.floats(0.3, math.pi - 0.3), e=st.floats(0, 1))
+def test_pair_across_sliding_boundary_collides_as_in_interior(offset, angle, e):
+    """Disks 0, 1 straddle the top/bottom boundary (1 is seen through its upper image); disks 2,
+    3 are the same pair, same peculiar velocities, in the interior."""
+    L, gamma = 10.0, 1.0
+    k = np.array([math.cos(angle), math.sin(angle)])  # from i up to j
+    ci, cj = np.array([0.2, 0.5]), np.array([-0.1, -0.6])
+    ri = np.array([2.0, L - 0.2])
+    rj_image = ri + 0.99 * k  # above the top: y > L
+    rj = np.array([(rj_image[0] - offset) % L, rj_image[1] - L])
+    si, sj = np.array([6.5, 4.0]), np.array([6.5, 4.0]) + 0.99 * k
+    pos = np.array([ri, rj, si, sj])
+    c = np.array([ci, cj, ci, cj])
+    vel = c.copy()
+    vel[:, 0] += gamma * (pos[:, 1] - L / 2)
+    sim = make(pos, vel, L=L, gamma=gamma, offset=offset, e=e)
+    sim.run_steps(1)
+    dc = peculiar(sim, L, gamma) - c
+    assert sim.collisions == 2
+    np.testing.assert_allclose(dc[0], dc[2], atol=1e-12)
+    np.testing.assert_allclose(dc[1], dc[3], atol=1e-12)
+
+
+def test_deterministic_across_thread_counts():
+    """Large enough for the parallel paths (flight and search): 1 and 2 threads bitwise equal."""
+    runs = []
+    for threads in (1, 2, 2):
+        sim = _core.Simulation(area_fraction=0.3, restitution=0.5, box_length=180.0, seed=5,
+                               threads=threads)
+        sim.run_steps(150)
+        runs.append((sim.positions(), sim.velocities(), sim.take_batch()))
+    for pos, vel, batch in runs[1:]:
+        assert np.array_equal(pos, runs[0][0]) and np.array_equal(vel, runs[0][1])
+        assert batch == runs[0][2]
+
+
+def test_simulate_is_deterministic_across_thread_counts():
+    a = gs.simulate(nu=0.3, e=0.5, L=20.82, seed=2, collisions_per_disk=40, threads=1)
+    b = gs.simulate(nu=0.3, e=0.5, L=20.82, seed=2, collisions_per_disk=40, threads=2)
+    assert np.array_equal(a.stress.kinetic, b.stress.kinetic)
+    assert np.array_equal(a.stress.collisional, b.stress.collisional)
+    assert np.array_equal(a.positions, b.positions)
+
+
+def test_offset_stays_wrapped_and_snapshots_land_on_zero():
+    sim = _core.Simulation(area_fraction=0.3, restitution=0.5, box_length=10.0, seed=1)
+    sim.run_steps(5000)
+    b = sim.take_batch()
+    assert 0.0 <= sim.offset < 10.0
+    # The stepper lands on every zero of the offset: one per unit of strain.
+    assert b["zero_offset_instants"] == math.floor(sim.time + 1e-12)
+
+
+def test_uniform_shear_of_a_lattice_has_no_kinetic_stress():
+    """Disks moving exactly with the imposed profile and never touching: zero kinetic stress."""
+    L = 12.0
+    xs, ys = np.meshgrid(np.arange(0.5, L, 2.0), np.arange(0.5, L, 2.0))
+    pos = np.column_stack([xs.ravel(), ys.ravel()])
+    vel = np.zeros_like(pos)
+    vel[:, 0] = pos[:, 1] - L / 2
+    sim = make(pos, vel, L=L)
+    sim.run_steps(10)
+    b = sim.take_batch()
+    assert b["collisions"] == 0
+    assert max(abs(x) for x in b["kinetic"]) < 1e-20
