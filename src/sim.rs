@@ -20,6 +20,11 @@ const PARALLEL_MIN_DISKS: usize = 8192;
 
 /// Per-chunk sums of the free flight: sum C_x^2, C_x C_y, C_y^2 and the largest |C|^2.
 type FlightSums = [f64; 4];
+/// One chunk of the free-flight pass: ((x, y), (u, v)) and its partial sums.
+type FlightChunk<'a> = (
+    ((&'a mut [f64], &'a mut [f64]), (&'a mut [f64], &'a mut [f64])),
+    &'a mut FlightSums,
+);
 
 pub struct Simulation<L: ContactLaw = Smooth> {
     params: Params,
@@ -191,8 +196,8 @@ impl<L: ContactLaw> Simulation<L> {
         let b = &mut self.batch;
         b.duration += dt;
         b.steps += 1;
-        for k in 0..3 {
-            b.kinetic[k] += dt * flight[k];
+        for (k, f) in b.kinetic.iter_mut().zip(flight) {
+            *k += dt * f;
         }
         b.collisions.add(&sums);
         b.dt_min = b.dt_min.min(dt);
@@ -209,10 +214,7 @@ impl<L: ContactLaw> Simulation<L> {
     fn free_flight(&mut self, dt: f64) -> Result<FlightSums> {
         let le = &self.cell;
         let s = &mut self.state;
-        let fly = |(((x, y), (u, v)), part): (
-            ((&mut [f64], &mut [f64]), (&mut [f64], &mut [f64])),
-            &mut FlightSums,
-        )| {
+        let fly = |(((x, y), (u, v)), part): FlightChunk<'_>| {
             let mut acc = [0.0; 4];
             for k in 0..x.len() {
                 let cx = u[k] - le.stream_velocity(y[k] + 0.5 * dt * v[k]);

@@ -1,14 +1,12 @@
 """The public API: validation of every parameter, the shape of results, the run protocol."""
 
 import math
-import warnings
 
+import granshear as gs
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-import granshear as gs
 
 
 @pytest.mark.parametrize(
@@ -127,7 +125,7 @@ def test_elastic_shear_reports_no_steady_state():
     assert "NOT STEADY" in r.summary()
     # Heating without bound: every period hotter than the one before.
     temps = [p.temperature for p in r.periods]
-    assert all(b > a for a, b in zip(temps, temps[1:]))
+    assert all(b > a for a, b in zip(temps, temps[1:], strict=False))
     assert np.all(np.isfinite(r.stress.total))
 
 

@@ -21,7 +21,7 @@ Equation labels (A), (B), (D1), (D2), (E1), (E2) and the section numbers refer t
 """
 
 # Symbols follow THEORY.md (K, T, G = nu g0, T11), not PEP 8 case rules.
-# ruff: noqa: N802, N803, N806
+
 
 from __future__ import annotations
 
@@ -508,8 +508,8 @@ def dilute(*, e, nu, g0="henderson"):
     kappa = kappa[inverse].reshape(e.shape + (3,))
     G = (nu * g)[..., None]
     # Dissipation, (1 - e^2) nu^2 g0 / (2 pi) int M3; M3 scales as K^(3/2) at mu = 0.
-    gamma_d = (1.0 - e**2) / (2.0 * np.pi * nu * g**2) * m3[inverse].reshape(e.shape)
-    return _result("dilute", nu, e, g, kappa / G**2, kappa / (nu * g**2)[..., None], gamma_d)
+    dissipation = (1.0 - e**2) / (2.0 * np.pi * nu * g**2) * m3[inverse].reshape(e.shape)
+    return _result("dilute", nu, e, g, kappa / G**2, kappa / (nu * g**2)[..., None], dissipation)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -573,9 +573,9 @@ def dense(*, nu, e, g0="henderson"):
     tau = ((1.0 + e_unique[:, None]) / np.pi * i.stress)[inverse].reshape(shape + (3,))
     # Dissipation (1 - e^2) nu^2 g0 / (2 pi) int M3
     m3 = i.m3[inverse].reshape(shape)
-    gamma_d = (1.0 - e**2) * nu**2 * g / (2.0 * np.pi) * m3
+    dissipation = (1.0 - e**2) * nu**2 * g / (2.0 * np.pi) * m3
     stress = (nu**2 * g)[..., None] * tau
-    return _result("dense", nu, e, g, K[inverse].reshape(shape + (3,)), stress, gamma_d)
+    return _result("dense", nu, e, g, K[inverse].reshape(shape + (3,)), stress, dissipation)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -651,7 +651,7 @@ def full(*, nu, e, g0="henderson"):
     K_pt = per_point(K)
     kinetic = nu[..., None] * K_pt
     collisional = ((1.0 + e) * nu**2 * g / np.pi)[..., None] * per_point(i.stress)
-    gamma_d = (1.0 - e**2) * nu**2 * g / (2.0 * np.pi) * per_point(i.m3)
+    dissipation = (1.0 - e**2) * nu**2 * g / (2.0 * np.pi) * per_point(i.m3)
     return _result(
         "full",
         nu,
@@ -659,7 +659,7 @@ def full(*, nu, e, g0="henderson"):
         g,
         K_pt,
         kinetic + collisional,
-        gamma_d,
+        dissipation,
         kinetic=kinetic,
         collisional=collisional,
     )

@@ -72,7 +72,7 @@ def format_table(rows: list[dict[str, Any]]) -> str:
              "-" * 60]
     for r in rows:
         lines.append(f"{r['nu']:>5} {r['e']:>4} {r['quantity']:>10} "
-                     f"{r['ours']:>8.3f} ± {r['sem']:<5.3f} {r['paper']:>7.3f} "
+                     f"{r['ours']:>8.4f} ± {r['sem']:<6.4f} {r['paper']:>7.3f} "
                      f"{100 * r['rel_diff']:>+8.1f}%  {'yes' if r['agrees'] else 'NO'}")
     n_ok = sum(r["agrees"] for r in rows)
     lines.append(f"{n_ok} of {len(rows)} values agree (within 10% or twice the combined "

@@ -16,7 +16,7 @@ else on a new :class:`matplotlib.figure.Figure` (not managed by pyplot), and ret
 """
 
 # L (cell side) and T11 follow the paper's notation, not PEP 8 case rules.
-# ruff: noqa: N802, N803, N806
+
 
 from __future__ import annotations
 
@@ -167,9 +167,9 @@ def stresses_vs_e(data, *, nu, kind, L=None, theory=True, ax=None):
     for marker, (L_d, group) in zip(cycle(_MARKERS), avg.groupby("L")):
         for name, _, _, label, color in _STRESS:
             ax.errorbar(
-                group["e"],
-                group[name],
-                yerr=group[f"{name}_err"],
+                group["e"].to_numpy(),
+                group[name].to_numpy(),
+                yerr=group[f"{name}_err"].to_numpy(),
                 fmt=marker,
                 color=color,
                 mfc="none",
@@ -217,9 +217,9 @@ def anisotropy_vs_e(data, *, nu=None, theory=True, ax=None):
     for marker, ((nu_run, L_d), group) in zip(cycle(_MARKERS), avg.groupby(["nu", "L"])):
         for name, label, color in _ANISOTROPY:
             ax.errorbar(
-                group["e"],
-                group[name],
-                yerr=group[f"{name}_err"],
+                group["e"].to_numpy(),
+                group[name].to_numpy(),
+                yerr=group[f"{name}_err"].to_numpy(),
                 fmt=marker,
                 color=color,
                 mfc="none",
@@ -267,7 +267,7 @@ def excursion_vs_L(data, *, nu, kind, ax=None):
         for name, _, _, label, color in _STRESS:
             ref = reference[name][rows]
             ax.errorbar(
-                group["L"],
+                group["L"].to_numpy(),
                 group[name].to_numpy() / ref - 1.0,
                 yerr=group[f"{name}_err"].to_numpy() / np.abs(ref),
                 fmt=f"{marker}-",
@@ -276,7 +276,12 @@ def excursion_vs_L(data, *, nu, kind, ax=None):
                 lw=0.8,
                 label=f"{label}, e = {e:g}",
             )
-    ax.set_xscale("log")
+    from matplotlib.ticker import NullLocator
+
+    ax.set_xscale("log")  # the classic cells double in size: 21, 42, 83, 167
+    cells = np.unique(avg["L"].to_numpy())
+    ax.set_xticks(cells, [f"{c:.0f}" for c in cells])
+    ax.xaxis.set_minor_locator(NullLocator())
     ax.set_xlabel("cell size $L/d$")
     ax.set_ylabel(f"(sim $-$ {limit_name} theory) / theory")
     ax.set_title(f"{kind} stresses, $\\nu$ = {nu:g}")

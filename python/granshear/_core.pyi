@@ -1,0 +1,62 @@
+"""Type stubs of the Rust extension. The wrapper (`granshear.simulate`) is the documented API."""
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+BUILD_PROFILE: str
+
+class Simulation:
+    def __init__(
+        self,
+        *,
+        area_fraction: float,
+        restitution: float,
+        box_length: float,
+        shear_rate: float = 1.0,
+        seed: int = 0,
+        tolerance: float | None = None,
+        overlap_rule: str = "all",
+        dt_floor: float = 0.1,
+        initial_fluctuation: float = 0.1,
+        threads: int | None = None,
+        positions: npt.NDArray[np.float64] | None = None,
+        velocities: npt.NDArray[np.float64] | None = None,
+        offset: float = 0.0,
+    ) -> None: ...
+    def run_collisions(self, collisions: int, max_steps: int = ...) -> bool: ...
+    def run_steps(self, steps: int) -> None: ...
+    def take_batch(self) -> dict[str, Any]: ...
+    def take_dt_history(self) -> npt.NDArray[np.float64]: ...
+    def positions(self) -> npt.NDArray[np.float64]: ...
+    def velocities(self) -> npt.NDArray[np.float64]: ...
+    def peculiar_momentum(self) -> tuple[float, float]: ...
+    def peculiar_energy(self) -> float: ...
+    @property
+    def n_disks(self) -> int: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def collisions(self) -> int: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def offset(self) -> float: ...
+    @property
+    def threads(self) -> int: ...
+    @property
+    def controller_counts(self) -> tuple[int, int, int]: ...
+
+def check_scene(
+    *,
+    area_fraction: float,
+    restitution: float,
+    box_length: float,
+    shear_rate: float = 1.0,
+    tolerance: float | None = None,
+    dt_floor: float = 0.1,
+) -> tuple[int, float, float]: ...
