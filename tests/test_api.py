@@ -2,11 +2,12 @@
 
 import math
 
-import granshear as gs
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
+import granshear as gs
 
 
 @pytest.mark.parametrize(

@@ -3,12 +3,13 @@ outcomes, the sliding boundary, determinism."""
 
 import math
 
-import granshear as gs
 import numpy as np
 import pytest
-from granshear import _core
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
+import granshear as gs
+from granshear import _core
 
 
 def make(positions, velocities, *, L=10.0, e=0.5, gamma=1.0, offset=0.0, threads=1):

@@ -4,9 +4,10 @@ import dataclasses
 
 import numpy as np
 import pytest
-from granshear import theory
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
+from granshear import theory
 
 # THEORY.md section 3: e, kappa11, kappa12, kappa22, <uu>/tr, <vv>/tr, -<uv>/tr
 DILUTE_TABLE = [

@@ -3,6 +3,7 @@
 CI runs every row with 3 seeds; ``pytest -m validate`` runs 8 seeds per row."""
 
 import pytest
+
 from granshear import validate
 
 

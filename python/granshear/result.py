@@ -190,5 +190,12 @@ class Result:
         d.update({f"controller_{k}": v for k, v in self.controller.items()})
         return d
 
+    def theory(self, *, g0: str = "henderson"):
+        """The kinetic theory beside these stresses: dilute for the kinetic part, dense for the
+        collisional part, and the full theory for both (see :mod:`granshear.comparison`)."""
+        from .comparison import compare_with_theory
+
+        return compare_with_theory(self, g0=g0)
+
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=2)

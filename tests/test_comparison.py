@@ -1,0 +1,38 @@
+"""Result.theory(): the applicable kinetic theory beside the simulation."""
+
+import numpy as np
+import pytest
+
+import granshear as gs
+from granshear import theory
+
+
+@pytest.fixture(scope="module")
+def dilute_run():
+    return gs.simulate(nu=0.1, e=0.5, L=20.82, seed=1, collisions_per_disk=300)
+
+
+def test_dilute_run_compares_with_dilute_and_full_theory(dilute_run):
+    cmp = dilute_run.theory()
+    names = {(r["theory"], r["part"]) for r in cmp.rows}
+    assert names == {("dilute", "kinetic"), ("full", "kinetic"), ("full", "collisional"),
+                     ("full", "total")}
+    pred = theory.dilute(e=0.5, nu=dilute_run.nu).stress
+    row = next(r for r in cmp.rows if r["theory"] == "dilute" and r["component"] == "T22")
+    assert row["predicted"] == pytest.approx(pred[1, 1])
+    assert row["simulated"] == dilute_run.stress.kinetic[1, 1]
+    assert row["rel_diff"] == pytest.approx(row["simulated"] / row["predicted"] - 1)
+    # Hopkins & Louge: the dilute theory describes small dilute cells (within ~15% here).
+    dil = [r for r in cmp.rows if r["theory"] == "dilute"]
+    assert all(abs(r["rel_diff"]) < 0.15 for r in dil), cmp.table()
+    assert "dilute" in cmp.table()
+
+
+def test_dense_run_uses_the_dense_limit():
+    r = gs.simulate(nu=0.6, e=0.9, L=20.82, seed=1, collisions_per_disk=200)
+    cmp = r.theory()
+    dense = [x for x in cmp.rows if x["theory"] == "dense"]
+    assert len(dense) == 3 and not any(x["theory"] == "dilute" for x in cmp.rows)
+    # At e = 0.9 the dense theory is within ~25% of the collisional stresses (HL91, Table I).
+    assert all(abs(x["rel_diff"]) < 0.3 for x in dense), cmp.table()
+    assert np.isfinite([x["predicted"] for x in cmp.rows]).all()
