@@ -2,7 +2,7 @@
 
 /// A square periodic cell of side `box_length` whose image rows above and below slide at
 /// `+/- shear_rate * box_length` in x. The offset D is kept wrapped in [0, L).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LeesEdwards {
     /// Side L of the square cell, in d.
     pub box_length: f64,

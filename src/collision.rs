@@ -5,7 +5,7 @@ use crate::cells::Contact;
 use crate::state::DiskState;
 
 /// What the collisions of one step (or of a batch of steps) add up to.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct CollisionSums {
     /// Collisions executed.
     pub count: u64,

@@ -7,7 +7,7 @@ use crate::params::{OverlapRule, Params};
 /// Fastest relative displacement per step, in d, that the safety cap allows.
 const MAX_STEP_DISPLACEMENT: f64 = 0.5;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct DtController {
     /// The present step.
     pub dt: f64,

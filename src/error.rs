@@ -22,6 +22,8 @@ pub enum Error {
     },
     #[error("non-finite position or velocity for disk {disk} at step {step}")]
     NonFinite { step: u64, disk: usize },
+    #[error("checkpoint cannot be read: {0}")]
+    Checkpoint(String),
 }
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;

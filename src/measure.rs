@@ -3,7 +3,7 @@
 
 use crate::collision::CollisionSums;
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BatchStats {
     /// Simulated time covered.
     pub duration: f64,

@@ -9,7 +9,7 @@ pub const CLOSE_PACKING: f64 = 0.906_899_682_117_108_9;
 pub const MAX_DISKS: usize = 50_000_000;
 
 /// Which detected collisions the step controller averages the overlap over (SPEC section 4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum OverlapRule {
     /// Every detected collision, repeat contacts included (the paper's literal rule).
     All,
@@ -18,7 +18,7 @@ pub enum OverlapRule {
 }
 
 /// Everything that defines a run of the overlap method. Lengths in d, masses in m.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Params {
     /// Area fraction nu of the disks (the requested one; the real one follows from `n_disks`).
     pub area_fraction: f64,

@@ -22,9 +22,48 @@ const PARALLEL_MIN_DISKS: usize = 8192;
 type FlightSums = [f64; 4];
 /// One chunk of the free-flight pass: ((x, y), (u, v)) and its partial sums.
 type FlightChunk<'a> = (
-    ((&'a mut [f64], &'a mut [f64]), (&'a mut [f64], &'a mut [f64])),
+    (
+        (&'a mut [f64], &'a mut [f64]),
+        (&'a mut [f64], &'a mut [f64]),
+    ),
     &'a mut FlightSums,
 );
+
+/// Everything a run needs to go on bit for bit: the state, the clock, the controller and the
+/// open batch (the cell grid and the flight partials are scratch and are rebuilt).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct Checkpoint {
+    pub params: Params,
+    pub cell: LeesEdwards,
+    pub state: DiskState,
+    pub controller: DtController,
+    pub time: f64,
+    pub steps: u64,
+    pub total_collisions: u64,
+    pub batch: BatchStats,
+}
+
+impl Checkpoint {
+    const MAGIC: &'static [u8; 8] = b"GSHRcp01";
+
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Self::MAGIC.to_vec();
+        out.extend(postcard::to_stdvec(self).expect("plain data serializes"));
+        out
+    }
+
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
+        let body = bytes
+            .strip_prefix(Self::MAGIC.as_slice())
+            .ok_or_else(|| Error::Checkpoint("not a granshear core state (bad magic)".into()))?;
+        let (cp, rest): (Self, _) =
+            postcard::take_from_bytes(body).map_err(|e| Error::Checkpoint(e.to_string()))?;
+        if !rest.is_empty() {
+            return Err(Error::Checkpoint(format!("{} trailing bytes", rest.len())));
+        }
+        Ok(cp)
+    }
+}
 
 pub struct Simulation<L: ContactLaw = Smooth> {
     params: Params,
@@ -97,6 +136,35 @@ impl<L: ContactLaw> Simulation<L> {
             total_collisions: 0,
             batch: BatchStats::default(),
         })
+    }
+
+    /// The state to continue from later.
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            params: self.params.clone(),
+            cell: self.cell.clone(),
+            state: self.state.clone(),
+            controller: self.controller.clone(),
+            time: self.time,
+            steps: self.steps,
+            total_collisions: self.total_collisions,
+            batch: self.batch,
+        }
+    }
+
+    /// Continue from a checkpoint, with the contact law of its scene.
+    pub fn from_checkpoint(cp: Checkpoint, law: L) -> Result<Self> {
+        let n = cp.state.len();
+        let mut sim = Self::with_state(cp.params, law, cp.state, cp.cell.offset)?;
+        if sim.state.len() != n || sim.cell != cp.cell {
+            return Err(Error::Checkpoint("state does not fit its cell".into()));
+        }
+        sim.controller = cp.controller;
+        sim.time = cp.time;
+        sim.steps = cp.steps;
+        sim.total_collisions = cp.total_collisions;
+        sim.batch = cp.batch;
+        Ok(sim)
     }
 
     pub fn params(&self) -> &Params {

@@ -1,6 +1,6 @@
 //! Disk state as a structure of arrays (f64). Velocities are lab-frame.
 
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct DiskState {
     pub x: Vec<f64>,
     pub y: Vec<f64>,

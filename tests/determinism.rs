@@ -4,7 +4,10 @@
 use granshear::{Params, Simulation};
 
 fn run(threads: usize, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, u64) {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     let mut p = Params::new(0.3, 0.5, 180.0);
     p.seed = seed;
     let mut sim = Simulation::new(p).unwrap();
@@ -27,6 +30,9 @@ fn peculiar_momentum_is_conserved_over_a_long_run() {
     let scale: f64 = sim.state.v.iter().map(|v| v.abs()).sum();
     sim.run_steps(20_000).unwrap();
     let p = sim.peculiar_momentum();
-    assert!(p[0].abs() < 1e-12 * scale * 100.0 && p[1].abs() < 1e-12 * scale * 100.0, "{p:?}");
+    assert!(
+        p[0].abs() < 1e-12 * scale * 100.0 && p[1].abs() < 1e-12 * scale * 100.0,
+        "{p:?}"
+    );
     assert!(sim.total_collisions() > 10_000);
 }

@@ -8,13 +8,14 @@ The quick path is one call::
 """
 
 from ._core import __version__
-from .errors import NoSteadyStateWarning, ParameterError, SimulationError
+from .errors import CheckpointError, NoSteadyStateWarning, ParameterError, SimulationError
 from .result import Period, Result, Stress
-from .run import simulate
+from .run import resume, simulate
 from .scene import CLASSIC_L, Scene
 
 __all__ = [
     "CLASSIC_L",
+    "CheckpointError",
     "NoSteadyStateWarning",
     "ParameterError",
     "Period",
@@ -23,5 +24,6 @@ __all__ = [
     "SimulationError",
     "Stress",
     "__version__",
+    "resume",
     "simulate",
 ]

@@ -9,5 +9,9 @@ class SimulationError(RuntimeError):
     """The simulation reached a state it cannot continue from (for example a non-finite value)."""
 
 
+class CheckpointError(ValueError):
+    """A checkpoint file is truncated, corrupt or does not match what it is resumed with."""
+
+
 class NoSteadyStateWarning(UserWarning):
     """The run did not reach a steady state; its stresses are those of the last period."""

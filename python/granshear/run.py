@@ -9,20 +9,24 @@ mark the steady state; the next period is the measured one.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import os
 import sys
 import time
 import warnings
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from . import _core
-from .errors import NoSteadyStateWarning, ParameterError
+from .checkpoint import read_checkpoint, write_checkpoint
+from .errors import CheckpointError, NoSteadyStateWarning, ParameterError
 from .result import Period, Result, Stress, _frozen
 from .scene import Scene
 
-__all__ = ["simulate", "BATCHES", "STEADY_RTOL"]
+__all__ = ["simulate", "resume", "BATCHES", "STEADY_RTOL"]
 
 BATCHES = 10
 STEADY_RTOL = 0.05
@@ -91,6 +95,8 @@ def simulate(
     max_periods: int = 6,
     threads: int | None = None,
     progress: bool | None = None,
+    checkpoint: str | os.PathLike | None = None,
+    checkpoint_every: float = 60.0,
     **scene_kwargs: Any,
 ) -> Result:
     """Run a scene to its steady state and measure its stresses.
@@ -109,6 +115,12 @@ def simulate(
         Worker threads (default: all cores). Results do not depend on it, bit for bit.
     progress : bool, optional
         Show a tqdm bar; by default only when stderr is a terminal.
+    checkpoint : path, optional
+        Write the run's state here every ``checkpoint_every`` seconds of wall time, at the end
+        of every period and on Ctrl-C; :func:`resume` finishes it, bit for bit as if it had
+        never stopped.
+    checkpoint_every : float
+        Seconds of wall time between checkpoints, > 0.
 
     Returns
     -------
@@ -131,95 +143,185 @@ def simulate(
     max_periods = _check_int("max_periods", max_periods, 2, 1000)
     if threads is not None:
         threads = _check_int("threads", threads, 1, 1024)
-    if progress is None:
-        progress = sys.stderr.isatty()
-
-    t0 = time.perf_counter()
+    if not (isinstance(checkpoint_every, (int, float)) and checkpoint_every > 0):
+        raise ParameterError(f"checkpoint_every = {checkpoint_every} is out of range: > 0 s")
     sim = _core.Simulation(threads=threads, **scene.core_kwargs())
-    n = sim.n_disks
-    per_batch = max(1, math.ceil(cpd * n / 2 / BATCHES))
-    # T* = T / (rho d^2 gamma^2), rho = 4/pi: the sums over area L^2 times pi / 4.
-    scale = math.pi / 4.0 / (scene.L**2 * scene.gamma**2)
+    state = _RunState(scene_fields=_scene_fields(scene), collisions_per_disk=cpd,
+                      max_periods=max_periods,
+                      per_batch=max(1, math.ceil(cpd * sim.n_disks / 2 / BATCHES)))
+    return _Run(scene, sim, state, checkpoint, float(checkpoint_every), progress).execute()
 
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
 
-        bar = tqdm(total=max_periods * BATCHES, unit="batch", desc="granshear", leave=False)
+def resume(path: str | os.PathLike, *, threads: int | None = None,
+           progress: bool | None = None, checkpoint_every: float = 60.0) -> Result:
+    """Finish the run saved in checkpoint ``path`` and return its :class:`Result`.
 
-    periods: list[Period] = []
-    period_batches: list[list[dict]] = []
-    dt_history = []
-    steady_at: int | None = None
+    The checkpoint goes on being updated at ``path``. Raises ``CheckpointError`` for a file that
+    is truncated, corrupt, of another format or whose parts do not match.
+    """
+    meta, core = read_checkpoint(path)
     try:
-        for p in range(1, max_periods + 1):
+        scene = Scene(**meta["scene"])
+        state = _RunState(**meta["run"])
+    except (KeyError, TypeError, ValueError) as err:
+        raise CheckpointError(f"{path}: the run's description does not parse ({err})") from err
+    sim = _core.Simulation.from_checkpoint(core, threads=threads)
+    if sim.n_disks != scene.n_disks or state.scene_fields != meta["scene"]:
+        raise CheckpointError(f"{path}: the core state does not belong to its scene")
+    return _Run(scene, sim, state, path, float(checkpoint_every), progress).execute()
+
+
+def _scene_fields(scene: Scene) -> dict[str, Any]:
+    return {f.name: getattr(scene, f.name) for f in dataclasses.fields(scene) if f.init}
+
+
+@dataclass
+class _RunState:
+    """The protocol's progress: everything a checkpoint needs besides the core state."""
+
+    scene_fields: dict[str, Any]
+    collisions_per_disk: int
+    max_periods: int
+    per_batch: int
+    periods: list[list[dict]] = field(default_factory=list)
+    current: list[dict] = field(default_factory=list)
+    period_walls: list[float] = field(default_factory=list)
+    dt_history: list[list[float]] = field(default_factory=list)
+    steady_at: int | None = None
+    wall_before: float = 0.0
+    done: bool = False
+
+
+class _Run:
+    """Drives the core through the protocol; can stop at any chunk and go on from a checkpoint."""
+
+    def __init__(self, scene: Scene, sim: Any, state: _RunState,
+                 checkpoint: str | os.PathLike | None, every: float,
+                 progress: bool | None) -> None:
+        self.scene, self.sim, self.state = scene, sim, state
+        self.path, self.every = checkpoint, every
+        self.progress = sys.stderr.isatty() if progress is None else progress
+        self.t0 = time.perf_counter()
+        self.last_save = self.t0
+        # About a tenth of a second of stepping between two looks at the clock.
+        self.chunk = max(1, 5_000_000 // sim.n_disks)
+
+    def wall(self) -> float:
+        return self.state.wall_before + time.perf_counter() - self.t0
+
+    def save(self) -> None:
+        if self.path is None:
+            return
+        st = dataclasses.replace(self.state, wall_before=self.wall())
+        write_checkpoint(self.path, {"scene": st.scene_fields, "run": dataclasses.asdict(st),
+                                     "version": _core.__version__},
+                         self.sim.checkpoint_bytes())
+        self.last_save = time.perf_counter()
+
+    def execute(self) -> Result:
+        bar = None
+        if self.progress:
+            from tqdm.auto import tqdm
+
+            bar = tqdm(total=self.state.max_periods * BATCHES, unit="batch", desc="granshear",
+                       leave=False, initial=len(self.state.periods) * BATCHES
+                       + len(self.state.current))
+        try:
+            self._loop(bar)
+        except KeyboardInterrupt:
+            self.save()
+            raise
+        finally:
+            if bar is not None:
+                bar.close()
+        self.save()
+        return self._result()
+
+    def _loop(self, bar: Any) -> None:
+        st, sim, n = self.state, self.sim, self.sim.n_disks
+        tp = time.perf_counter()
+        while not st.done:
+            while not sim.run_collisions(st.per_batch, self.chunk):
+                if time.perf_counter() - self.last_save >= self.every:
+                    self.save()
+            st.current.append(sim.take_batch())
+            st.dt_history.extend(sim.take_dt_history().tolist())
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(period=len(st.periods) + 1,
+                                collisions_per_disk=2 * sim.collisions // n)
+            if len(st.current) < BATCHES:
+                continue
+            st.periods.append(st.current)
+            st.current = []
+            st.period_walls.append(time.perf_counter() - tp)
             tp = time.perf_counter()
-            batches = []
-            for _ in range(BATCHES):
-                sim.run_collisions(per_batch)
-                batches.append(sim.take_batch())
-                dt_history.append(sim.take_dt_history())
-                if bar is not None:
-                    bar.update(1)
-                    bar.set_postfix(period=p, collisions_per_disk=2 * sim.collisions // n)
-            period_batches.append(batches)
-            periods.append(_period(p, batches, scale, n, scene.gamma, time.perf_counter() - tp))
-            if steady_at is not None:
-                break  # this was the measured period
-            if scene.steady_possible and p >= 2 and _agree(periods[-1].stress, periods[-2].stress):
-                steady_at = p
-                if p == max_periods:
-                    break
-    finally:
-        if bar is not None:
-            bar.close()
+            p = len(st.periods)
+            if st.steady_at is not None:
+                st.done = True  # this was the measured period
+            else:
+                if self.scene.steady_possible and p >= 2 and _agree(*self._last_two()):
+                    st.steady_at = p
+                st.done = p == st.max_periods
+            self.save()
 
-    if not scene.steady_possible:
-        steady, reason = False, "e = 1: nothing dissipates the viscous heating, no steady state"
-    elif steady_at is None:
-        steady, reason = False, f"no two successive periods agreed in {max_periods} periods"
-    else:
-        steady, reason = True, f"periods {steady_at - 1} and {steady_at} agree"
-    if not steady:
-        warnings.warn(f"{scene}: {reason}", NoSteadyStateWarning, stacklevel=2)
+    def _last_two(self) -> tuple[Stress, Stress]:
+        scale = self._scale()
+        return _stress(self.state.periods[-1], scale), _stress(self.state.periods[-2], scale)
 
-    batches = period_batches[-1]
-    tot = _sum_batches(batches)
-    kin_time = np.array([b["kinetic"] for b in batches])
-    temps = (kin_time[:, 0] + kin_time[:, 2]) / (2 * n * np.array([b["duration"] for b in batches]))
-    temp_scale = 1.0 / scene.gamma**2
-    kxx, kxy, kyy = tot["kinetic"]
-    tr = kxx + kyy
-    hist = [h for h in dt_history if len(h)]
-    all_b = [b for pb in period_batches for b in pb]
-    return Result(
-        scene=scene,
-        stress=periods[-1].stress,
-        periods=tuple(periods),
-        temperature=float(periods[-1].temperature),
-        temperature_err=float(temps.std(ddof=1) / math.sqrt(len(temps)) * temp_scale),
-        anisotropy={"uu": float(kxx / tr), "vv": float(kyy / tr), "uv": float(-kxy / tr)},
-        steps=int(sum(b["steps"] for b in all_b)),
-        collisions=int(sim.collisions),
-        collisions_per_disk=2.0 * tot["collisions"] / n,
-        steps_per_collision=tot["steps"] * n / (2.0 * tot["collisions"]),
-        mean_overlap=tot["overlap_all"] / tot["collisions"],
-        mean_overlap_first=tot["overlap_first"] / max(tot["first_contacts"], 1),
-        max_overlap=float(tot["overlap_max"]),
-        repeat_fraction=1.0 - tot["first_contacts"] / tot["collisions"],
-        steady=steady,
-        steady_reason=reason,
-        measured_period=len(periods),
-        wall_time=time.perf_counter() - t0,
-        threads=sim.threads,
-        dt_history=_frozen(np.concatenate(hist) if hist else np.zeros((0, 2))),
-        controller=dict(zip(("retunes", "floor_bound", "cap_bound"), sim.controller_counts,
-                            strict=True)),
-        positions=_frozen(sim.positions()),
-        velocities=_frozen(sim.velocities()),
-        meta={"version": _core.__version__, "build": _core.BUILD_PROFILE,
-              "collisions_per_disk_per_period": cpd, "batches": BATCHES},
-    )
+    def _scale(self) -> float:
+        # T* = T / (rho d^2 gamma^2), rho = 4/pi: the sums over area L^2 times pi / 4.
+        return math.pi / 4.0 / (self.scene.L**2 * self.scene.gamma**2)
+
+    def _result(self) -> Result:
+        scene, st, sim, n = self.scene, self.state, self.sim, self.sim.n_disks
+        scale = self._scale()
+        periods = [_period(i + 1, b, scale, n, scene.gamma, w)
+                   for i, (b, w) in enumerate(zip(st.periods, st.period_walls, strict=True))]
+        if not scene.steady_possible:
+            steady, reason = False, "e = 1: nothing dissipates the viscous heating, no steady state"
+        elif st.steady_at is None:
+            steady, reason = False, f"no two successive periods agreed in {st.max_periods} periods"
+        else:
+            steady, reason = True, f"periods {st.steady_at - 1} and {st.steady_at} agree"
+        if not steady:
+            warnings.warn(f"{scene}: {reason}", NoSteadyStateWarning, stacklevel=3)
+        batches = st.periods[-1]
+        tot = _sum_batches(batches)
+        kin_time = np.array([b["kinetic"] for b in batches])
+        temps = (kin_time[:, 0] + kin_time[:, 2]) / (
+            2 * n * np.array([b["duration"] for b in batches]))
+        kxx, kxy, kyy = tot["kinetic"]
+        tr = kxx + kyy
+        all_b = [b for pb in st.periods for b in pb]
+        return Result(
+            scene=scene,
+            stress=periods[-1].stress,
+            periods=tuple(periods),
+            temperature=float(periods[-1].temperature),
+            temperature_err=float(temps.std(ddof=1) / math.sqrt(len(temps)) / scene.gamma**2),
+            anisotropy={"uu": float(kxx / tr), "vv": float(kyy / tr), "uv": float(-kxy / tr)},
+            steps=int(sum(b["steps"] for b in all_b)),
+            collisions=int(sim.collisions),
+            collisions_per_disk=2.0 * tot["collisions"] / n,
+            steps_per_collision=tot["steps"] * n / (2.0 * tot["collisions"]),
+            mean_overlap=tot["overlap_all"] / tot["collisions"],
+            mean_overlap_first=tot["overlap_first"] / max(tot["first_contacts"], 1),
+            max_overlap=float(tot["overlap_max"]),
+            repeat_fraction=1.0 - tot["first_contacts"] / tot["collisions"],
+            steady=steady,
+            steady_reason=reason,
+            measured_period=len(periods),
+            wall_time=self.wall(),
+            threads=sim.threads,
+            dt_history=_frozen(np.array(st.dt_history, dtype=float).reshape(-1, 2)),
+            controller=dict(zip(("retunes", "floor_bound", "cap_bound"), sim.controller_counts,
+                                strict=True)),
+            positions=_frozen(sim.positions()),
+            velocities=_frozen(sim.velocities()),
+            meta={"version": _core.__version__, "build": _core.BUILD_PROFILE,
+                  "collisions_per_disk_per_period": st.collisions_per_disk, "batches": BATCHES},
+        )
 
 
 def _period(index: int, batches: list[dict], scale: float, n: int, gamma: float,

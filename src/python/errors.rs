@@ -7,11 +7,13 @@ use pyo3::PyErr;
 
 import_exception!(granshear.errors, ParameterError);
 import_exception!(granshear.errors, SimulationError);
+import_exception!(granshear.errors, CheckpointError);
 
 pub fn to_pyerr(err: Error) -> PyErr {
     let msg = err.to_string();
     match err {
         Error::InvalidParameter { .. } | Error::Overpacked { .. } => ParameterError::new_err(msg),
         Error::NonFinite { .. } => SimulationError::new_err(msg),
+        Error::Checkpoint(_) => CheckpointError::new_err(msg),
     }
 }

@@ -5,12 +5,12 @@ use super::errors::to_pyerr;
 use crate::collision::Smooth;
 use crate::measure::BatchStats;
 use crate::params::{OverlapRule, Params};
-use crate::sim::Simulation;
+use crate::sim::{Checkpoint, Simulation};
 use crate::state::DiskState;
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, ToPyArray};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict};
 
 /// Disk-steps per chunk between two checks for Ctrl-C (about 0.05 s).
 const CHUNK_DISK_STEPS: u64 = 2_000_000;
@@ -75,17 +75,7 @@ impl PySimulation {
         params.overlap_rule = overlap_rule;
         params.dt_floor = dt_floor;
         params.initial_fluctuation = initial_fluctuation;
-        let threads =
-            threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-        if threads == 0 || threads > 1024 {
-            return Err(PyValueError::new_err(format!(
-                "threads = {threads} is out of range: 1 <= threads <= 1024"
-            )));
-        }
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
+        let (pool, threads) = make_pool(threads)?;
         let inner = match (
             read_pairs("positions", positions)?,
             read_pairs("velocities", velocities)?,
@@ -104,6 +94,28 @@ impl PySimulation {
             }
         }
         .map_err(to_pyerr)?;
+        Ok(Self {
+            inner,
+            pool,
+            threads,
+        })
+    }
+
+    /// The core state as bytes, to continue bit for bit with `from_checkpoint`.
+    fn checkpoint_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
+        PyBytes::new(py, &self.inner.checkpoint().to_bytes())
+    }
+
+    /// A simulation continued from `checkpoint_bytes()`.
+    #[staticmethod]
+    #[pyo3(signature = (data, *, threads = None))]
+    fn from_checkpoint(data: &[u8], threads: Option<usize>) -> PyResult<Self> {
+        let cp = Checkpoint::from_bytes(data).map_err(to_pyerr)?;
+        let law = Smooth {
+            restitution: cp.params.restitution,
+        };
+        let inner = Simulation::from_checkpoint(cp, law).map_err(to_pyerr)?;
+        let (pool, threads) = make_pool(threads)?;
         Ok(Self {
             inner,
             pool,
@@ -218,6 +230,22 @@ impl PySimulation {
         let c = self.inner.controller();
         (c.retunes, c.floor_bound, c.cap_bound)
     }
+}
+
+/// A rayon pool of `threads` workers (default: every core).
+fn make_pool(threads: Option<usize>) -> PyResult<(rayon::ThreadPool, usize)> {
+    let threads =
+        threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if threads == 0 || threads > 1024 {
+        return Err(PyValueError::new_err(format!(
+            "threads = {threads} is out of range: 1 <= threads <= 1024"
+        )));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| PyValueError::new_err(format!("threads: {e}")))?;
+    Ok((pool, threads))
 }
 
 fn pairs<'py>(py: Python<'py>, a: &[f64], b: &[f64]) -> Bound<'py, PyArray2<f64>> {

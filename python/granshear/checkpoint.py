@@ -1,0 +1,77 @@
+"""Checkpoint files (``.gsc``): the run protocol's state (JSON) and the core's state (bytes).
+
+Layout: the magic line, then two length-prefixed blocks (JSON meta, core bytes), then the
+SHA-256 of everything before it. A file that is truncated, corrupt or of another format version
+raises :class:`~granshear.errors.CheckpointError` before anything of it is used. Writes go to a
+temporary file in the same folder that is then renamed over the target, so a checkpoint on disk
+is always whole.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import struct
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from .errors import CheckpointError
+
+__all__ = ["FORMAT_VERSION", "write_checkpoint", "read_checkpoint"]
+
+MAGIC = b"GRANSHEAR-CHECKPOINT\n"
+FORMAT_VERSION = 1
+_LEN = struct.Struct("<Q")
+
+
+def write_checkpoint(path: str | os.PathLike, meta: dict[str, Any], core: bytes) -> None:
+    """Atomically write ``meta`` (JSON-serialisable) and the core state to ``path``."""
+    path = Path(path)
+    meta = dict(meta, format_version=FORMAT_VERSION)
+    blob = json.dumps(meta).encode()
+    body = MAGIC + _LEN.pack(len(blob)) + blob + _LEN.pack(len(core)) + core
+    data = body + hashlib.sha256(body).digest()
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent or ".")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def read_checkpoint(path: str | os.PathLike) -> tuple[dict[str, Any], bytes]:
+    """Read and verify a checkpoint; returns (meta, core bytes)."""
+    try:
+        data = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise
+    except OSError as err:
+        raise CheckpointError(f"{path}: cannot be read ({err})") from err
+    if not data.startswith(MAGIC):
+        raise CheckpointError(f"{path}: not a granshear checkpoint")
+    if len(data) < len(MAGIC) + 2 * _LEN.size + 32:
+        raise CheckpointError(f"{path}: truncated ({len(data)} bytes)")
+    body, digest = data[:-32], data[-32:]
+    if hashlib.sha256(body).digest() != digest:
+        raise CheckpointError(f"{path}: corrupt or truncated (checksum mismatch)")
+    at = len(MAGIC)
+    (n_meta,) = _LEN.unpack_from(body, at)
+    at += _LEN.size
+    meta = json.loads(body[at:at + n_meta])
+    at += n_meta
+    (n_core,) = _LEN.unpack_from(body, at)
+    at += _LEN.size
+    core = body[at:at + n_core]
+    if at + n_core != len(body):
+        raise CheckpointError(f"{path}: block lengths do not add up")
+    if meta.get("format_version") != FORMAT_VERSION:
+        raise CheckpointError(f"{path}: format version {meta.get('format_version')}, this "
+                              f"granshear reads version {FORMAT_VERSION}")
+    return meta, core

@@ -1,0 +1,124 @@
+"""Checkpoints: resumed runs equal uninterrupted ones bit for bit; bad files are refused."""
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import granshear as gs
+
+SCENE = dict(nu=0.3, e=0.5, L=83.27, seed=3)
+RUN = dict(collisions_per_disk=200, max_periods=4, progress=False)
+
+
+@pytest.fixture(scope="module")
+def uninterrupted():
+    r = gs.simulate(**SCENE, **RUN)
+    assert r.wall_time > 1.0  # long enough to be interrupted in the middle
+    return r
+
+
+def interrupted_mid_run(path):
+    from granshear.checkpoint import read_checkpoint
+
+    meta, _ = read_checkpoint(path)
+    return not meta["run"]["done"]
+
+
+def same(a, b):
+    assert np.array_equal(a.stress.kinetic, b.stress.kinetic)
+    assert np.array_equal(a.stress.collisional, b.stress.collisional)
+    assert np.array_equal(a.stress.kinetic_err, b.stress.kinetic_err)
+    assert np.array_equal(a.positions, b.positions)
+    assert np.array_equal(a.velocities, b.velocities)
+    assert np.array_equal(a.dt_history, b.dt_history)
+    assert [p.stress.total.tolist() for p in a.periods] == [
+        p.stress.total.tolist() for p in b.periods]
+    assert (a.steps, a.collisions, a.steady) == (b.steps, b.collisions, b.steady)
+
+
+def test_checkpoint_at_the_end_resumes_to_the_same_result(tmp_path, uninterrupted):
+    path = tmp_path / "run.gsc"
+    r = gs.simulate(**SCENE, **RUN, checkpoint=path)
+    same(r, uninterrupted)
+    same(gs.resume(path), uninterrupted)  # already done: resume just rebuilds the result
+
+
+def test_ctrl_c_writes_a_checkpoint_and_resume_finishes_identically(tmp_path, uninterrupted):
+    path = tmp_path / "run.gsc"
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    t0 = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        gs.simulate(**SCENE, **RUN, checkpoint=path, threads=1)
+    assert time.perf_counter() - t0 < 0.3 + 1.0  # stops within a second
+    assert interrupted_mid_run(path)
+    same(gs.resume(path, threads=2), uninterrupted)
+
+
+def test_killed_process_resumes_identically(tmp_path, uninterrupted):
+    path = tmp_path / "run.gsc"
+    code = (f"import granshear as gs; gs.simulate(**{SCENE!r}, **{RUN!r}, "
+            f"checkpoint={str(path)!r}, checkpoint_every=0.05)")
+    proc = subprocess.Popen([sys.executable, "-c", code])
+    deadline = time.time() + 30
+    while not path.exists() and time.time() < deadline:
+        time.sleep(0.02)
+    time.sleep(0.4)
+    assert proc.poll() is None, "the run ended before it could be killed"
+    proc.kill()
+    proc.wait()
+    assert interrupted_mid_run(path)
+    same(gs.resume(path), uninterrupted)
+
+
+@pytest.fixture
+def saved(tmp_path):
+    path = tmp_path / "run.gsc"
+    gs.simulate(nu=0.3, e=0.5, L=20.82, seed=1, collisions_per_disk=20, checkpoint=path)
+    return path
+
+
+def test_truncated_checkpoint_is_refused(saved):
+    data = saved.read_bytes()
+    for cut in (10, len(data) // 2, len(data) - 1):
+        saved.write_bytes(data[:cut])
+        with pytest.raises(gs.CheckpointError):
+            gs.resume(saved)
+
+
+def test_corrupt_checkpoint_is_refused(saved):
+    data = bytearray(saved.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    saved.write_bytes(bytes(data))
+    with pytest.raises(gs.CheckpointError, match="checksum"):
+        gs.resume(saved)
+
+
+def test_foreign_file_is_refused(tmp_path):
+    p = tmp_path / "x.gsc"
+    p.write_bytes(b"hello world" * 10)
+    with pytest.raises(gs.CheckpointError, match="not a granshear checkpoint"):
+        gs.resume(p)
+
+
+def test_mismatched_checkpoint_is_refused(tmp_path, saved):
+    from granshear.checkpoint import read_checkpoint, write_checkpoint
+
+    other = tmp_path / "other.gsc"
+    gs.simulate(nu=0.1, e=0.5, L=20.82, seed=1, collisions_per_disk=20, checkpoint=other)
+    meta, _ = read_checkpoint(saved)
+    _, core = read_checkpoint(other)
+    write_checkpoint(saved, meta, core)  # a valid file whose parts belong to different runs
+    with pytest.raises(gs.CheckpointError, match="does not belong"):
+        gs.resume(saved)
+
+
+def test_core_state_bytes_are_checked():
+    with pytest.raises(gs.CheckpointError):
+        gs._core.Simulation.from_checkpoint(b"GSHRcp01" + b"\x00" * 7)
