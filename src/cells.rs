@@ -1,31 +1,23 @@
-//! Contact search on a grid of square cells of width >= d (a linked-cell list built by counting
-//! sort), across the sliding boundary. Knows nothing of time or collision rules.
+//! A grid of square cells over the sliding cell, built by counting sort, and the search for every
+//! pair of disks closer than a cut-off across the sliding boundary. Knows nothing of time.
 
 use crate::boundary::LeesEdwards;
-use crate::state::DiskState;
 use rayon::prelude::*;
 
-/// A pair that overlaps and approaches, with the geometry found at detection.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Contact {
+/// A pair of disks within the cut-off, with the image of j it was found through:
+/// r_ij = r_i - r_j - sy (D, L) - sx (L, 0), where D is the (unwrapped) offset.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Pair {
     pub i: u32,
     pub j: u32,
-    /// r_i - r_j through the nearest image.
-    pub dx: f64,
-    pub dy: f64,
-    /// Velocity shift of j's image (0 or -/+ gamma L), added to u_i - u_j.
-    pub du: f64,
-    /// d - |r_ij| at detection.
-    pub overlap: f64,
-    /// The pair did not overlap one step earlier (a first contact, not a repeat).
-    pub first: bool,
+    pub sx: i8,
+    pub sy: i8,
 }
 
 /// Fewer disks than this are searched on the calling thread only.
 const PARALLEL_MIN_DISKS: usize = 4096;
 
-/// The cell grid with its per-row contact buffers (scratch reused every step).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct CellGrid {
     nx: usize,
     width: f64,
@@ -33,55 +25,66 @@ pub struct CellGrid {
     start: Vec<u32>,
     order: Vec<u32>,
     cell_of: Vec<u32>,
-    rows: Vec<Vec<Contact>>,
+    rows: Vec<Vec<Pair>>,
 }
 
 impl CellGrid {
     /// A grid over a cell of side `box_length` whose cells are at least `min_width` wide.
-    pub fn new(box_length: f64, min_width: f64, n_disks: usize) -> Self {
+    pub fn new(box_length: f64, min_width: f64) -> Self {
         let nx = ((box_length / min_width).floor() as usize).max(1);
         Self {
             nx,
             width: box_length / nx as f64,
             start: vec![0; nx * nx + 1],
-            order: vec![0; n_disks],
-            cell_of: vec![0; n_disks],
             rows: vec![Vec::new(); nx],
+            ..Self::default()
         }
     }
 
-    pub fn cells_per_side(&self) -> usize {
-        self.nx
+    /// The half stencil needs 3 distinct rows and 4 distinct columns across the boundary.
+    pub fn usable(&self) -> bool {
+        self.nx >= 4
     }
 
-    #[inline]
-    fn cell_index(&self, x: f64, y: f64) -> usize {
-        let cx = ((x / self.width) as usize).min(self.nx - 1);
-        let cy = ((y / self.width) as usize).min(self.nx - 1);
-        cy * self.nx + cx
+    /// Disks in cell order: a permutation of 0..n (valid after `sort`).
+    pub fn order(&self) -> &[u32] {
+        &self.order
     }
 
-    /// Counting sort of the disks by cell.
-    pub fn rebuild(&mut self, state: &DiskState) {
+    /// Counting sort of disks with positions in [0, L) by cell.
+    pub fn sort(&mut self, x: &[f64], y: &[f64]) {
+        let n = x.len();
+        self.order.resize(n, 0);
+        self.cell_of.resize(n, 0);
         self.start.iter_mut().for_each(|s| *s = 0);
-        for k in 0..state.len() {
-            let c = self.cell_index(state.x[k], state.y[k]);
+        let (nx, w) = (self.nx, self.width);
+        for k in 0..n {
+            let cx = ((x[k] / w) as usize).min(nx - 1);
+            let cy = ((y[k] / w) as usize).min(nx - 1);
+            let c = cy * nx + cx;
             self.cell_of[k] = c as u32;
             self.start[c + 1] += 1;
         }
-        for c in 0..self.nx * self.nx {
+        for c in 0..nx * nx {
             self.start[c + 1] += self.start[c];
         }
-        // `start[c]` is used as the insertion cursor and restored afterwards.
-        for k in 0..state.len() {
+        // `start[c]` serves as the insertion cursor and is shifted back afterwards.
+        for k in 0..n {
             let c = self.cell_of[k] as usize;
             self.order[self.start[c] as usize] = k as u32;
             self.start[c] += 1;
         }
-        for c in (1..=self.nx * self.nx).rev() {
+        for c in (1..=nx * nx).rev() {
             self.start[c] = self.start[c - 1];
         }
         self.start[0] = 0;
+    }
+
+    /// After the disks were permuted into cell order, cell c holds slots start[c]..start[c+1].
+    pub fn relabel_in_order(&mut self) {
+        for (k, o) in self.order.iter_mut().enumerate() {
+            *o = k as u32;
+        }
     }
 
     #[inline]
@@ -90,39 +93,44 @@ impl CellGrid {
         &self.order[self.start[c] as usize..self.start[c + 1] as usize]
     }
 
-    /// Find every pair closer than `contact` that approaches, row by row (in parallel for large
-    /// systems). `dt` is the step just flown, used to tell first contacts from repeats. The
-    /// contacts come out in a fixed order (by cell), whatever the thread count.
-    pub fn find_contacts(&mut self, state: &DiskState, le: &LeesEdwards, contact: f64, dt: f64) {
+    /// Every pair closer than `cutoff` (positions in [0, L), offset in [0, L)), appended to
+    /// `out` in a fixed order (by cell) whatever the thread count.
+    pub fn pairs_within(
+        &mut self,
+        x: &[f64],
+        y: &[f64],
+        le: &LeesEdwards,
+        cutoff: f64,
+        out: &mut Vec<Pair>,
+    ) {
+        debug_assert!(self.usable());
         let mut rows = std::mem::take(&mut self.rows);
-        let search = |(row, out): (usize, &mut Vec<Contact>)| {
-            out.clear();
-            self.search_row(row, state, le, contact, dt, out);
+        let search = |(row, buf): (usize, &mut Vec<Pair>)| {
+            buf.clear();
+            self.search_row(row, x, y, le, cutoff, buf);
         };
-        if state.len() >= PARALLEL_MIN_DISKS {
+        if x.len() >= PARALLEL_MIN_DISKS {
             rows.par_iter_mut().enumerate().for_each(search);
         } else {
             rows.iter_mut().enumerate().for_each(search);
         }
+        out.clear();
+        for r in &rows {
+            out.extend_from_slice(r);
+        }
         self.rows = rows;
     }
 
-    /// The contacts of the last search, in their fixed order.
-    pub fn contacts(&self) -> impl Iterator<Item = &Contact> {
-        self.rows.iter().flatten()
-    }
-
-    /// Half-stencil search from the cells of one row: the cell itself, east, and the three cells
-    /// above; the top row looks into row 0 through the sliding image, where the cells above a
-    /// cell are four columns shifted by the offset.
+    /// Half stencil from the cells of one row: the cell itself, east, and the three cells above;
+    /// the top row looks into row 0 through the sliding image, four columns shifted by D.
     fn search_row(
         &self,
         row: usize,
-        state: &DiskState,
+        x: &[f64],
+        y: &[f64],
         le: &LeesEdwards,
-        contact: f64,
-        dt: f64,
-        out: &mut Vec<Contact>,
+        cutoff: f64,
+        out: &mut Vec<Pair>,
     ) {
         let nx = self.nx;
         let top = row + 1 == nx;
@@ -135,7 +143,7 @@ impl CellGrid {
             }
             for (a, &i) in here.iter().enumerate() {
                 for &j in &here[a + 1..] {
-                    check_pair(i, j, state, le, contact, dt, out);
+                    push_if_near(i, j, x, y, le, cutoff, out);
                 }
             }
             let east = self.disks_in((cx + 1) % nx, row);
@@ -147,11 +155,11 @@ impl CellGrid {
             let n_up = if top { 4 } else { 3 };
             for &i in here {
                 for &j in east {
-                    check_pair(i, j, state, le, contact, dt, out);
+                    push_if_near(i, j, x, y, le, cutoff, out);
                 }
                 for k in 0..n_up {
                     for &j in self.disks_in((first_col + k) % nx, up) {
-                        check_pair(i, j, state, le, contact, dt, out);
+                        push_if_near(i, j, x, y, le, cutoff, out);
                     }
                 }
             }
@@ -159,38 +167,62 @@ impl CellGrid {
     }
 }
 
+/// Every pair closer than `cutoff` by brute force, for cells too small for the grid.
+pub fn pairs_within_brute_force(
+    x: &[f64],
+    y: &[f64],
+    le: &LeesEdwards,
+    cutoff: f64,
+    out: &mut Vec<Pair>,
+) {
+    out.clear();
+    for i in 0..x.len() as u32 {
+        for j in i + 1..x.len() as u32 {
+            push_if_near(i, j, x, y, le, cutoff, out);
+        }
+    }
+}
+
 #[inline(always)]
-fn check_pair(
+fn push_if_near(
     i: u32,
     j: u32,
-    s: &DiskState,
+    x: &[f64],
+    y: &[f64],
     le: &LeesEdwards,
-    contact: f64,
-    dt: f64,
-    out: &mut Vec<Contact>,
+    cutoff: f64,
+    out: &mut Vec<Pair>,
 ) {
     let (iu, ju) = (i as usize, j as usize);
-    let sep = le.separation(s.x[iu], s.y[iu], s.x[ju], s.y[ju]);
-    let r2 = sep.dx * sep.dx + sep.dy * sep.dy;
-    if r2 >= contact * contact {
-        return;
+    let l = le.box_length;
+    let mut dy = y[iu] - y[ju];
+    let sy = if dy > 0.5 * l {
+        1.0
+    } else if dy < -0.5 * l {
+        -1.0
+    } else {
+        0.0
+    };
+    dy -= sy * l;
+    // dx lies in (-2L, 2L): at most two whole-L corrections to the nearest image.
+    let mut dx = x[iu] - x[ju] - sy * le.offset;
+    let mut sx = 0.0;
+    while dx > 0.5 * l {
+        dx -= l;
+        sx += 1.0;
     }
-    let gx = s.u[iu] - s.u[ju] + sep.du;
-    let gy = s.v[iu] - s.v[ju];
-    // Approaching: g . k > 0 with k = -r_ij / |r_ij|.
-    if gx * sep.dx + gy * sep.dy >= 0.0 {
-        return;
+    while dx < -0.5 * l {
+        dx += l;
+        sx -= 1.0;
     }
-    let (px, py) = (sep.dx - dt * gx, sep.dy - dt * gy);
-    out.push(Contact {
-        i,
-        j,
-        dx: sep.dx,
-        dy: sep.dy,
-        du: sep.du,
-        overlap: contact - r2.sqrt(),
-        first: px * px + py * py >= contact * contact,
-    });
+    if dx * dx + dy * dy < cutoff * cutoff {
+        out.push(Pair {
+            i,
+            j,
+            sx: sx as i8,
+            sy: sy as i8,
+        });
+    }
 }
 
 #[cfg(test)]
@@ -198,31 +230,15 @@ mod tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
 
-    fn brute_force(s: &DiskState, le: &LeesEdwards) -> Vec<(u32, u32)> {
-        let mut out = Vec::new();
-        for i in 0..s.len() {
-            for j in 0..s.len() {
-                if i == j {
-                    continue;
-                }
-                let sep = le.separation(s.x[i], s.y[i], s.x[j], s.y[j]);
-                let gx = s.u[i] - s.u[j] + sep.du;
-                let gy = s.v[i] - s.v[j];
-                if sep.dx * sep.dx + sep.dy * sep.dy < 1.0
-                    && gx * sep.dx + gy * sep.dy < 0.0
-                    && i < j
-                {
-                    out.push((i as u32, j as u32));
-                }
-            }
-        }
-        out
-    }
-
     #[test]
-    fn grid_search_equals_brute_force() {
+    fn grid_pairs_equal_brute_force_pairs() {
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(7);
-        for &(l, n) in &[(4.0, 12usize), (5.5, 20), (10.3, 150), (17.0, 400)] {
+        for &(l, n, cutoff) in &[
+            (7.0, 30usize, 1.6),
+            (10.3, 150, 1.0),
+            (17.0, 400, 1.6),
+            (30.0, 700, 2.5),
+        ] {
             for trial in 0..20 {
                 let mut le = LeesEdwards::new(l, 1.0);
                 le.offset = if trial == 0 {
@@ -230,41 +246,29 @@ mod tests {
                 } else {
                     rng.random::<f64>() * l
                 };
-                let s = DiskState {
-                    x: (0..n).map(|_| rng.random::<f64>() * l).collect(),
-                    y: (0..n)
-                        .map(|k| {
-                            if k < 4 {
-                                [0.0, l * (1.0 - 1e-16), 0.2, l - 0.2][k]
-                            } else {
-                                rng.random::<f64>() * l
-                            }
-                        })
-                        .collect(),
-                    u: (0..n).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect(),
-                    v: (0..n).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect(),
-                };
-                let mut s = s;
-                for k in 0..n {
-                    s.y[k] = crate::boundary::wrap_coordinate(s.y[k], l);
-                }
-                let mut grid = CellGrid::new(l, 1.0, n);
-                grid.rebuild(&s);
-                grid.find_contacts(&s, &le, 1.0, 0.01);
-                let mut found: Vec<(u32, u32)> = grid
-                    .contacts()
-                    .map(|c| (c.i.min(c.j), c.i.max(c.j)))
+                let x: Vec<f64> = (0..n).map(|_| rng.random::<f64>() * l).collect();
+                let y: Vec<f64> = (0..n)
+                    .map(|k| match k {
+                        0 => 0.0,
+                        1 => l * (1.0 - 1e-16),
+                        _ => rng.random::<f64>() * l,
+                    })
                     .collect();
-                found.sort_unstable();
-                let n_found = found.len();
-                found.dedup();
-                assert_eq!(n_found, found.len(), "a pair was found twice (L = {l})");
-                assert_eq!(
-                    found,
-                    brute_force(&s, &le),
-                    "L = {l}, offset = {}",
-                    le.offset
-                );
+                let mut grid = CellGrid::new(l, cutoff);
+                assert!(grid.usable());
+                grid.sort(&x, &y);
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                grid.pairs_within(&x, &y, &le, cutoff, &mut a);
+                pairs_within_brute_force(&x, &y, &le, cutoff, &mut b);
+                let key = |p: &Pair| (p.i.min(p.j), p.i.max(p.j));
+                let mut ka: Vec<_> = a.iter().map(key).collect();
+                let mut kb: Vec<_> = b.iter().map(key).collect();
+                ka.sort_unstable();
+                kb.sort_unstable();
+                let n_found = ka.len();
+                ka.dedup();
+                assert_eq!(n_found, ka.len(), "a pair was found twice (L = {l})");
+                assert_eq!(ka, kb, "L = {l}, offset = {}", le.offset);
             }
         }
     }

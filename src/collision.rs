@@ -1,7 +1,7 @@
 //! The impulse rule (SPEC section 3). A contact law is a type; the stepper is generic over it,
 //! so each law gets its own inner loop.
 
-use crate::cells::Contact;
+use crate::neighbours::Contact;
 use crate::state::DiskState;
 
 /// What the collisions of one step (or of a batch of steps) add up to.
@@ -93,6 +93,7 @@ impl ContactLaw for Smooth {
 mod tests {
     use super::*;
     use crate::boundary::LeesEdwards;
+    use crate::neighbours::Contact;
     use proptest::prelude::*;
 
     fn pair(angle: f64, gap: f64, ui: [f64; 2], uj: [f64; 2]) -> (DiskState, Contact) {

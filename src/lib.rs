@@ -10,6 +10,7 @@ pub mod controller;
 pub mod error;
 pub mod init;
 pub mod measure;
+pub mod neighbours;
 pub mod params;
 pub mod sim;
 pub mod state;

@@ -2,12 +2,12 @@
 //! `step` runs the stages in order.
 
 use crate::boundary::LeesEdwards;
-use crate::cells::CellGrid;
 use crate::collision::{CollisionSums, ContactLaw, Smooth};
 use crate::controller::DtController;
 use crate::error::{Error, Result};
 use crate::init::initial_state;
 use crate::measure::BatchStats;
+use crate::neighbours::NeighbourList;
 use crate::params::Params;
 use crate::state::DiskState;
 use rayon::prelude::*;
@@ -18,15 +18,19 @@ const CHUNK: usize = 2048;
 /// Fewer disks than this fly on the calling thread only.
 const PARALLEL_MIN_DISKS: usize = 8192;
 
-/// Per-chunk sums of the free flight: sum C_x^2, C_x C_y, C_y^2 and the largest |C|^2.
-type FlightSums = [f64; 4];
-/// One chunk of the free-flight pass: ((x, y), (u, v)) and its partial sums.
+/// Verlet skin of the neighbour list, in d.
+pub const SKIN: f64 = 0.6;
+
+/// Per-chunk sums of the free flight: sum C_x^2, C_x C_y, C_y^2, the largest |C|^2 and the
+/// largest |peculiar displacement|^2 since the last rebuild (slot 5 unused).
+type FlightSums = [f64; 6];
+/// One chunk of the free-flight pass: ((x, y), (u, v)), ((Dx, Dy), partial sums).
 type FlightChunk<'a> = (
     (
         (&'a mut [f64], &'a mut [f64]),
         (&'a mut [f64], &'a mut [f64]),
     ),
-    &'a mut FlightSums,
+    ((&'a mut [f64], &'a mut [f64]), &'a mut FlightSums),
 );
 
 /// Everything a run needs to go on bit for bit: the state, the clock, the controller and the
@@ -36,6 +40,8 @@ pub struct Checkpoint {
     pub params: Params,
     pub cell: LeesEdwards,
     pub state: DiskState,
+    pub ids: Vec<u32>,
+    pub neighbours: NeighbourList,
     pub controller: DtController,
     pub time: f64,
     pub steps: u64,
@@ -69,8 +75,12 @@ pub struct Simulation<L: ContactLaw = Smooth> {
     params: Params,
     law: L,
     pub cell: LeesEdwards,
+    /// Disks in storage order, not wrapped between rebuilds of the neighbour list: read them
+    /// through `wrapped_state`.
     pub state: DiskState,
-    grid: CellGrid,
+    /// The disk at each storage slot (the storage is re-sorted by cell now and then).
+    ids: Vec<u32>,
+    neighbours: NeighbourList,
     partials: Vec<FlightSums>,
     controller: DtController,
     time: f64,
@@ -124,8 +134,9 @@ impl<L: ContactLaw> Simulation<L> {
             cell.wrap(&mut state.x[k], &mut state.y[k], &mut state.u[k]);
         }
         Ok(Self {
-            grid: CellGrid::new(params.box_length, 1.0, n),
-            partials: vec![[0.0; 4]; n.div_ceil(CHUNK)],
+            ids: (0..n as u32).collect(),
+            neighbours: NeighbourList::new(n, 1.0, SKIN, offset),
+            partials: vec![[0.0; 6]; n.div_ceil(CHUNK)],
             controller: DtController::new(&params, n),
             params,
             law,
@@ -144,6 +155,8 @@ impl<L: ContactLaw> Simulation<L> {
             params: self.params.clone(),
             cell: self.cell.clone(),
             state: self.state.clone(),
+            ids: self.ids.clone(),
+            neighbours: self.neighbours.clone(),
             controller: self.controller.clone(),
             time: self.time,
             steps: self.steps,
@@ -155,10 +168,22 @@ impl<L: ContactLaw> Simulation<L> {
     /// Continue from a checkpoint, with the contact law of its scene.
     pub fn from_checkpoint(cp: Checkpoint, law: L) -> Result<Self> {
         let n = cp.state.len();
-        let mut sim = Self::with_state(cp.params, law, cp.state, cp.cell.offset)?;
-        if sim.state.len() != n || sim.cell != cp.cell {
-            return Err(Error::Checkpoint("state does not fit its cell".into()));
+        let fits = cp.ids.len() == n && cp.neighbours.dx.len() == n && cp.neighbours.dy.len() == n;
+        let mut sorted = cp.ids.clone();
+        sorted.sort_unstable();
+        if !fits || sorted.iter().enumerate().any(|(k, &id)| id as usize != k) {
+            return Err(Error::Checkpoint(
+                "state and neighbour list do not fit".into(),
+            ));
         }
+        // `with_state` validates; the stored state (unwrapped between rebuilds) is kept as is.
+        let mut sim = Self::with_state(cp.params, law, cp.state.clone(), cp.cell.offset)?;
+        sim.state = cp.state;
+        sim.cell = cp.cell;
+        sim.ids = cp.ids;
+        let mut neighbours = cp.neighbours;
+        neighbours.restore_scratch();
+        sim.neighbours = neighbours;
         sim.controller = cp.controller;
         sim.time = cp.time;
         sim.steps = cp.steps;
@@ -196,6 +221,38 @@ impl<L: ContactLaw> Simulation<L> {
     }
     pub fn batch(&self) -> &BatchStats {
         &self.batch
+    }
+
+    /// The disks in their own order (0..n), wrapped into the cell.
+    pub fn wrapped_state(&self) -> DiskState {
+        let n = self.state.len();
+        let mut out = DiskState {
+            x: vec![0.0; n],
+            y: vec![0.0; n],
+            u: vec![0.0; n],
+            v: vec![0.0; n],
+        };
+        let s = &self.state;
+        for (slot, &id) in self.ids.iter().enumerate() {
+            let (mut x, mut y, mut u) = (s.x[slot], s.y[slot], s.u[slot]);
+            self.wrap_unwrapped(&mut x, &mut y, &mut u);
+            let k = id as usize;
+            (out.x[k], out.y[k], out.u[k], out.v[k]) = (x, y, u, s.v[slot]);
+        }
+        out
+    }
+
+    /// Wrap a disk that may lie outside the cell by less than a cell side, using the unwrapped
+    /// offset of the neighbour list.
+    fn wrap_unwrapped(&self, x: &mut f64, y: &mut f64, u: &mut f64) {
+        let mut le = self.cell.clone();
+        le.offset = self.neighbours.offset();
+        le.wrap(x, y, u);
+    }
+
+    /// How often the neighbour list was rebuilt.
+    pub fn rebuilds(&self) -> u64 {
+        self.neighbours.rebuilds()
     }
 
     /// Total peculiar momentum sum_i C_i (conserved by flight, wraps and collisions).
@@ -236,10 +293,11 @@ impl<L: ContactLaw> Simulation<L> {
     }
 
     /// One step of the overlap method:
-    /// 1. free flight (landing exactly on the next zero of the offset), wraps, kinetic sums;
-    /// 2. find the pairs that overlap and approach;
-    /// 3. apply their impulses in the fixed contact order, re-checking each approach;
-    /// 4. record the sums and retune dt.
+    /// 1. free flight (landing exactly on the next zero of the offset), kinetic sums;
+    /// 2. rebuild the neighbour list if a pair could have closed its skin;
+    /// 3. find the listed pairs that overlap and approach;
+    /// 4. apply their impulses in the fixed contact order, re-checking each approach;
+    /// 5. record the sums and retune dt.
     pub fn step(&mut self) -> Result<()> {
         let to_zero = self.cell.time_to_zero_offset();
         let lands = to_zero <= self.controller.dt;
@@ -249,12 +307,26 @@ impl<L: ContactLaw> Simulation<L> {
         } else {
             self.cell.advance(dt);
         }
+        self.neighbours.advance(&self.cell, dt, lands);
         let flight = self.free_flight(dt)?;
 
-        self.grid.rebuild(&self.state);
-        self.grid.find_contacts(&self.state, &self.cell, 1.0, dt);
+        let shear = self.params.shear_rate;
+        let largest = flight[4].sqrt();
+        // The second largest displacement is needed only when the largest alone could close
+        // the skin: one more pass then, rarely.
+        let second = if 2.0 * largest >= self.neighbours.skin() {
+            second_largest(&self.neighbours.dx, &self.neighbours.dy)
+        } else {
+            largest
+        };
+        self.neighbours.note_displacements(largest, second, shear);
+        if self.neighbours.is_stale() {
+            self.neighbours
+                .rebuild(&mut self.state, &mut self.ids, &mut self.cell);
+        }
+        self.neighbours.find_contacts(&self.state, &self.cell, dt);
         let mut sums = CollisionSums::default();
-        for c in self.grid.contacts() {
+        for c in self.neighbours.contacts() {
             self.law.collide(c, 1.0, &mut self.state, &mut sums);
         }
 
@@ -271,51 +343,52 @@ impl<L: ContactLaw> Simulation<L> {
         b.dt_min = b.dt_min.min(dt);
         b.dt_max = b.dt_max.max(dt);
         b.zero_offset_instants += lands as u64;
-        let shear = self.params.shear_rate;
         self.controller
             .after_step(&sums, flight[3].sqrt(), shear, self.time);
         Ok(())
     }
 
-    /// Move every disk by dt (the offset already advanced), wrap it, and return the sums of its
-    /// peculiar velocity at mid-flight; a non-finite state is an error naming the disk.
+    /// Move every disk by dt (not wrapped: the neighbour list wraps at its rebuilds), add to
+    /// its peculiar displacement, and return the sums of its peculiar velocity at mid-flight;
+    /// a non-finite state is an error naming the disk.
     fn free_flight(&mut self, dt: f64) -> Result<FlightSums> {
         let le = &self.cell;
         let s = &mut self.state;
-        let fly = |(((x, y), (u, v)), part): FlightChunk<'_>| {
-            let mut acc = [0.0; 4];
-            for k in 0..x.len() {
-                let cx = u[k] - le.stream_velocity(y[k] + 0.5 * dt * v[k]);
-                let cy = v[k];
-                acc[0] += cx * cx;
-                acc[1] += cx * cy;
-                acc[2] += cy * cy;
-                acc[3] = acc[3].max(cx * cx + cy * cy);
-                x[k] += dt * u[k];
-                y[k] += dt * v[k];
-                le.wrap(&mut x[k], &mut y[k], &mut u[k]);
-            }
-            *part = acc;
+        let nl = &mut self.neighbours;
+        let (gamma, half_l) = (le.shear_rate, 0.5 * le.box_length);
+        let fly = |(((x, y), (u, v)), ((dx, dy), part)): FlightChunk<'_>| {
+            *part = fly_chunk(x, y, u, v, dx, dy, dt, gamma, half_l);
         };
         if s.len() >= PARALLEL_MIN_DISKS {
             s.x.par_chunks_mut(CHUNK)
                 .zip(s.y.par_chunks_mut(CHUNK))
                 .zip(s.u.par_chunks_mut(CHUNK).zip(s.v.par_chunks_mut(CHUNK)))
-                .zip(self.partials.par_iter_mut())
+                .zip(
+                    nl.dx
+                        .par_chunks_mut(CHUNK)
+                        .zip(nl.dy.par_chunks_mut(CHUNK))
+                        .zip(self.partials.par_iter_mut()),
+                )
                 .for_each(fly);
         } else {
             s.x.chunks_mut(CHUNK)
                 .zip(s.y.chunks_mut(CHUNK))
                 .zip(s.u.chunks_mut(CHUNK).zip(s.v.chunks_mut(CHUNK)))
-                .zip(self.partials.iter_mut())
+                .zip(
+                    nl.dx
+                        .chunks_mut(CHUNK)
+                        .zip(nl.dy.chunks_mut(CHUNK))
+                        .zip(self.partials.iter_mut()),
+                )
                 .for_each(fly);
         }
-        let mut total = [0.0; 4];
+        let mut total = [0.0; 6];
         for p in &self.partials {
             total[0] += p[0];
             total[1] += p[1];
             total[2] += p[2];
             total[3] = total[3].max(p[3]);
+            total[4] = total[4].max(p[4]);
         }
         if !(total[0] + total[2]).is_finite() {
             let disk = (0..s.len())
@@ -332,4 +405,53 @@ impl<L: ContactLaw> Simulation<L> {
         }
         Ok(total)
     }
+}
+
+/// The second largest |(dx, dy)| over all disks.
+fn second_largest(dx: &[f64], dy: &[f64]) -> f64 {
+    let (mut a, mut b) = (0.0f64, 0.0f64);
+    for (x, y) in dx.iter().zip(dy) {
+        let d2 = x * x + y * y;
+        if d2 > a {
+            b = a;
+            a = d2;
+        } else if d2 > b {
+            b = d2;
+        }
+    }
+    b.sqrt()
+}
+
+/// Free flight of one chunk: see `Simulation::free_flight`. The maxima are taken by comparison
+/// (no branches) so that the loop stays tight.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn fly_chunk(
+    x: &mut [f64],
+    y: &mut [f64],
+    u: &[f64],
+    v: &[f64],
+    dx: &mut [f64],
+    dy: &mut [f64],
+    dt: f64,
+    gamma: f64,
+    half_l: f64,
+) -> FlightSums {
+    let mut acc = [0.0; 6];
+    for k in 0..x.len() {
+        let cx = u[k] - gamma * (y[k] + 0.5 * dt * v[k] - half_l);
+        let cy = v[k];
+        acc[0] += cx * cx;
+        acc[1] += cx * cy;
+        acc[2] += cy * cy;
+        let c2 = cx * cx + cy * cy;
+        acc[3] = if c2 > acc[3] { c2 } else { acc[3] };
+        x[k] += dt * u[k];
+        y[k] += dt * v[k];
+        dx[k] += dt * cx;
+        dy[k] += dt * cy;
+        let d2 = dx[k] * dx[k] + dy[k] * dy[k];
+        acc[4] = if d2 > acc[4] { d2 } else { acc[4] };
+    }
+    acc
 }

@@ -179,12 +179,14 @@ impl PySimulation {
 
     /// Positions (n_disks, 2), a copy.
     fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        pairs(py, &self.inner.state.x, &self.inner.state.y)
+        let s = self.inner.wrapped_state();
+        pairs(py, &s.x, &s.y)
     }
 
     /// Lab-frame velocities (n_disks, 2), a copy.
     fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        pairs(py, &self.inner.state.u, &self.inner.state.v)
+        let s = self.inner.wrapped_state();
+        pairs(py, &s.u, &s.v)
     }
 
     fn peculiar_momentum(&self) -> (f64, f64) {
@@ -223,6 +225,11 @@ impl PySimulation {
     #[getter]
     fn threads(&self) -> usize {
         self.threads
+    }
+    /// Rebuilds of the neighbour list so far.
+    #[getter]
+    fn rebuilds(&self) -> u64 {
+        self.inner.rebuilds()
     }
     /// Retunes of dt so far, and how many the first-contact floor and the speed cap bound.
     #[getter]

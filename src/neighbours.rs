@@ -1,0 +1,321 @@
+//! The Verlet list of the overlap method: every pair within `1 + skin`, kept while no pair can
+//! have come into contact from outside it, and the per-step contact detection over it.
+//!
+//! Between rebuilds the disks are not wrapped and the offset is not wrapped either, so each
+//! pair's image stays fixed. Rebuilding wraps both, sorts the disks into cell order now and
+//! then (memory locality), and finds the pairs again on a cell grid.
+
+use crate::boundary::LeesEdwards;
+use crate::cells::{pairs_within_brute_force, CellGrid, Pair};
+use crate::state::DiskState;
+use rayon::prelude::*;
+
+/// A pair that overlaps and approaches, with the geometry found at detection.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    pub i: u32,
+    pub j: u32,
+    /// r_i - r_j through j's image.
+    pub dx: f64,
+    pub dy: f64,
+    /// Velocity shift of j's image (0 or -/+ gamma L), added to u_i - u_j.
+    pub du: f64,
+    /// Contact distance minus |r_ij| at detection.
+    pub overlap: f64,
+    /// The pair did not overlap one step earlier (a first contact, not a repeat).
+    pub first: bool,
+}
+
+/// Pairs per chunk of the contact detection (chunks are concatenated in order).
+const PAIR_CHUNK: usize = 8192;
+/// Fewer pairs than this are checked on the calling thread only.
+const PARALLEL_MIN_PAIRS: usize = 4 * PAIR_CHUNK;
+/// Disks are re-sorted into cell order every this many rebuilds.
+const SORT_EVERY: u64 = 16;
+
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct NeighbourList {
+    skin: f64,
+    contact: f64,
+    pairs: Vec<Pair>,
+    /// The offset D without wrapping since the last rebuild.
+    offset: f64,
+    /// Peculiar displacement of each disk since the last rebuild.
+    pub(crate) dx: Vec<f64>,
+    pub(crate) dy: Vec<f64>,
+    /// Time since the last rebuild, and the largest |displacement| seen since then.
+    age: f64,
+    max_run: f64,
+    /// True when the list must be rebuilt before the next detection.
+    stale: bool,
+    rebuilds: u64,
+    #[serde(skip)]
+    grid: Option<CellGrid>,
+    #[serde(skip)]
+    chunks: Vec<Vec<Contact>>,
+}
+
+impl NeighbourList {
+    /// An empty (stale) list for `n_disks` disks in a cell whose offset is now `offset`.
+    pub fn new(n_disks: usize, contact: f64, skin: f64, offset: f64) -> Self {
+        Self {
+            skin,
+            contact,
+            pairs: Vec::new(),
+            offset,
+            dx: vec![0.0; n_disks],
+            dy: vec![0.0; n_disks],
+            age: 0.0,
+            max_run: 0.0,
+            stale: true,
+            rebuilds: 0,
+            grid: None,
+            chunks: Vec::new(),
+        }
+    }
+
+    /// Scratch is not saved in checkpoints: make it again (the list itself is restored).
+    pub fn restore_scratch(&mut self) {
+        self.grid = None;
+        self.chunks = Vec::new();
+    }
+
+    pub fn rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+
+    pub fn pairs(&self) -> &[Pair] {
+        &self.pairs
+    }
+
+    /// The unwrapped offset; `advance` keeps it in step with the cell's.
+    pub fn offset(&self) -> f64 {
+        self.offset
+    }
+
+    /// Advance the unwrapped offset; `land` makes it an exact multiple of L (D = 0).
+    pub fn advance(&mut self, le: &LeesEdwards, dt: f64, land: bool) {
+        self.offset += le.image_velocity() * dt;
+        if land {
+            self.offset = (self.offset / le.box_length).round() * le.box_length;
+        }
+        self.age += dt;
+    }
+
+    /// Take in the two largest |peculiar displacement| after a flight; the list goes stale
+    /// when some pair could have closed the skin: for pairs i, j,
+    /// |r_ij(t) - r_ij(0)| <= |D_i| + |D_j| + gamma t (cutoff bound on |dy|), with
+    /// |dy| <= 1 + 4 max|D| over the time since the rebuild.
+    pub fn note_displacements(&mut self, largest: f64, second: f64, shear_rate: f64) {
+        self.max_run = self.max_run.max(largest);
+        let drift = shear_rate * self.age * (self.contact + 4.0 * self.max_run);
+        if largest + second + drift >= self.skin * (1.0 - 1e-9) {
+            self.stale = true;
+        }
+    }
+
+    pub fn skin(&self) -> f64 {
+        self.skin
+    }
+
+    pub fn is_stale(&self) -> bool {
+        self.stale
+    }
+
+    /// Wrap disks and offset into the cell, now and then sort the disks into cell order
+    /// (permuting `ids` along), and find every pair within contact + skin.
+    pub fn rebuild(&mut self, state: &mut DiskState, ids: &mut [u32], le: &mut LeesEdwards) {
+        le.offset = crate::boundary::wrap_coordinate(self.offset, le.box_length);
+        self.offset = le.offset;
+        for k in 0..state.len() {
+            le.wrap(&mut state.x[k], &mut state.y[k], &mut state.u[k]);
+        }
+        let cutoff = self.contact + self.skin;
+        let grid = self
+            .grid
+            .get_or_insert_with(|| CellGrid::new(le.box_length, cutoff));
+        if grid.usable() {
+            grid.sort(&state.x, &state.y);
+            if self.rebuilds % SORT_EVERY == 0 {
+                permute(state, ids, grid.order());
+                grid.relabel_in_order();
+            }
+            grid.pairs_within(&state.x, &state.y, le, cutoff, &mut self.pairs);
+        } else {
+            pairs_within_brute_force(&state.x, &state.y, le, cutoff, &mut self.pairs);
+        }
+        self.dx.iter_mut().for_each(|d| *d = 0.0);
+        self.dy.iter_mut().for_each(|d| *d = 0.0);
+        self.age = 0.0;
+        self.max_run = 0.0;
+        self.stale = false;
+        self.rebuilds += 1;
+        let n_chunks = self.pairs.len().div_ceil(PAIR_CHUNK);
+        self.chunks.resize_with(n_chunks, Vec::new);
+    }
+
+    /// Find the listed pairs that overlap and approach. `dt` is the step just flown, used to
+    /// tell first contacts from repeats.
+    pub fn find_contacts(&mut self, state: &DiskState, le: &LeesEdwards, dt: f64) {
+        let geo = Geometry {
+            l: le.box_length,
+            offset: self.offset,
+            image_velocity: le.image_velocity(),
+            contact: self.contact,
+            dt,
+        };
+        let chunks = &mut self.chunks;
+        chunks.resize_with(self.pairs.len().div_ceil(PAIR_CHUNK), Vec::new);
+        let check = |(pairs, out): (&[Pair], &mut Vec<Contact>)| {
+            out.clear();
+            for p in pairs {
+                geo.check(p, state, out);
+            }
+        };
+        if self.pairs.len() >= PARALLEL_MIN_PAIRS {
+            self.pairs
+                .par_chunks(PAIR_CHUNK)
+                .zip(chunks.par_iter_mut())
+                .for_each(check);
+        } else {
+            self.pairs
+                .chunks(PAIR_CHUNK)
+                .zip(chunks.iter_mut())
+                .for_each(check);
+        }
+    }
+
+    /// The contacts of the last detection, in their fixed order.
+    pub fn contacts(&self) -> impl Iterator<Item = &Contact> {
+        self.chunks.iter().flatten()
+    }
+}
+
+/// What the contact check of one step needs to know.
+struct Geometry {
+    l: f64,
+    offset: f64,
+    image_velocity: f64,
+    contact: f64,
+    dt: f64,
+}
+
+impl Geometry {
+    #[inline(always)]
+    fn check(&self, p: &Pair, s: &DiskState, out: &mut Vec<Contact>) {
+        let (i, j) = (p.i as usize, p.j as usize);
+        let (sx, sy) = (p.sx as f64, p.sy as f64);
+        let dx = s.x[i] - s.x[j] - sy * self.offset - sx * self.l;
+        let dy = s.y[i] - s.y[j] - sy * self.l;
+        let r2 = dx * dx + dy * dy;
+        if r2 >= self.contact * self.contact {
+            return;
+        }
+        let du = -sy * self.image_velocity;
+        let gx = s.u[i] - s.u[j] + du;
+        let gy = s.v[i] - s.v[j];
+        // Approaching: g . k > 0 with k = -r_ij / |r_ij|.
+        if gx * dx + gy * dy >= 0.0 {
+            return;
+        }
+        let (px, py) = (dx - self.dt * gx, dy - self.dt * gy);
+        out.push(Contact {
+            i: p.i,
+            j: p.j,
+            dx,
+            dy,
+            du,
+            overlap: self.contact - r2.sqrt(),
+            first: px * px + py * py >= self.contact * self.contact,
+        });
+    }
+}
+
+/// Reorder the disks as `order` lists them.
+fn permute(state: &mut DiskState, ids: &mut [u32], order: &[u32]) {
+    let gather = |v: &[f64]| order.iter().map(|&k| v[k as usize]).collect::<Vec<f64>>();
+    state.x = gather(&state.x);
+    state.y = gather(&state.y);
+    state.u = gather(&state.u);
+    state.v = gather(&state.v);
+    let old: Vec<u32> = ids.to_vec();
+    for (slot, &k) in order.iter().enumerate() {
+        ids[slot] = old[k as usize];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// Contacts by brute force over all pairs and their nearest images.
+    fn brute_contacts(s: &DiskState, le: &LeesEdwards) -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        for i in 0..s.len() {
+            for j in i + 1..s.len() {
+                // Wrap copies of both disks into the cell (positions and velocities).
+                let wrapped = |k: usize| {
+                    let (mut x, mut y, mut u) = (s.x[k], s.y[k], s.u[k]);
+                    le.wrap(&mut x, &mut y, &mut u);
+                    (x, y, u)
+                };
+                let ((xi, yi, ui), (xj, yj, uj)) = (wrapped(i), wrapped(j));
+                let sep = le.separation(xi, yi, xj, yj);
+                let gx = ui - uj + sep.du;
+                let gy = s.v[i] - s.v[j];
+                if sep.dx * sep.dx + sep.dy * sep.dy < 1.0 && gx * sep.dx + gy * sep.dy < 0.0 {
+                    out.push((i as u32, j as u32));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn verlet_contacts_equal_brute_force_while_disks_move() {
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(11);
+        for &(l, n) in &[(5.0, 14usize), (12.0, 120), (25.0, 500)] {
+            let mut le = LeesEdwards::new(l, 1.0);
+            let mut s = DiskState {
+                x: (0..n).map(|_| rng.random::<f64>() * l).collect(),
+                y: (0..n).map(|_| rng.random::<f64>() * l).collect(),
+                u: (0..n).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect(),
+                v: (0..n).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect(),
+            };
+            for k in 0..n {
+                s.u[k] += le.stream_velocity(s.y[k]);
+            }
+            let mut ids: Vec<u32> = (0..n as u32).collect();
+            let mut nl = NeighbourList::new(n, 1.0, 0.5, 0.0);
+            let dt = 0.01;
+            for step in 0..200 {
+                // Free flight without wrapping, displacements tracked as the stepper does.
+                for k in 0..n {
+                    let c = s.u[k] - le.stream_velocity(s.y[k] + 0.5 * dt * s.v[k]);
+                    nl.dx[k] += dt * c;
+                    nl.dy[k] += dt * s.v[k];
+                    s.x[k] += dt * s.u[k];
+                    s.y[k] += dt * s.v[k];
+                }
+                le.advance(dt);
+                nl.advance(&le, dt, false);
+                let d: Vec<f64> = (0..n).map(|k| nl.dx[k].hypot(nl.dy[k])).collect();
+                let mut sorted = d.clone();
+                sorted.sort_by(|a, b| b.partial_cmp(a).unwrap());
+                nl.note_displacements(sorted[0], sorted[1], le.shear_rate);
+                if nl.is_stale() {
+                    nl.rebuild(&mut s, &mut ids, &mut le);
+                }
+                nl.find_contacts(&s, &le, dt);
+                let mut found: Vec<(u32, u32)> = nl
+                    .contacts()
+                    .map(|c| (c.i.min(c.j), c.i.max(c.j)))
+                    .collect();
+                found.sort_unstable();
+                assert_eq!(found, brute_contacts(&s, &le), "L = {l}, step {step}");
+            }
+            assert!(nl.rebuilds() > 2);
+        }
+    }
+}
