@@ -13,6 +13,7 @@ pub mod measure;
 pub mod neighbours;
 pub mod params;
 pub mod sim;
+pub mod spectrum;
 pub mod state;
 
 #[cfg(feature = "python")]

@@ -9,6 +9,7 @@ use crate::init::initial_state;
 use crate::measure::BatchStats;
 use crate::neighbours::NeighbourList;
 use crate::params::Params;
+use crate::spectrum::{ConcentrationSpectrum, SpectrumConfig, SpectrumSums};
 use crate::state::DiskState;
 use rayon::prelude::*;
 
@@ -47,6 +48,7 @@ pub struct Checkpoint {
     pub steps: u64,
     pub total_collisions: u64,
     pub batch: BatchStats,
+    pub spectrum: Option<(SpectrumConfig, SpectrumSums)>,
 }
 
 impl Checkpoint {
@@ -87,6 +89,8 @@ pub struct Simulation<L: ContactLaw = Smooth> {
     steps: u64,
     total_collisions: u64,
     batch: BatchStats,
+    /// Observer: the concentration spectrum, fed at every zero of the offset (only if asked).
+    spectrum: Option<ConcentrationSpectrum>,
 }
 
 impl Simulation<Smooth> {
@@ -146,6 +150,7 @@ impl<L: ContactLaw> Simulation<L> {
             steps: 0,
             total_collisions: 0,
             batch: BatchStats::default(),
+            spectrum: None,
         })
     }
 
@@ -162,6 +167,7 @@ impl<L: ContactLaw> Simulation<L> {
             steps: self.steps,
             total_collisions: self.total_collisions,
             batch: self.batch,
+            spectrum: self.spectrum.as_ref().map(|s| (*s.config(), s.sums())),
         }
     }
 
@@ -189,6 +195,12 @@ impl<L: ContactLaw> Simulation<L> {
         sim.steps = cp.steps;
         sim.total_collisions = cp.total_collisions;
         sim.batch = cp.batch;
+        if let Some((config, sums)) = cp.spectrum {
+            sim.measure_spectrum(config)?;
+            if let Some(s) = sim.spectrum.as_mut() {
+                s.restore(sums)?;
+            }
+        }
         Ok(sim)
     }
 
@@ -248,6 +260,21 @@ impl<L: ContactLaw> Simulation<L> {
         let mut le = self.cell.clone();
         le.offset = self.neighbours.offset();
         le.wrap(x, y, u);
+    }
+
+    /// Measure the concentration spectrum from now on, at every zero of the offset.
+    pub fn measure_spectrum(&mut self, config: SpectrumConfig) -> Result<()> {
+        self.spectrum = Some(ConcentrationSpectrum::new(config, self.params.box_length)?);
+        Ok(())
+    }
+
+    /// The spectrum's sums since the last call (and fresh ones), if it is measured.
+    pub fn take_spectrum(&mut self) -> Option<SpectrumSums> {
+        self.spectrum.as_mut().map(|s| {
+            let sums = s.sums();
+            s.reset();
+            sums
+        })
     }
 
     /// How often the neighbour list was rebuilt.
@@ -345,6 +372,12 @@ impl<L: ContactLaw> Simulation<L> {
         b.zero_offset_instants += lands as u64;
         self.controller
             .after_step(&sums, flight[3].sqrt(), shear, self.time);
+        if lands {
+            // D = 0: the field is exactly periodic; positions are taken modulo L.
+            if let Some(spectrum) = self.spectrum.as_mut() {
+                spectrum.add_snapshot(&self.state.x, &self.state.y);
+            }
+        }
         Ok(())
     }
 

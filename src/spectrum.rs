@@ -38,7 +38,7 @@ const RADIUS: f64 = 0.5;
 const TILE: usize = 16;
 
 /// Grid and filter of a concentration spectrum.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SpectrumConfig {
     /// Number of cells N along each side of the periodic cell (N >= 8).
     pub grid: usize,
@@ -105,6 +105,14 @@ fn sinc(x: f64) -> f64 {
     } else {
         (PI * x).sin() / (PI * x)
     }
+}
+
+/// What a spectrum has accumulated: sum of F^2 (FFT order), sum of sigma^2, snapshot count.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SpectrumSums {
+    pub power_sum: Vec<f64>,
+    pub sigma2_sum: f64,
+    pub n_snapshots: u64,
 }
 
 /// Accumulates the power spectrum <F^2> of the filtered concentration field over snapshots.
@@ -276,6 +284,30 @@ impl ConcentrationSpectrum {
     /// Number of snapshots added since `new` or `reset`.
     pub fn n_snapshots(&self) -> u64 {
         self.n_snapshots
+    }
+
+    /// The accumulated sums, to be saved and given back to `restore`.
+    pub fn sums(&self) -> SpectrumSums {
+        SpectrumSums {
+            power_sum: self.power_sum.clone(),
+            sigma2_sum: self.sigma2_sum,
+            n_snapshots: self.n_snapshots,
+        }
+    }
+
+    /// Continue from saved sums (of the same grid).
+    pub fn restore(&mut self, sums: SpectrumSums) -> Result<()> {
+        if sums.power_sum.len() != self.power_sum.len() {
+            return Err(crate::error::Error::Checkpoint(format!(
+                "spectrum sums of {} cells for a grid of {}",
+                sums.power_sum.len(),
+                self.power_sum.len()
+            )));
+        }
+        self.power_sum = sums.power_sum;
+        self.sigma2_sum = sums.sigma2_sum;
+        self.n_snapshots = sums.n_snapshots;
+        Ok(())
     }
 
     /// Forget every snapshot added.

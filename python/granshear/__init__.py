@@ -9,9 +9,11 @@ The quick path is one call::
 
 from ._core import __version__
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError, SimulationError
+from .measure import SpectrumMeasure
 from .result import Period, Result, Stress
 from .run import resume, simulate
 from .scene import CLASSIC_L, Scene
+from .spectrum import Spectrum, power_spectrum
 
 __all__ = [
     "CLASSIC_L",
@@ -22,8 +24,11 @@ __all__ = [
     "Result",
     "Scene",
     "SimulationError",
+    "Spectrum",
+    "SpectrumMeasure",
     "Stress",
     "__version__",
+    "power_spectrum",
     "resume",
     "simulate",
 ]

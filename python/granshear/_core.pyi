@@ -25,7 +25,17 @@ class Simulation:
         positions: npt.NDArray[np.float64] | None = None,
         velocities: npt.NDArray[np.float64] | None = None,
         offset: float = 0.0,
+        spectrum_grid: int | None = None,
+        filter_half_width: int = 5,
+        ic: float = 1.0,
+        exact_field: bool = False,
     ) -> None: ...
+    def take_spectrum(
+        self,
+    ) -> tuple[npt.NDArray[np.float64], float, int] | None: ...
+    def checkpoint_bytes(self) -> bytes: ...
+    @staticmethod
+    def from_checkpoint(data: bytes, *, threads: int | None = None) -> Simulation: ...
     def run_collisions(self, collisions: int, max_steps: int = ...) -> bool: ...
     def run_steps(self, steps: int) -> None: ...
     def take_batch(self) -> dict[str, Any]: ...
@@ -50,6 +60,8 @@ class Simulation:
     def threads(self) -> int: ...
     @property
     def controller_counts(self) -> tuple[int, int, int]: ...
+    @property
+    def rebuilds(self) -> int: ...
 
 def check_scene(
     *,
@@ -60,3 +72,20 @@ def check_scene(
     tolerance: float | None = None,
     dt_floor: float = 0.1,
 ) -> tuple[int, float, float]: ...
+
+def concentration_spectrum(
+    positions: npt.NDArray[np.float64],
+    box_length: float,
+    grid: int,
+    filter_half_width: int = 5,
+    ic: float = 1.0,
+    exact: bool = False,
+) -> tuple[npt.NDArray[np.float64], float, int]: ...
+def concentration_field(
+    positions: npt.NDArray[np.float64],
+    box_length: float,
+    grid: int,
+    filter_half_width: int = 5,
+    ic: float = 1.0,
+    exact: bool = False,
+) -> npt.NDArray[np.float64]: ...

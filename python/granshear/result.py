@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .scene import Scene
+
+if TYPE_CHECKING:
+    from .spectrum import Spectrum
 
 __all__ = ["Stress", "Period", "Result"]
 
@@ -124,6 +127,8 @@ class Result:
     positions: np.ndarray = field(repr=False)
     velocities: np.ndarray = field(repr=False)
     meta: dict[str, Any] = field(default_factory=dict)
+    #: The measured period's concentration spectrum (``measure=("stress", "spectrum")``).
+    spectrum: Spectrum | None = field(default=None, repr=False)
 
     @property
     def n_disks(self) -> int:
@@ -188,7 +193,27 @@ class Result:
             wall_time=self.wall_time, threads=self.threads,
         )
         d.update({f"controller_{k}": v for k, v in self.controller.items()})
+        if self.spectrum is not None:
+            d.update({f"spectrum_{k}": v for k, v in self.spectrum.metrics.items()})
+            d["spectrum_n_snapshots"] = self.spectrum.n_snapshots
         return d
+
+    def plot_snapshot(self, *, path=None, title=None):
+        """The disks in the cell at the end of the run, with the shear arrows (HL91 Fig. 3)."""
+        from .plot.microstructure import snapshot
+
+        if title is None:
+            title = f"nu = {self.nu:.3f}, e = {self.e}, L/d = {self.L:.2f}"
+        return snapshot(self.positions, self.L, path=path, title=title)
+
+    def plot_spectrum(self, *, zoom=None, path=None):
+        """Contours of <F^2> over the frequency square and a zoom on the peak (HL91 Figs 4-5)."""
+        if self.spectrum is None:
+            raise ValueError("this run measured no spectrum: simulate(..., measure=('stress', "
+                             "'spectrum'))")
+        from .plot.microstructure import spectrum
+
+        return spectrum(self.spectrum, zoom=zoom, path=path)
 
     def theory(self, *, g0: str = "henderson"):
         """The kinetic theory beside these stresses: dilute for the kinetic part, dense for the

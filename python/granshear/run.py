@@ -23,6 +23,7 @@ import numpy as np
 from . import _core
 from .checkpoint import read_checkpoint, write_checkpoint
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError
+from .measure import measure_to_json, parse_measure
 from .result import Period, Result, Stress, _frozen
 from .scene import Scene
 
@@ -95,6 +96,7 @@ def simulate(
     max_periods: int = 6,
     threads: int | None = None,
     progress: bool | None = None,
+    measure: Any = ("stress",),
     checkpoint: str | os.PathLike | None = None,
     checkpoint_every: float = 60.0,
     **scene_kwargs: Any,
@@ -115,6 +117,10 @@ def simulate(
         Worker threads (default: all cores). Results do not depend on it, bit for bit.
     progress : bool, optional
         Show a tqdm bar; by default only when stderr is a terminal.
+    measure : sequence
+        What to measure besides the stresses (always on): ``"spectrum"`` (or a
+        :class:`~granshear.SpectrumMeasure` with its options) for the concentration spectrum
+        of the measured period. What is not asked for is not computed.
     checkpoint : path, optional
         Write the run's state here every ``checkpoint_every`` seconds of wall time, at the end
         of every period and on Ctrl-C; :func:`resume` finishes it, bit for bit as if it had
@@ -145,10 +151,13 @@ def simulate(
         threads = _check_int("threads", threads, 1, 1024)
     if not (isinstance(checkpoint_every, (int, float)) and checkpoint_every > 0):
         raise ParameterError(f"checkpoint_every = {checkpoint_every} is out of range: > 0 s")
-    sim = _core.Simulation(threads=threads, **scene.core_kwargs())
+    measured = parse_measure(measure)
+    sim = _core.Simulation(threads=threads, **scene.core_kwargs(), **_observer_kwargs(
+        measured, scene))
     state = _RunState(scene_fields=_scene_fields(scene), collisions_per_disk=cpd,
                       max_periods=max_periods,
-                      per_batch=max(1, math.ceil(cpd * sim.n_disks / 2 / BATCHES)))
+                      per_batch=max(1, math.ceil(cpd * sim.n_disks / 2 / BATCHES)),
+                      measure=measure_to_json(measured))
     return _Run(scene, sim, state, checkpoint, float(checkpoint_every), progress).execute()
 
 
@@ -171,6 +180,11 @@ def resume(path: str | os.PathLike, *, threads: int | None = None,
     return _Run(scene, sim, state, path, float(checkpoint_every), progress).execute()
 
 
+def _observer_kwargs(measured: dict[str, Any], scene: Scene) -> dict[str, Any]:
+    spec = measured.get("spectrum")
+    return spec.core_kwargs(scene.L) if spec is not None else {}
+
+
 def _scene_fields(scene: Scene) -> dict[str, Any]:
     return {f.name: getattr(scene, f.name) for f in dataclasses.fields(scene) if f.init}
 
@@ -190,6 +204,9 @@ class _RunState:
     steady_at: int | None = None
     wall_before: float = 0.0
     done: bool = False
+    measure: dict[str, Any] = field(default_factory=lambda: {"stress": None})
+    #: The last finished period's spectrum sums: (power_sum as nested lists, sigma2, count).
+    spectrum: list | None = None
 
 
 class _Run:
@@ -254,6 +271,9 @@ class _Run:
                 continue
             st.periods.append(st.current)
             st.current = []
+            spec = sim.take_spectrum()
+            if spec is not None:
+                st.spectrum = [spec[0].tolist(), spec[1], spec[2]]
             st.period_walls.append(time.perf_counter() - tp)
             tp = time.perf_counter()
             p = len(st.periods)
@@ -294,8 +314,15 @@ class _Run:
         kxx, kxy, kyy = tot["kinetic"]
         tr = kxx + kyy
         all_b = [b for pb in st.periods for b in pb]
+        spectrum = None
+        if st.spectrum is not None and st.spectrum[2] > 0:
+            from .spectrum import spectrum_from_sums
+
+            spectrum = spectrum_from_sums(np.array(st.spectrum[0]), st.spectrum[1],
+                                          st.spectrum[2], scene.L)
         return Result(
             scene=scene,
+            spectrum=spectrum,
             stress=periods[-1].stress,
             periods=tuple(periods),
             temperature=float(periods[-1].temperature),

@@ -1,7 +1,8 @@
 //! The Python extension `granshear._core`: conversions only; the physics lives in the core.
 
-mod errors;
+pub(crate) mod errors;
 mod simulation;
+mod spectrum;
 
 use pyo3::prelude::*;
 
@@ -17,5 +18,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         },
     )?;
     simulation::register(m)?;
+    spectrum::register(m)?;
     Ok(())
 }

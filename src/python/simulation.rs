@@ -6,6 +6,7 @@ use crate::collision::Smooth;
 use crate::measure::BatchStats;
 use crate::params::{OverlapRule, Params};
 use crate::sim::{Checkpoint, Simulation};
+use crate::spectrum::SpectrumConfig;
 use crate::state::DiskState;
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, ToPyArray};
 use pyo3::exceptions::PyValueError;
@@ -42,7 +43,8 @@ impl PySimulation {
     #[new]
     #[pyo3(signature = (*, area_fraction, restitution, box_length, shear_rate = 1.0, seed = 0,
         tolerance = None, overlap_rule = "all", dt_floor = 0.1, initial_fluctuation = 0.1,
-        threads = None, positions = None, velocities = None, offset = 0.0))]
+        threads = None, positions = None, velocities = None, offset = 0.0,
+        spectrum_grid = None, filter_half_width = 5, ic = 1.0, exact_field = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         area_fraction: f64,
@@ -58,6 +60,10 @@ impl PySimulation {
         positions: Option<PyReadonlyArray2<'_, f64>>,
         velocities: Option<PyReadonlyArray2<'_, f64>>,
         offset: f64,
+        spectrum_grid: Option<usize>,
+        filter_half_width: usize,
+        ic: f64,
+        exact_field: bool,
     ) -> PyResult<Self> {
         let overlap_rule = match overlap_rule {
             "all" => OverlapRule::All,
@@ -94,11 +100,36 @@ impl PySimulation {
             }
         }
         .map_err(to_pyerr)?;
+        let mut inner = inner;
+        if let Some(grid) = spectrum_grid {
+            let config = SpectrumConfig {
+                grid,
+                filter_half_width,
+                ic,
+                exact: exact_field,
+            };
+            inner.measure_spectrum(config).map_err(to_pyerr)?;
+        }
         Ok(Self {
             inner,
             pool,
             threads,
         })
+    }
+
+    /// The spectrum's sums since the last call, as (power_sum (N, N) in FFT order, sigma2_sum,
+    /// n_snapshots), or None when the spectrum is not measured.
+    #[allow(clippy::type_complexity)]
+    fn take_spectrum<'py>(
+        &mut self,
+        py: Python<'py>,
+    ) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, f64, u64)>> {
+        let Some(sums) = self.inner.take_spectrum() else {
+            return Ok(None);
+        };
+        let n = (sums.power_sum.len() as f64).sqrt().round() as usize;
+        let power = sums.power_sum.to_pyarray(py).reshape([n, n])?;
+        Ok(Some((power, sums.sigma2_sum, sums.n_snapshots)))
     }
 
     /// The core state as bytes, to continue bit for bit with `from_checkpoint`.
