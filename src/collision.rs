@@ -37,13 +37,24 @@ impl CollisionSums {
 
 /// A collision rule for a pair found in contact.
 pub trait ContactLaw: Send + Sync {
-    /// Apply the impulse to the pair if it still approaches with the present velocities, and
-    /// add its contribution to `sums`. `contact` is the contact distance (d_i + d_j) / 2.
-    fn collide(&self, c: &Contact, contact: f64, state: &mut DiskState, sums: &mut CollisionSums);
+    /// Impulsive laws act on approaching pairs only; force laws on every overlapping pair.
+    const IMPULSIVE: bool = true;
+
+    /// Apply the impulse to the pair (impulsive laws: if it still approaches with the present
+    /// velocities) and add its contribution to `sums`. `contact` is the contact distance
+    /// (d_i + d_j) / 2 and `dt` the step just taken.
+    fn collide(
+        &self,
+        c: &Contact,
+        contact: f64,
+        dt: f64,
+        s: &mut DiskState,
+        sums: &mut CollisionSums,
+    );
 }
 
 /// Smooth disks: a normal impulse with restitution e; tangential velocities are unchanged.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Smooth {
     /// Normal coefficient of restitution e.
     pub restitution: f64,
@@ -51,7 +62,14 @@ pub struct Smooth {
 
 impl ContactLaw for Smooth {
     #[inline]
-    fn collide(&self, c: &Contact, contact: f64, s: &mut DiskState, sums: &mut CollisionSums) {
+    fn collide(
+        &self,
+        c: &Contact,
+        contact: f64,
+        _dt: f64,
+        s: &mut DiskState,
+        sums: &mut CollisionSums,
+    ) {
         let (i, j) = (c.i as usize, c.j as usize);
         let r = (c.dx * c.dx + c.dy * c.dy).sqrt();
         // k points from i to j; r_ij = r_i - r_j = -|r| k.
@@ -86,6 +104,108 @@ impl ContactLaw for Smooth {
         }
         sums.overlap_max = sums.overlap_max.max(c.overlap);
         sums.impact_speed += gk;
+    }
+}
+
+/// Soft disks (SPEC section 7): a linear spring-dashpot normal force k_n delta + gamma_n v_n
+/// while the disks overlap by delta, applied as the impulse F dt of one fixed step.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SpringDashpot {
+    /// Spring constant k_n, in m gamma^2 (units of the scene).
+    pub stiffness: f64,
+    /// Dashpot coefficient gamma_n, in m gamma.
+    pub damping: f64,
+    /// The fixed step dt.
+    pub dt: f64,
+}
+
+impl SpringDashpot {
+    /// The ranges soft disks accept (`contact_time` None: chosen later by the caller).
+    pub fn check(e: f64, contact_time: Option<f64>, steps_per_contact: f64) -> crate::Result<()> {
+        use crate::error::check_range;
+        if e.is_nan() || e <= 0.0 {
+            return Err(crate::Error::InvalidParameter {
+                name: "e",
+                value: e,
+                expected: "0 < e <= 1 for soft disks (e = 0 needs infinite damping)".into(),
+            });
+        }
+        if let Some(tc) = contact_time {
+            check_range(
+                "contact_time",
+                tc,
+                1e-12,
+                1e3,
+                "1e-12 <= contact_time <= 1e3 (1/gamma)",
+            )?;
+        }
+        check_range(
+            "steps_per_contact",
+            steps_per_contact,
+            5.0,
+            1e6,
+            "5 <= steps_per_contact <= 1e6",
+        )?;
+        Ok(())
+    }
+
+    /// The spring and dashpot that give restitution `e` (0 < e <= 1) and contact time `t_c` for
+    /// equal masses (m_eff = 1/2): e = exp(-pi eta / sqrt(w0^2 - eta^2)),
+    /// t_c = pi / sqrt(w0^2 - eta^2), eta = gamma_n / (2 m_eff), w0^2 = k_n / m_eff.
+    pub fn new(e: f64, contact_time: f64, steps_per_contact: f64) -> Self {
+        let m_eff = 0.5;
+        let eta = -e.ln() / contact_time;
+        let wd = std::f64::consts::PI / contact_time;
+        Self {
+            stiffness: m_eff * (wd * wd + eta * eta),
+            damping: 2.0 * m_eff * eta,
+            dt: contact_time / steps_per_contact,
+        }
+    }
+}
+
+impl ContactLaw for SpringDashpot {
+    const IMPULSIVE: bool = false;
+
+    #[inline]
+    fn collide(
+        &self,
+        c: &Contact,
+        _contact: f64,
+        dt: f64,
+        s: &mut DiskState,
+        sums: &mut CollisionSums,
+    ) {
+        let (i, j) = (c.i as usize, c.j as usize);
+        let r = (c.dx * c.dx + c.dy * c.dy).sqrt();
+        if r == 0.0 {
+            return;
+        }
+        let (nx, ny) = (c.dx / r, c.dy / r); // from j to i
+        let gx = s.u[i] - s.u[j] + c.du;
+        let gy = s.v[i] - s.v[j];
+        let approach = -(gx * nx + gy * ny);
+        let force = self.stiffness * c.overlap + self.damping * approach;
+        let p = force * dt;
+        s.u[i] += p * nx;
+        s.v[i] += p * ny;
+        s.u[j] -= p * nx;
+        s.v[j] -= p * ny;
+        // Virial r_ij (x) F_ij dt, pressure-like (positive for repulsion).
+        let w = r * p;
+        sums.impulse_moment[0] += w * nx * nx;
+        sums.impulse_moment[1] += w * nx * ny;
+        sums.impulse_moment[2] += w * ny * nx;
+        sums.impulse_moment[3] += w * ny * ny;
+        // A collision is counted when a contact begins.
+        sums.count += c.first as u64;
+        sums.first += c.first as u64;
+        if c.first {
+            sums.overlap_first += c.overlap;
+            sums.impact_speed += approach;
+        }
+        sums.overlap_all += c.overlap;
+        sums.overlap_max = sums.overlap_max.max(c.overlap);
     }
 }
 
@@ -130,7 +250,7 @@ mod tests {
             let (gx, gy) = (a - c, b - d);
             let gk = gx * kx + gy * ky;
             let mut sums = CollisionSums::default();
-            Smooth { restitution: e }.collide(&con, 1.0, &mut s, &mut sums);
+            Smooth { restitution: e }.collide(&con, 1.0, 0.0, &mut s, &mut sums);
             if gk > 0.0 {
                 // Exact outcome: c_i' = c_i - (1+e)/2 (g.k) k, c_j' = c_j + (1+e)/2 (g.k) k.
                 let p = 0.5 * (1.0 + e) * gk;

@@ -23,6 +23,8 @@ pub struct DtController {
     pub retunes: u64,
     pub floor_bound: u64,
     pub cap_bound: u64,
+    /// A fixed step (soft disks): never retuned.
+    fixed: bool,
 }
 
 impl DtController {
@@ -45,6 +47,25 @@ impl DtController {
             retunes: 0,
             floor_bound: 0,
             cap_bound: 0,
+            fixed: false,
+        }
+    }
+
+    /// A step that stays `dt` (the soft-disk strategy's).
+    pub fn fixed(dt: f64) -> Self {
+        Self {
+            dt,
+            tolerance: 0.0,
+            rule: OverlapRule::All,
+            floor: 0.0,
+            min_window: u64::MAX,
+            window: CollisionSums::default(),
+            window_steps: 0,
+            history: Vec::new(),
+            retunes: 0,
+            floor_bound: 0,
+            cap_bound: 0,
+            fixed: true,
         }
     }
 
@@ -65,6 +86,9 @@ impl DtController {
     /// Take in the collisions of one step; retune when enough have been seen. `speed_max` is the
     /// largest peculiar speed; `shear` the velocity difference gamma d across a contact.
     pub fn after_step(&mut self, step: &CollisionSums, speed_max: f64, shear: f64, time: f64) {
+        if self.fixed {
+            return;
+        }
         self.window.add(step);
         self.window_steps += 1;
         let w = &self.window;

@@ -154,9 +154,14 @@ impl NeighbourList {
         self.chunks.resize_with(n_chunks, Vec::new);
     }
 
-    /// Find the listed pairs that overlap and approach. `dt` is the step just flown, used to
-    /// tell first contacts from repeats.
-    pub fn find_contacts(&mut self, state: &DiskState, le: &LeesEdwards, dt: f64) {
+    /// Find the listed pairs that overlap (and, when `APPROACHING`, approach). `dt` is the step
+    /// just flown, used to tell first contacts from repeats.
+    pub fn find_contacts<const APPROACHING: bool>(
+        &mut self,
+        state: &DiskState,
+        le: &LeesEdwards,
+        dt: f64,
+    ) {
         let geo = Geometry {
             l: le.box_length,
             offset: self.offset,
@@ -169,7 +174,7 @@ impl NeighbourList {
         let check = |(pairs, out): (&[Pair], &mut Vec<Contact>)| {
             out.clear();
             for p in pairs {
-                geo.check(p, state, out);
+                geo.check::<APPROACHING>(p, state, out);
             }
         };
         if self.pairs.len() >= PARALLEL_MIN_PAIRS {
@@ -202,7 +207,7 @@ struct Geometry {
 
 impl Geometry {
     #[inline(always)]
-    fn check(&self, p: &Pair, s: &DiskState, out: &mut Vec<Contact>) {
+    fn check<const APPROACHING: bool>(&self, p: &Pair, s: &DiskState, out: &mut Vec<Contact>) {
         let (i, j) = (p.i as usize, p.j as usize);
         let (sx, sy) = (p.sx as f64, p.sy as f64);
         let dx = s.x[i] - s.x[j] - sy * self.offset - sx * self.l;
@@ -215,7 +220,7 @@ impl Geometry {
         let gx = s.u[i] - s.u[j] + du;
         let gy = s.v[i] - s.v[j];
         // Approaching: g . k > 0 with k = -r_ij / |r_ij|.
-        if gx * dx + gy * dy >= 0.0 {
+        if APPROACHING && gx * dx + gy * dy >= 0.0 {
             return;
         }
         let (px, py) = (dx - self.dt * gx, dy - self.dt * gy);
@@ -307,7 +312,7 @@ mod tests {
                 if nl.is_stale() {
                     nl.rebuild(&mut s, &mut ids, &mut le);
                 }
-                nl.find_contacts(&s, &le, dt);
+                nl.find_contacts::<true>(&s, &le, dt);
                 let mut found: Vec<(u32, u32)> = nl
                     .contacts()
                     .map(|c| (c.i.min(c.j), c.i.max(c.j)))

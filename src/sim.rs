@@ -2,7 +2,7 @@
 //! `step` runs the stages in order.
 
 use crate::boundary::LeesEdwards;
-use crate::collision::{CollisionSums, ContactLaw, Smooth};
+use crate::collision::{CollisionSums, ContactLaw, Smooth, SpringDashpot};
 use crate::controller::DtController;
 use crate::error::{Error, Result};
 use crate::init::initial_state;
@@ -37,8 +37,9 @@ type FlightChunk<'a> = (
 /// Everything a run needs to go on bit for bit: the state, the clock, the controller and the
 /// open batch (the cell grid and the flight partials are scratch and are rebuilt).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct Checkpoint {
+pub struct Checkpoint<L> {
     pub params: Params,
+    pub law: L,
     pub cell: LeesEdwards,
     pub state: DiskState,
     pub ids: Vec<u32>,
@@ -51,19 +52,30 @@ pub struct Checkpoint {
     pub spectrum: Option<(SpectrumConfig, SpectrumSums)>,
 }
 
-impl Checkpoint {
-    const MAGIC: &'static [u8; 8] = b"GSHRcp01";
+impl<L: serde::Serialize + serde::de::DeserializeOwned> Checkpoint<L> {
+    const MAGIC: &'static [u8; 8] = b"GSHRcp02";
 
-    pub fn to_bytes(&self) -> Vec<u8> {
+    /// The bytes of the checkpoint, behind the magic and a tag naming the contact law.
+    pub fn to_bytes(&self, tag: u8) -> Vec<u8> {
         let mut out = Self::MAGIC.to_vec();
+        out.push(tag);
         out.extend(postcard::to_stdvec(self).expect("plain data serializes"));
         out
     }
 
+    /// The contact-law tag of checkpoint bytes.
+    pub fn tag(bytes: &[u8]) -> Result<u8> {
+        match bytes.strip_prefix(Self::MAGIC.as_slice()) {
+            Some([tag, ..]) => Ok(*tag),
+            _ => Err(Error::Checkpoint(
+                "not a granshear core state (bad magic)".into(),
+            )),
+        }
+    }
+
     pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
-        let body = bytes
-            .strip_prefix(Self::MAGIC.as_slice())
-            .ok_or_else(|| Error::Checkpoint("not a granshear core state (bad magic)".into()))?;
+        Self::tag(bytes)?;
+        let body = &bytes[Self::MAGIC.len() + 1..];
         let (cp, rest): (Self, _) =
             postcard::take_from_bytes(body).map_err(|e| Error::Checkpoint(e.to_string()))?;
         if !rest.is_empty() {
@@ -102,6 +114,20 @@ impl Simulation<Smooth> {
             restitution: params.restitution,
         };
         Self::with_state(params, law, state, 0.0)
+    }
+}
+
+impl Simulation<SpringDashpot> {
+    /// A soft-disk scene (SPEC section 7): spring-dashpot contacts of duration `contact_time`,
+    /// integrated with the fixed step `contact_time / steps_per_contact`.
+    pub fn new_soft(params: Params, contact_time: f64, steps_per_contact: f64) -> Result<Self> {
+        let params = params.validate()?;
+        SpringDashpot::check(params.restitution, Some(contact_time), steps_per_contact)?;
+        let state = initial_state(&params)?;
+        let law = SpringDashpot::new(params.restitution, contact_time, steps_per_contact);
+        let mut sim = Self::with_state(params, law, state, 0.0)?;
+        sim.controller = DtController::fixed(law.dt);
+        Ok(sim)
     }
 }
 
@@ -155,9 +181,13 @@ impl<L: ContactLaw> Simulation<L> {
     }
 
     /// The state to continue from later.
-    pub fn checkpoint(&self) -> Checkpoint {
+    pub fn checkpoint(&self) -> Checkpoint<L>
+    where
+        L: Clone,
+    {
         Checkpoint {
             params: self.params.clone(),
+            law: self.law.clone(),
             cell: self.cell.clone(),
             state: self.state.clone(),
             ids: self.ids.clone(),
@@ -171,8 +201,9 @@ impl<L: ContactLaw> Simulation<L> {
         }
     }
 
-    /// Continue from a checkpoint, with the contact law of its scene.
-    pub fn from_checkpoint(cp: Checkpoint, law: L) -> Result<Self> {
+    /// Continue from a checkpoint.
+    pub fn from_checkpoint(cp: Checkpoint<L>) -> Result<Self> {
+        let law = cp.law;
         let n = cp.state.len();
         let fits = cp.ids.len() == n && cp.neighbours.dx.len() == n && cp.neighbours.dy.len() == n;
         let mut sorted = cp.ids.clone();
@@ -219,6 +250,11 @@ impl<L: ContactLaw> Simulation<L> {
     pub fn dt(&self) -> f64 {
         self.controller.dt
     }
+    /// Replace the step controller (for example by a fixed step).
+    pub fn set_controller(&mut self, controller: DtController) {
+        self.controller = controller;
+    }
+
     pub fn controller(&self) -> &DtController {
         &self.controller
     }
@@ -351,10 +387,15 @@ impl<L: ContactLaw> Simulation<L> {
             self.neighbours
                 .rebuild(&mut self.state, &mut self.ids, &mut self.cell);
         }
-        self.neighbours.find_contacts(&self.state, &self.cell, dt);
+        // A constant per law: each instantiation compiles one branch.
+        if L::IMPULSIVE {
+            (self.neighbours).find_contacts::<true>(&self.state, &self.cell, dt);
+        } else {
+            (self.neighbours).find_contacts::<false>(&self.state, &self.cell, dt);
+        }
         let mut sums = CollisionSums::default();
         for c in self.neighbours.contacts() {
-            self.law.collide(c, 1.0, &mut self.state, &mut sums);
+            self.law.collide(c, 1.0, dt, &mut self.state, &mut sums);
         }
 
         self.time += dt;

@@ -7,7 +7,22 @@ from dataclasses import dataclass, field
 
 from . import _core
 
-__all__ = ["Scene", "CLASSIC_L"]
+__all__ = ["Scene", "CLASSIC_L", "STRATEGIES", "SOFT_CONTACT_FRACTION", "mean_free_time"]
+
+#: The ways to simulate a scene.
+STRATEGIES = ("overlap", "soft")
+#: Default soft-disk contact time, as a fraction of the kinetic theory's mean free time.
+SOFT_CONTACT_FRACTION = 0.02
+
+
+def mean_free_time(nu: float, e: float) -> float:
+    """Mean time between a disk's collisions, 1 / (2 n d g0 sqrt(pi T)), with T from the full
+    kinetic theory (units d = 1, gamma = 1)."""
+    from . import theory
+
+    t = float(theory.full(nu=nu, e=e).temperature)
+    n = 4.0 * nu / math.pi
+    return 1.0 / (2.0 * n * float(theory.g0_henderson(nu)) * math.sqrt(math.pi * t))
 
 #: The paper's cell sizes L = N a d, a = 0.92/sqrt(2), N = 32, 64, 128, 256 (SPEC section 1).
 CLASSIC_L = {n: n * 0.92 / math.sqrt(2.0) for n in (32, 64, 128, 256)}
@@ -56,6 +71,15 @@ class Scene:
     dt_floor : float
         The step never falls below this fraction of what the first-contact rule asks for, so
         repeat contacts in dense inelastic flows cannot collapse it; 0 <= dt_floor <= 1.
+    strategy : {"overlap", "soft"}
+        ``"overlap"``: the hard-particle/overlap method (default; accuracy knob ``tolerance``).
+        ``"soft"``: spring-dashpot soft disks (accuracy knob ``contact_time``), 0 < e <= 1.
+    contact_time : float or None
+        Soft disks: duration t_c of a contact in 1/gamma. ``None`` picks
+        ``SOFT_CONTACT_FRACTION`` of the mean free time that the kinetic theory
+        (:func:`granshear.theory.full`) predicts for the scene.
+    steps_per_contact : float
+        Soft disks: the fixed step is t_c / steps_per_contact (default 50).
     """
 
     nu: float
@@ -66,14 +90,20 @@ class Scene:
     gamma: float = 1.0
     overlap_rule: str = "all"
     dt_floor: float = 0.1
+    strategy: str = "overlap"
+    contact_time: float | None = None
+    steps_per_contact: float = 50.0
     n_disks: int = field(init=False)
     real_nu: float = field(init=False)
 
     def __post_init__(self) -> None:
-        for name in ("nu", "e", "L", "gamma", "dt_floor"):
+        for name in ("nu", "e", "L", "gamma", "dt_floor", "steps_per_contact"):
             object.__setattr__(self, name, _number(name, getattr(self, name)))
-        if self.tolerance is not None:
-            object.__setattr__(self, "tolerance", _number("tolerance", self.tolerance))
+        for name in ("tolerance", "contact_time"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, _number(name, getattr(self, name)))
+        if self.strategy not in STRATEGIES:
+            raise ValueError(f"strategy = {self.strategy!r} is not one of {STRATEGIES}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise TypeError(f"seed must be a non-negative integer, got {self.seed!r}")
         if self.overlap_rule not in ("all", "first"):
@@ -89,6 +119,9 @@ class Scene:
             shear_rate=self.gamma,
             tolerance=self.tolerance,
             dt_floor=self.dt_floor,
+            strategy=self.strategy,
+            contact_time=self.contact_time,
+            steps_per_contact=self.steps_per_contact,
         )
         object.__setattr__(self, "tolerance", tol)
         object.__setattr__(self, "n_disks", n)
@@ -99,9 +132,19 @@ class Scene:
         """False for e = 1: nothing dissipates the viscous heating."""
         return self.e < 1.0
 
+    def resolved_contact_time(self) -> float:
+        """Soft disks: the contact time in 1/gamma (``contact_time``, or the default)."""
+        if self.contact_time is not None:
+            return self.contact_time
+        return SOFT_CONTACT_FRACTION * mean_free_time(self.real_nu, min(self.e, 0.99)) / self.gamma
+
     def core_kwargs(self) -> dict:
         """The keyword arguments of ``_core.Simulation`` for this scene."""
-        return dict(
+        soft = {}
+        if self.strategy == "soft":
+            soft = dict(strategy="soft", contact_time=self.resolved_contact_time(),
+                        steps_per_contact=self.steps_per_contact)
+        return dict(**soft,
             area_fraction=self.nu,
             restitution=self.e,
             box_length=self.L,

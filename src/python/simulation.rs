@@ -1,8 +1,8 @@
-//! `_core.Simulation`: the stepwise overlap simulation. Extract while attached, detach for the
-//! compute, check signals between chunks, hand out owned arrays.
+//! `_core.Simulation`: the stepwise simulation (overlap method or soft disks). Extract while
+//! attached, detach for the compute, check signals between chunks, hand out owned arrays.
 
 use super::errors::to_pyerr;
-use crate::collision::Smooth;
+use crate::collision::{Smooth, SpringDashpot};
 use crate::measure::BatchStats;
 use crate::params::{OverlapRule, Params};
 use crate::sim::{Checkpoint, Simulation};
@@ -16,9 +16,29 @@ use pyo3::types::{PyBytes, PyDict};
 /// Disk-steps per chunk between two checks for Ctrl-C (about 0.05 s).
 const CHUNK_DISK_STEPS: u64 = 2_000_000;
 
+/// One simulation per contact law; each is its own compiled instantiation of the stepper.
+enum Engine {
+    Smooth(Simulation<Smooth>),
+    Soft(Simulation<SpringDashpot>),
+}
+
+/// Run `$body` with `$s` bound to the engine's simulation, whatever its law.
+macro_rules! on {
+    ($engine:expr, $s:ident => $body:expr) => {
+        match $engine {
+            Engine::Smooth($s) => $body,
+            Engine::Soft($s) => $body,
+        }
+    };
+}
+
+/// Checkpoint tags of the laws.
+const TAG_SMOOTH: u8 = 0;
+const TAG_SOFT: u8 = 1;
+
 #[pyclass(name = "Simulation", module = "granshear._core")]
 pub struct PySimulation {
-    inner: Simulation<Smooth>,
+    inner: Engine,
     pool: rayon::ThreadPool,
     threads: usize,
 }
@@ -44,7 +64,8 @@ impl PySimulation {
     #[pyo3(signature = (*, area_fraction, restitution, box_length, shear_rate = 1.0, seed = 0,
         tolerance = None, overlap_rule = "all", dt_floor = 0.1, initial_fluctuation = 0.1,
         threads = None, positions = None, velocities = None, offset = 0.0,
-        spectrum_grid = None, filter_half_width = 5, ic = 1.0, exact_field = false))]
+        spectrum_grid = None, filter_half_width = 5, ic = 1.0, exact_field = false,
+        strategy = "overlap", contact_time = None, steps_per_contact = 50.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         area_fraction: f64,
@@ -64,6 +85,9 @@ impl PySimulation {
         filter_half_width: usize,
         ic: f64,
         exact_field: bool,
+        strategy: &str,
+        contact_time: Option<f64>,
+        steps_per_contact: f64,
     ) -> PyResult<Self> {
         let overlap_rule = match overlap_rule {
             "all" => OverlapRule::All,
@@ -82,25 +106,49 @@ impl PySimulation {
         params.dt_floor = dt_floor;
         params.initial_fluctuation = initial_fluctuation;
         let (pool, threads) = make_pool(threads)?;
-        let inner = match (
+        let state = match (
             read_pairs("positions", positions)?,
             read_pairs("velocities", velocities)?,
         ) {
-            (None, None) => Simulation::new(params),
-            (Some((x, y)), Some((u, v))) => {
-                let law = Smooth {
-                    restitution: params.restitution,
-                };
-                Simulation::with_state(params, law, DiskState { x, y, u, v }, offset)
-            }
+            (None, None) => None,
+            (Some((x, y)), Some((u, v))) => Some(DiskState { x, y, u, v }),
             _ => {
                 return Err(PyValueError::new_err(
                     "positions and velocities must be given together",
                 ))
             }
-        }
-        .map_err(to_pyerr)?;
-        let mut inner = inner;
+        };
+        let e = params.restitution;
+        let mut inner = match (strategy, contact_time) {
+            ("overlap", _) => Engine::Smooth(
+                match state {
+                    None => Simulation::new(params),
+                    Some(s) => Simulation::with_state(params, Smooth { restitution: e }, s, offset),
+                }
+                .map_err(to_pyerr)?,
+            ),
+            ("soft", Some(tc)) => {
+                let mut sim = Simulation::new_soft(params.clone(), tc, steps_per_contact)
+                    .map_err(to_pyerr)?;
+                if let Some(s) = state {
+                    let law = SpringDashpot::new(e, tc, steps_per_contact);
+                    let controller = sim.controller().clone();
+                    sim = Simulation::with_state(params, law, s, offset).map_err(to_pyerr)?;
+                    sim.set_controller(controller);
+                }
+                Engine::Soft(sim)
+            }
+            ("soft", None) => {
+                return Err(PyValueError::new_err(
+                    "strategy 'soft' needs a contact_time",
+                ))
+            }
+            (other, _) => {
+                return Err(PyValueError::new_err(format!(
+                    "strategy = {other:?} is not one of 'overlap', 'soft'"
+                )))
+            }
+        };
         if let Some(grid) = spectrum_grid {
             let config = SpectrumConfig {
                 grid,
@@ -108,7 +156,7 @@ impl PySimulation {
                 ic,
                 exact: exact_field,
             };
-            inner.measure_spectrum(config).map_err(to_pyerr)?;
+            on!(&mut inner, s => s.measure_spectrum(config)).map_err(to_pyerr)?;
         }
         Ok(Self {
             inner,
@@ -124,7 +172,7 @@ impl PySimulation {
         &mut self,
         py: Python<'py>,
     ) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, f64, u64)>> {
-        let Some(sums) = self.inner.take_spectrum() else {
+        let Some(sums) = on!(&mut self.inner, s => s.take_spectrum()) else {
             return Ok(None);
         };
         let n = (sums.power_sum.len() as f64).sqrt().round() as usize;
@@ -134,18 +182,34 @@ impl PySimulation {
 
     /// The core state as bytes, to continue bit for bit with `from_checkpoint`.
     fn checkpoint_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
-        PyBytes::new(py, &self.inner.checkpoint().to_bytes())
+        let bytes = match &self.inner {
+            Engine::Smooth(s) => s.checkpoint().to_bytes(TAG_SMOOTH),
+            Engine::Soft(s) => s.checkpoint().to_bytes(TAG_SOFT),
+        };
+        PyBytes::new(py, &bytes)
     }
 
     /// A simulation continued from `checkpoint_bytes()`.
     #[staticmethod]
     #[pyo3(signature = (data, *, threads = None))]
     fn from_checkpoint(data: &[u8], threads: Option<usize>) -> PyResult<Self> {
-        let cp = Checkpoint::from_bytes(data).map_err(to_pyerr)?;
-        let law = Smooth {
-            restitution: cp.params.restitution,
+        let inner = match Checkpoint::<Smooth>::tag(data).map_err(to_pyerr)? {
+            TAG_SMOOTH => Engine::Smooth(
+                Checkpoint::from_bytes(data)
+                    .and_then(Simulation::from_checkpoint)
+                    .map_err(to_pyerr)?,
+            ),
+            TAG_SOFT => Engine::Soft(
+                Checkpoint::from_bytes(data)
+                    .and_then(Simulation::from_checkpoint)
+                    .map_err(to_pyerr)?,
+            ),
+            tag => {
+                return Err(to_pyerr(crate::Error::Checkpoint(format!(
+                    "unknown law tag {tag}"
+                ))))
+            }
         };
-        let inner = Simulation::from_checkpoint(cp, law).map_err(to_pyerr)?;
         let (pool, threads) = make_pool(threads)?;
         Ok(Self {
             inner,
@@ -163,13 +227,13 @@ impl PySimulation {
         collisions: u64,
         max_steps: u64,
     ) -> PyResult<bool> {
-        let chunk = (CHUNK_DISK_STEPS / self.inner.state.len() as u64).max(1);
+        let chunk = (CHUNK_DISK_STEPS / self.n_disks() as u64).max(1);
         let mut left = max_steps;
         loop {
             let n = left.min(chunk);
-            let (sim, pool) = (&mut self.inner, &self.pool);
+            let (engine, pool) = (&mut self.inner, &self.pool);
             let reached = py
-                .detach(|| pool.install(|| sim.run_collisions(collisions, n)))
+                .detach(|| pool.install(|| on!(engine, s => s.run_collisions(collisions, n))))
                 .map_err(to_pyerr)?;
             left -= n;
             if reached || left == 0 {
@@ -181,12 +245,12 @@ impl PySimulation {
 
     /// Take `steps` steps.
     fn run_steps(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
-        let chunk = (CHUNK_DISK_STEPS / self.inner.state.len() as u64).max(1);
+        let chunk = (CHUNK_DISK_STEPS / self.n_disks() as u64).max(1);
         let mut left = steps;
         while left > 0 {
             let n = left.min(chunk);
-            let (sim, pool) = (&mut self.inner, &self.pool);
-            py.detach(|| pool.install(|| sim.run_steps(n)))
+            let (engine, pool) = (&mut self.inner, &self.pool);
+            py.detach(|| pool.install(|| on!(engine, s => s.run_steps(n))))
                 .map_err(to_pyerr)?;
             left -= n;
             py.check_signals()?;
@@ -196,12 +260,12 @@ impl PySimulation {
 
     /// The raw sums of the batch since the last call (and a fresh batch), as a dict.
     fn take_batch<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        batch_dict(py, &self.inner.take_batch())
+        batch_dict(py, &on!(&mut self.inner, s => s.take_batch()))
     }
 
     /// (n, 2) array of (time, dt) after each retune since the last call.
     fn take_dt_history<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let h = self.inner.take_dt_history();
+        let h = on!(&mut self.inner, s => s.take_dt_history());
         Ok(
             numpy::PyArray2::from_vec2(py, &h.iter().map(|r| r.to_vec()).collect::<Vec<_>>())
                 .unwrap_or_else(|_| numpy::PyArray2::zeros(py, [0, 2], false)),
@@ -210,48 +274,48 @@ impl PySimulation {
 
     /// Positions (n_disks, 2), a copy.
     fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let s = self.inner.wrapped_state();
+        let s = on!(&self.inner, s => s.wrapped_state());
         pairs(py, &s.x, &s.y)
     }
 
     /// Lab-frame velocities (n_disks, 2), a copy.
     fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let s = self.inner.wrapped_state();
+        let s = on!(&self.inner, s => s.wrapped_state());
         pairs(py, &s.u, &s.v)
     }
 
     fn peculiar_momentum(&self) -> (f64, f64) {
-        let p = self.inner.peculiar_momentum();
+        let p = on!(&self.inner, s => s.peculiar_momentum());
         (p[0], p[1])
     }
 
     fn peculiar_energy(&self) -> f64 {
-        self.inner.peculiar_energy()
+        on!(&self.inner, s => s.peculiar_energy())
     }
 
     #[getter]
     fn n_disks(&self) -> usize {
-        self.inner.state.len()
+        on!(&self.inner, s => s.state.len())
     }
     #[getter]
     fn time(&self) -> f64 {
-        self.inner.time()
+        on!(&self.inner, s => s.time())
     }
     #[getter]
     fn steps(&self) -> u64 {
-        self.inner.steps()
+        on!(&self.inner, s => s.steps())
     }
     #[getter]
     fn collisions(&self) -> u64 {
-        self.inner.total_collisions()
+        on!(&self.inner, s => s.total_collisions())
     }
     #[getter]
     fn dt(&self) -> f64 {
-        self.inner.dt()
+        on!(&self.inner, s => s.dt())
     }
     #[getter]
     fn offset(&self) -> f64 {
-        self.inner.cell.offset
+        on!(&self.inner, s => s.cell.offset)
     }
     #[getter]
     fn threads(&self) -> usize {
@@ -260,12 +324,12 @@ impl PySimulation {
     /// Rebuilds of the neighbour list so far.
     #[getter]
     fn rebuilds(&self) -> u64 {
-        self.inner.rebuilds()
+        on!(&self.inner, s => s.rebuilds())
     }
     /// Retunes of dt so far, and how many the first-contact floor and the speed cap bound.
     #[getter]
     fn controller_counts(&self) -> (u64, u64, u64) {
-        let c = self.inner.controller();
+        let c = on!(&self.inner, s => s.controller());
         (c.retunes, c.floor_bound, c.cap_bound)
     }
 }
@@ -320,7 +384,10 @@ fn batch_dict<'py>(py: Python<'py>, b: &BatchStats) -> PyResult<Bound<'py, PyDic
 
 /// Validate a scene without building it: (n_disks, real area fraction, tolerance used).
 #[pyfunction]
-#[pyo3(signature = (*, area_fraction, restitution, box_length, shear_rate = 1.0, tolerance = None, dt_floor = 0.1))]
+#[pyo3(signature = (*, area_fraction, restitution, box_length, shear_rate = 1.0,
+    tolerance = None, dt_floor = 0.1, strategy = "overlap", contact_time = None,
+    steps_per_contact = 50.0))]
+#[allow(clippy::too_many_arguments)]
 fn check_scene(
     area_fraction: f64,
     restitution: f64,
@@ -328,12 +395,19 @@ fn check_scene(
     shear_rate: f64,
     tolerance: Option<f64>,
     dt_floor: f64,
+    strategy: &str,
+    contact_time: Option<f64>,
+    steps_per_contact: f64,
 ) -> PyResult<(usize, f64, f64)> {
     let mut p = Params::new(area_fraction, restitution, box_length);
     p.shear_rate = shear_rate;
     p.tolerance = tolerance.unwrap_or(p.tolerance);
     p.dt_floor = dt_floor;
     let p = p.validate().map_err(to_pyerr)?;
+    if strategy == "soft" {
+        crate::collision::SpringDashpot::check(restitution, contact_time, steps_per_contact)
+            .map_err(to_pyerr)?;
+    }
     Ok((p.n_disks(), p.real_area_fraction(), p.tolerance))
 }
 
