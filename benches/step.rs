@@ -8,7 +8,10 @@ fn bench_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("overlap_step");
     for &(nu, l) in &[(0.3, 41.63), (0.3, 166.53), (0.1, 166.53), (0.6, 166.53)] {
         for threads in [1usize, 2] {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             let mut sim = Simulation::new(Params::new(nu, 0.5, l)).unwrap();
             pool.install(|| sim.run_steps(2000)).unwrap(); // leave the initial transient
             group.throughput(Throughput::Elements(sim.state.len() as u64));
