@@ -90,9 +90,15 @@ impl LeesEdwards {
             *x -= self.offset;
             *u -= self.image_velocity();
         } else if *y < 0.0 {
-            *y += l;
-            *x += self.offset;
-            *u += self.image_velocity();
+            let up = *y + l;
+            if up < l {
+                *y = up;
+                *x += self.offset;
+                *u += self.image_velocity();
+            } else {
+                // Below the bottom by less than half an ulp of L: the disk is at y = 0.
+                *y = 0.0;
+            }
         }
         // A disk moves far less than L in one step, so one correction in y is enough; x may
         // be off by up to 2L after the shift.

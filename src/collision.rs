@@ -19,6 +19,9 @@ pub struct CollisionSums {
     pub overlap_max: f64,
     /// Sum of the normal approach speeds g . k (impact velocities).
     pub impact_speed: f64,
+    /// Rough disks: sum of r_ij (x) (angular impulse on i), the collisional couple stress.
+    #[serde(default)]
+    pub angular_moment: [f64; 2],
 }
 
 impl CollisionSums {
@@ -32,6 +35,8 @@ impl CollisionSums {
         self.overlap_first += o.overlap_first;
         self.overlap_max = self.overlap_max.max(o.overlap_max);
         self.impact_speed += o.impact_speed;
+        self.angular_moment[0] += o.angular_moment[0];
+        self.angular_moment[1] += o.angular_moment[1];
     }
 }
 
@@ -39,6 +44,8 @@ impl CollisionSums {
 pub trait ContactLaw: Send + Sync {
     /// Impulsive laws act on approaching pairs only; force laws on every overlapping pair.
     const IMPULSIVE: bool = true;
+    /// The law needs angular velocities (`DiskState::w`).
+    const SPINS: bool = false;
 
     /// Apply the impulse to the pair (impulsive laws: if it still approaches with the present
     /// velocities) and add its contribution to `sums`. `contact` is the contact distance
@@ -209,6 +216,120 @@ impl ContactLaw for SpringDashpot {
     }
 }
 
+/// Rough disks (SPEC section 3, Walton's model): normal restitution e, Coulomb friction mu and
+/// tangential restitution beta0, for uniform disks of diameter 1 and mass 1
+/// (I = m R^2 / 2, K = 4 I / (m d^2) = 1/2).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Rough {
+    pub restitution: f64,
+    pub friction: f64,
+    pub tangential_restitution: f64,
+}
+
+/// Moment of inertia of a uniform disk of diameter 1 and mass 1 (I = m R^2 / 2).
+pub const DISK_INERTIA: f64 = 0.125;
+
+impl Rough {
+    pub fn new(
+        restitution: f64,
+        friction: f64,
+        tangential_restitution: f64,
+    ) -> crate::Result<Self> {
+        use crate::error::check_range;
+        check_range("mu", friction, 0.0, 1e6, "0 <= mu")?;
+        check_range(
+            "beta0",
+            tangential_restitution,
+            -1.0,
+            1.0,
+            "-1 <= beta0 <= 1",
+        )?;
+        Ok(Self {
+            restitution,
+            friction,
+            tangential_restitution,
+        })
+    }
+
+    /// The tangential restitution of a contact with normal approach `gk` and slip `gt`, for
+    /// K = I / (m a^2) with lever arm a: beta0 when sticking, the Coulomb value when sliding
+    /// (SPEC section 3).
+    #[inline]
+    pub fn beta(&self, gk: f64, gt: f64, k: f64) -> f64 {
+        if gt == 0.0 {
+            return self.tangential_restitution;
+        }
+        let coulomb =
+            -1.0 + self.friction * (1.0 + self.restitution) * (1.0 + 1.0 / k) * gk / gt.abs();
+        self.tangential_restitution.min(coulomb)
+    }
+}
+
+impl ContactLaw for Rough {
+    const SPINS: bool = true;
+
+    #[inline]
+    fn collide(
+        &self,
+        c: &Contact,
+        contact: f64,
+        _dt: f64,
+        s: &mut DiskState,
+        sums: &mut CollisionSums,
+    ) {
+        let (i, j) = (c.i as usize, c.j as usize);
+        let r = (c.dx * c.dx + c.dy * c.dy).sqrt();
+        let (kx, ky) = if r > 0.0 {
+            (-c.dx / r, -c.dy / r)
+        } else {
+            (1.0, 0.0)
+        };
+        let (tx, ty) = (-ky, kx);
+        let gx = s.u[i] - s.u[j] + c.du;
+        let gy = s.v[i] - s.v[j];
+        let gk = gx * kx + gy * ky;
+        if gk <= 0.0 {
+            return;
+        }
+        // The impulse acts at the contact point, half-way between the centres: lever arm
+        // a = |r_ij| / 2 (= d/2 at touching), so angular momentum is conserved exactly even
+        // for the overlapping pairs of the overlap method. K = I / (m a^2) (1/2 at touching).
+        let a = 0.5 * r;
+        let k = DISK_INERTIA / (a * a);
+        let gt = gx * tx + gy * ty + a * (s.w[i] + s.w[j]);
+        let beta = self.beta(gk, gt, k);
+        // Impulse on i: normal -(1/2)(1+e) g.k k, tangential -(1/2)(1+beta) K/(1+K) g_t t.
+        let pn = -0.5 * (1.0 + self.restitution) * gk;
+        let pt = -0.5 * (1.0 + beta) * k / (1.0 + k) * gt;
+        let (px, py) = (pn * kx + pt * tx, pn * ky + pt * ty);
+        s.u[i] += px;
+        s.v[i] += py;
+        s.u[j] -= px;
+        s.v[j] -= py;
+        // Both spins turn the same way: the angular impulse (a k) x P_i = a pt on each.
+        let dw = a * pt / DISK_INERTIA;
+        s.w[i] += dw;
+        s.w[j] += dw;
+        // r_ij (x) P_i with r_ij = -contact k: not symmetric once P has a tangential part.
+        let (rx, ry) = (-contact * kx, -contact * ky);
+        sums.impulse_moment[0] += rx * px;
+        sums.impulse_moment[1] += rx * py;
+        sums.impulse_moment[2] += ry * px;
+        sums.impulse_moment[3] += ry * py;
+        let angular = DISK_INERTIA * dw;
+        sums.angular_moment[0] += rx * angular;
+        sums.angular_moment[1] += ry * angular;
+        sums.count += 1;
+        sums.first += c.first as u64;
+        sums.overlap_all += c.overlap;
+        if c.first {
+            sums.overlap_first += c.overlap;
+        }
+        sums.overlap_max = sums.overlap_max.max(c.overlap);
+        sums.impact_speed += gk;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -219,12 +340,12 @@ mod tests {
     fn pair(angle: f64, gap: f64, ui: [f64; 2], uj: [f64; 2]) -> (DiskState, Contact) {
         let r = 1.0 - gap;
         let (kx, ky) = (angle.cos(), angle.sin());
-        let s = DiskState {
-            x: vec![5.0, 5.0 + r * kx],
-            y: vec![5.0, 5.0 + r * ky],
-            u: vec![ui[0], uj[0]],
-            v: vec![ui[1], uj[1]],
-        };
+        let s = DiskState::new(
+            vec![5.0, 5.0 + r * kx],
+            vec![5.0, 5.0 + r * ky],
+            vec![ui[0], uj[0]],
+            vec![ui[1], uj[1]],
+        );
         let le = LeesEdwards::new(10.0, 0.0);
         let sep = le.separation(s.x[0], s.y[0], s.x[1], s.y[1]);
         let c = Contact {

@@ -17,6 +17,8 @@ pub struct DtController {
     min_window: u64,
     window: CollisionSums,
     window_steps: u64,
+    /// The last step the first-contact rule asked for (kept through windows without any).
+    first_target: Option<f64>,
     /// (time, dt) after every retune.
     pub history: Vec<[f64; 2]>,
     /// Retunes in total, and how many of them the first-contact floor or the speed cap bound.
@@ -43,6 +45,7 @@ impl DtController {
             min_window: (n_disks as u64 / 2).max(256),
             window: CollisionSums::default(),
             window_steps: 0,
+            first_target: None,
             history: Vec::new(),
             retunes: 0,
             floor_bound: 0,
@@ -61,6 +64,7 @@ impl DtController {
             min_window: u64::MAX,
             window: CollisionSums::default(),
             window_steps: 0,
+            first_target: None,
             history: Vec::new(),
             retunes: 0,
             floor_bound: 0,
@@ -84,13 +88,21 @@ impl DtController {
     }
 
     /// Take in the collisions of one step; retune when enough have been seen. `speed_max` is the
-    /// largest peculiar speed; `shear` the velocity difference gamma d across a contact.
+    /// largest peculiar speed after the step; `shear` the velocity difference gamma d across a
+    /// contact.
     pub fn after_step(&mut self, step: &CollisionSums, speed_max: f64, shear: f64, time: f64) {
         if self.fixed {
             return;
         }
         self.window.add(step);
         self.window_steps += 1;
+        // The speed cap holds at every step, not only at retunes: a collision can speed a disk
+        // up long before the next retune.
+        let relative_speed = 2.0 * speed_max + shear;
+        if relative_speed > 0.0 && self.dt * relative_speed > MAX_STEP_DISPLACEMENT {
+            self.cap_bound += 1;
+            self.dt = MAX_STEP_DISPLACEMENT / relative_speed;
+        }
         let w = &self.window;
         let due = w.count >= self.min_window
             || (self.window_steps >= 200 && w.count >= 16)
@@ -101,14 +113,20 @@ impl DtController {
         let target = if w.count == 0 {
             2.0 * self.dt
         } else {
-            let first = self.target(w.overlap_first, w.first);
+            let first = if w.first > 0 {
+                let t = self.target(w.overlap_first, w.first);
+                self.first_target = Some(t);
+                t
+            } else {
+                self.first_target.unwrap_or(self.dt)
+            };
             let rule = match self.rule {
                 OverlapRule::All => self.target(w.overlap_all, w.count),
                 OverlapRule::First => first,
             };
             // Repeat contacts keep their overlap however small dt is: without this floor the
             // literal rule could drive dt to zero.
-            if w.first > 0 && rule < self.floor * first {
+            if rule < self.floor * first {
                 self.floor_bound += 1;
                 self.floor * first
             } else {

@@ -1,4 +1,4 @@
-//! Initial states (SPEC section 4, "Start"): random insertion up to nu = 0.5, a perturbed
+//! Initial states (SPEC section 4, "Start"): random insertion up to nu = 0.45, a perturbed
 //! triangular lattice above, and velocities of the imposed shear plus a small fluctuation.
 
 use crate::boundary::LeesEdwards;
@@ -10,7 +10,7 @@ use rand_distr::StandardNormal;
 use rand_pcg::Pcg64Mcg;
 
 /// Above this concentration the disks start from a perturbed lattice.
-pub const RANDOM_INSERTION_LIMIT: f64 = 0.5;
+pub const RANDOM_INSERTION_LIMIT: f64 = 0.45;
 
 /// Place `params.n_disks()` non-overlapping disks of diameter 1 and give them velocities.
 pub fn initial_state(params: &Params) -> Result<DiskState> {
@@ -24,7 +24,7 @@ pub fn initial_state(params: &Params) -> Result<DiskState> {
     };
     let le = LeesEdwards::new(l, params.shear_rate);
     let (u, v) = velocities(&y, &le, params.initial_fluctuation, &mut rng);
-    Ok(DiskState { x, y, u, v })
+    Ok(DiskState::new(x, y, u, v))
 }
 
 /// Velocities u = gamma (y - L/2) + C_x, v = C_y with Gaussian C of the given rms per

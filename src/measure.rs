@@ -15,6 +15,9 @@ pub struct BatchStats {
     pub dt_max: f64,
     /// Instants with the offset exactly zero that were reached.
     pub zero_offset_instants: u64,
+    /// Rough disks: time integrals of sum_i w_i, w_i^2, C_x w_i, C_y w_i.
+    #[serde(default)]
+    pub spin: [f64; 4],
 }
 
 impl Default for BatchStats {
@@ -27,6 +30,7 @@ impl Default for BatchStats {
             dt_min: f64::INFINITY,
             dt_max: 0.0,
             zero_offset_instants: 0,
+            spin: [0.0; 4],
         }
     }
 }

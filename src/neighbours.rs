@@ -243,6 +243,9 @@ fn permute(state: &mut DiskState, ids: &mut [u32], order: &[u32]) {
     state.y = gather(&state.y);
     state.u = gather(&state.u);
     state.v = gather(&state.v);
+    if !state.w.is_empty() {
+        state.w = gather(&state.w);
+    }
     let old: Vec<u32> = ids.to_vec();
     for (slot, &k) in order.iter().enumerate() {
         ids[slot] = old[k as usize];
@@ -280,21 +283,30 @@ mod tests {
     #[test]
     fn verlet_contacts_equal_brute_force_while_disks_move() {
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(11);
-        for &(l, n) in &[(5.0, 14usize), (12.0, 120), (25.0, 500)] {
+        for &(l, n, speed) in &[
+            (5.0, 14usize, 1.0),
+            (12.0, 120, 1.0),
+            (25.0, 500, 1.0),
+            (25.0, 200, 12.0),
+        ] {
             let mut le = LeesEdwards::new(l, 1.0);
-            let mut s = DiskState {
-                x: (0..n).map(|_| rng.random::<f64>() * l).collect(),
-                y: (0..n).map(|_| rng.random::<f64>() * l).collect(),
-                u: (0..n).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect(),
-                v: (0..n).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect(),
-            };
+            let mut s = DiskState::new(
+                (0..n).map(|_| rng.random::<f64>() * l).collect(),
+                (0..n).map(|_| rng.random::<f64>() * l).collect(),
+                (0..n)
+                    .map(|_| speed * (rng.random::<f64>() * 2.0 - 1.0))
+                    .collect(),
+                (0..n)
+                    .map(|_| speed * (rng.random::<f64>() * 2.0 - 1.0))
+                    .collect(),
+            );
             for k in 0..n {
                 s.u[k] += le.stream_velocity(s.y[k]);
             }
             let mut ids: Vec<u32> = (0..n as u32).collect();
             let mut nl = NeighbourList::new(n, 1.0, 0.5, 0.0);
             let dt = 0.01;
-            for step in 0..200 {
+            for step in 0..400 {
                 // Free flight without wrapping, displacements tracked as the stepper does.
                 for k in 0..n {
                     let c = s.u[k] - le.stream_velocity(s.y[k] + 0.5 * dt * s.v[k]);

@@ -2,7 +2,7 @@
 //! `step` runs the stages in order.
 
 use crate::boundary::LeesEdwards;
-use crate::collision::{CollisionSums, ContactLaw, Smooth, SpringDashpot};
+use crate::collision::{CollisionSums, ContactLaw, Rough, Smooth, SpringDashpot};
 use crate::controller::DtController;
 use crate::error::{Error, Result};
 use crate::init::initial_state;
@@ -117,6 +117,18 @@ impl Simulation<Smooth> {
     }
 }
 
+impl Simulation<Rough> {
+    /// A rough-disk scene (Walton's model): friction `mu`, tangential restitution `beta0`;
+    /// the disks start spinning with the mean flow's rotation, -gamma / 2.
+    pub fn new_rough(params: Params, friction: f64, tangential_restitution: f64) -> Result<Self> {
+        let params = params.validate()?;
+        let law = Rough::new(params.restitution, friction, tangential_restitution)?;
+        let mut state = initial_state(&params)?;
+        state.w = vec![-0.5 * params.shear_rate; state.len()];
+        Self::with_state(params, law, state, 0.0)
+    }
+}
+
 impl Simulation<SpringDashpot> {
     /// A soft-disk scene (SPEC section 7): spring-dashpot contacts of duration `contact_time`,
     /// integrated with the fixed step `contact_time / steps_per_contact`.
@@ -138,11 +150,14 @@ impl<L: ContactLaw> Simulation<L> {
         let params = params.validate()?;
         let n = state.len();
         let lens = [state.y.len(), state.u.len(), state.v.len()];
-        if n < 2 || lens.iter().any(|&m| m != n) {
+        let spins_fit = state.w.len() == if L::SPINS { n } else { 0 };
+        if n < 2 || lens.iter().any(|&m| m != n) || !spins_fit {
             return Err(Error::InvalidParameter {
                 name: "positions",
                 value: n as f64,
-                expected: "at least 2 disks, with as many velocities as positions".into(),
+                expected: "at least 2 disks, with as many velocities (and, for rough disks, \
+                           spins) as positions"
+                    .into(),
             });
         }
         let mut cell = LeesEdwards::new(params.box_length, params.shear_rate);
@@ -274,18 +289,17 @@ impl<L: ContactLaw> Simulation<L> {
     /// The disks in their own order (0..n), wrapped into the cell.
     pub fn wrapped_state(&self) -> DiskState {
         let n = self.state.len();
-        let mut out = DiskState {
-            x: vec![0.0; n],
-            y: vec![0.0; n],
-            u: vec![0.0; n],
-            v: vec![0.0; n],
-        };
         let s = &self.state;
+        let mut out = DiskState::new(vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        out.w = vec![0.0; s.w.len()];
         for (slot, &id) in self.ids.iter().enumerate() {
             let (mut x, mut y, mut u) = (s.x[slot], s.y[slot], s.u[slot]);
             self.wrap_unwrapped(&mut x, &mut y, &mut u);
             let k = id as usize;
             (out.x[k], out.y[k], out.u[k], out.v[k]) = (x, y, u, s.v[slot]);
+            if !s.w.is_empty() {
+                out.w[k] = s.w[slot];
+            }
         }
         out
     }
@@ -411,8 +425,22 @@ impl<L: ContactLaw> Simulation<L> {
         b.dt_min = b.dt_min.min(dt);
         b.dt_max = b.dt_max.max(dt);
         b.zero_offset_instants += lands as u64;
+        if L::SPINS {
+            let spin = spin_sums(&self.state, &self.cell);
+            for (b, s) in b.spin.iter_mut().zip(spin) {
+                *b += dt * s;
+            }
+        }
+        // The fastest disk after the collisions: the flight's, or one that just collided.
+        let mut speed2 = flight[3];
+        for c in self.neighbours.contacts() {
+            for k in [c.i as usize, c.j as usize] {
+                let cx = self.state.u[k] - self.cell.stream_velocity(self.state.y[k]);
+                speed2 = speed2.max(cx * cx + self.state.v[k] * self.state.v[k]);
+            }
+        }
         self.controller
-            .after_step(&sums, flight[3].sqrt(), shear, self.time);
+            .after_step(&sums, speed2.sqrt(), shear, self.time);
         if lands {
             // D = 0: the field is exactly periodic; positions are taken modulo L.
             if let Some(spectrum) = self.spectrum.as_mut() {
@@ -479,6 +507,20 @@ impl<L: ContactLaw> Simulation<L> {
         }
         Ok(total)
     }
+}
+
+/// Sums over disks of w, w^2, C_x w, C_y w (rough disks), after the step's collisions.
+fn spin_sums(s: &DiskState, le: &LeesEdwards) -> [f64; 4] {
+    let mut acc = [0.0; 4];
+    for k in 0..s.len() {
+        let w = s.w[k];
+        let cx = s.u[k] - le.stream_velocity(s.y[k]);
+        acc[0] += w;
+        acc[1] += w * w;
+        acc[2] += cx * w;
+        acc[3] += s.v[k] * w;
+    }
+    acc
 }
 
 /// The second largest |(dx, dy)| over all disks.

@@ -10,12 +10,12 @@ fn head_on(e: f64, contact_time: f64, steps: f64) -> (f64, f64) {
     let mut p = Params::new(0.02, e, 10.0);
     p.shear_rate = 0.0;
     let law = SpringDashpot::new(e, contact_time, steps);
-    let state = DiskState {
-        x: vec![4.0, 5.02],
-        y: vec![5.0, 5.0],
-        u: vec![0.5, -0.5],
-        v: vec![0.0, 0.0],
-    };
+    let state = DiskState::new(
+        vec![4.0, 5.02],
+        vec![5.0, 5.0],
+        vec![0.5, -0.5],
+        vec![0.0, 0.0],
+    );
     let mut sim = Simulation::with_state(p, law, state, 0.0).unwrap();
     sim.set_controller(DtController::fixed(law.dt));
     let (mut t_in, mut t_out) = (None, None);

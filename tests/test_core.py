@@ -38,8 +38,9 @@ def test_peculiar_momentum_is_conserved(nu, e, L, seed):
         return  # too few disks, or not placeable in so small a cell
     sim.run_steps(400)
     px, py = sim.peculiar_momentum()
-    # Momentum scale: sum of |C| over disks.
-    scale = np.abs(peculiar(sim, L, 1.0)).sum() + 1e-300
+    # Momentum scale: sum over disks of |C| + gamma L / 2, the lab-frame velocities (positions
+    # round to ulp(L) each step, which moves sum C_x by gamma ulp(L) even in free flight).
+    scale = (np.abs(peculiar(sim, L, 1.0)).sum(axis=1) + L / 2).sum()
     assert sim.collisions > 0 or nu < 0.2
     assert abs(px) / scale < 1e-12 and abs(py) / scale < 1e-12
 

@@ -8,12 +8,14 @@ The quick path is one call::
 """
 
 from ._core import __version__
+from .contact import Rough, Smooth
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError, SimulationError
 from .measure import SpectrumMeasure
 from .result import Period, Result, Stress
 from .run import resume, simulate
 from .scene import CLASSIC_L, Scene
 from .spectrum import Spectrum, power_spectrum
+from .sweep import sweep
 
 __all__ = [
     "CLASSIC_L",
@@ -22,8 +24,10 @@ __all__ = [
     "ParameterError",
     "Period",
     "Result",
+    "Rough",
     "Scene",
     "SimulationError",
+    "Smooth",
     "Spectrum",
     "SpectrumMeasure",
     "Stress",
@@ -31,4 +35,5 @@ __all__ = [
     "power_spectrum",
     "resume",
     "simulate",
+    "sweep",
 ]

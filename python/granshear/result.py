@@ -129,6 +129,10 @@ class Result:
     meta: dict[str, Any] = field(default_factory=dict)
     #: The measured period's concentration spectrum (``measure=("stress", "spectrum")``).
     spectrum: Spectrum | None = field(default=None, repr=False)
+    #: Rough disks: ``mean_spin`` (in gamma; the mean flow turns at -1/2), ``spin_temperature``
+    #: I <w'^2> / m in (gamma d)^2, ``spin_temperature_ratio`` (to the translational T), and
+    #: the kinetic and collisional couple stresses (x, y) in rho d^3 gamma^2.
+    spin: dict[str, Any] | None = field(default=None, repr=False)
 
     @property
     def n_disks(self) -> int:
@@ -171,6 +175,9 @@ class Result:
             f"{self.mean_overlap:.4f} d ({100 * self.repeat_fraction:.0f}% repeat contacts), "
             f"wall {self.wall_time:.2f} s on {self.threads} thread(s)",
         ]
+        if self.spin is not None:
+            lines.append(f"rough disks: mean spin {self.spin['mean_spin']:.4f} gamma, spin "
+                         f"temperature / translational = {self.spin['spin_temperature_ratio']:.4f}")
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
@@ -193,6 +200,8 @@ class Result:
             wall_time=self.wall_time, threads=self.threads,
         )
         d.update({f"controller_{k}": v for k, v in self.controller.items()})
+        if self.spin is not None:
+            d.update({f"spin_{k}": v for k, v in self.spin.items() if not isinstance(v, list)})
         if self.spectrum is not None:
             d.update({f"spectrum_{k}": v for k, v in self.spectrum.metrics.items()})
             d["spectrum_n_snapshots"] = self.spectrum.n_snapshots

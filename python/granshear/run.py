@@ -22,6 +22,7 @@ import numpy as np
 
 from . import _core
 from .checkpoint import read_checkpoint, write_checkpoint
+from .contact import Rough, Smooth
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError
 from .measure import measure_to_json, parse_measure
 from .result import Period, Result, Stress, _frozen
@@ -170,7 +171,7 @@ def resume(path: str | os.PathLike, *, threads: int | None = None,
     """
     meta, core = read_checkpoint(path)
     try:
-        scene = Scene(**meta["scene"])
+        scene = _scene_from_fields(meta["scene"])
         state = _RunState(**meta["run"])
     except (KeyError, TypeError, ValueError) as err:
         raise CheckpointError(f"{path}: the run's description does not parse ({err})") from err
@@ -186,7 +187,17 @@ def _observer_kwargs(measured: dict[str, Any], scene: Scene) -> dict[str, Any]:
 
 
 def _scene_fields(scene: Scene) -> dict[str, Any]:
-    return {f.name: getattr(scene, f.name) for f in dataclasses.fields(scene) if f.init}
+    """The scene's inputs, JSON-friendly (the contact law as a tagged dict)."""
+    out = {f.name: getattr(scene, f.name) for f in dataclasses.fields(scene) if f.init}
+    out["contact"] = {"law": type(scene.contact).__name__, **dataclasses.asdict(scene.contact)}
+    return out
+
+
+def _scene_from_fields(fields: dict[str, Any]) -> Scene:
+    fields = dict(fields)
+    law = dict(fields.pop("contact"))
+    kind = {"Smooth": Smooth, "Rough": Rough}[law.pop("law")]
+    return Scene(**fields, contact=kind(**law))
 
 
 @dataclass
@@ -289,6 +300,26 @@ class _Run:
         scale = self._scale()
         return _stress(self.state.periods[-1], scale), _stress(self.state.periods[-2], scale)
 
+    def _spin(self, batches: list[dict]) -> dict[str, Any] | None:
+        """Rough disks: mean spin, spin temperature and couple stresses of the measured period."""
+        if not isinstance(self.scene.contact, Rough):
+            return None
+        n, g, L = self.sim.n_disks, self.scene.gamma, self.scene.L
+        dur = sum(b["duration"] for b in batches)
+        w, w2, cxw, cyw = (sum(b["spin"][k] for b in batches) / dur for k in range(4))
+        am = [sum(b["angular_moment"][k] for b in batches) for k in range(2)]
+        tot = _sum_batches(batches)
+        kxx, _, kyy = tot["kinetic"]
+        t_trans = (kxx + kyy) / (2 * n * dur)
+        inertia = 0.125  # m d^2 / 8
+        t_spin = inertia * (w2 / n - (w / n) ** 2)
+        # Couple stresses per unit length, dimensionless by rho d^3 gamma^2 (rho = 4 m/(pi d^2)).
+        scale = math.pi / 4.0 / (L**2 * g**2)
+        return {"mean_spin": w / n / g, "spin_temperature": t_spin / g**2,
+                "spin_temperature_ratio": t_spin / t_trans,
+                "couple_stress_kinetic": [inertia * cxw * scale, inertia * cyw * scale],
+                "couple_stress_collisional": [am[0] * scale / dur, am[1] * scale / dur]}
+
     def _scale(self) -> float:
         # T* = T / (rho d^2 gamma^2), rho = 4/pi: the sums over area L^2 times pi / 4.
         return math.pi / 4.0 / (self.scene.L**2 * self.scene.gamma**2)
@@ -323,6 +354,7 @@ class _Run:
         return Result(
             scene=scene,
             spectrum=spectrum,
+            spin=self._spin(batches),
             stress=periods[-1].stress,
             periods=tuple(periods),
             temperature=float(periods[-1].temperature),

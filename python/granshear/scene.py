@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass, field
 
 from . import _core
+from .contact import Rough, Smooth
 
 __all__ = ["Scene", "CLASSIC_L", "STRATEGIES", "SOFT_CONTACT_FRACTION", "mean_free_time"]
 
@@ -49,10 +50,10 @@ class Scene:
     ----------
     nu : float
         Area fraction nu of the disks, 0 < nu < 0.9069; what the initializer can place depends
-        on L (random insertion up to 0.5, a perturbed triangular lattice above).
+        on L (random insertion up to 0.45, a perturbed triangular lattice above).
     e : float
         Normal coefficient of restitution, 0 <= e <= 1. At e = 1 shear heats the flow without
-        bound and there is no steady state.
+        bound and there is no steady state. ``e=`` alone means smooth disks.
     L : float
         Side of the square periodic cell in disk diameters d, L >= 4. The paper's cells are
         ``CLASSIC_L[32] = 20.82``, ``CLASSIC_L[64] = 41.63``, 83.27 and 166.53.
@@ -80,11 +81,14 @@ class Scene:
         (:func:`granshear.theory.full`) predicts for the scene.
     steps_per_contact : float
         Soft disks: the fixed step is t_c / steps_per_contact (default 50).
+    contact : Smooth or Rough, optional
+        The contact law, ``granshear.Smooth(e)`` (the default, from ``e``) or
+        ``granshear.Rough(e, mu, beta0)``.
     """
 
     nu: float
-    e: float
-    L: float
+    e: float | None = None
+    L: float | None = None
     seed: int = 0
     tolerance: float | None = None
     gamma: float = 1.0
@@ -93,10 +97,25 @@ class Scene:
     strategy: str = "overlap"
     contact_time: float | None = None
     steps_per_contact: float = 50.0
+    contact: Smooth | Rough | None = None
     n_disks: int = field(init=False)
     real_nu: float = field(init=False)
 
     def __post_init__(self) -> None:
+        if self.L is None:
+            raise TypeError("Scene needs L, the side of the cell in d")
+        if self.contact is None:
+            if self.e is None:
+                raise TypeError("Scene needs e, or a contact law: contact=granshear.Smooth(e)")
+            object.__setattr__(self, "contact", Smooth(_number("e", self.e)))
+        elif not isinstance(self.contact, (Smooth, Rough)):
+            raise TypeError(f"contact must be granshear.Smooth or granshear.Rough, got "
+                            f"{type(self.contact).__name__}")
+        elif self.e is not None and _number("e", self.e) != self.contact.e:
+            raise ValueError(f"e = {self.e} contradicts the contact law's e = {self.contact.e}")
+        object.__setattr__(self, "e", self.contact.e)
+        if isinstance(self.contact, Rough) and self.strategy != "overlap":
+            raise ValueError(f"rough disks run with strategy 'overlap', not {self.strategy!r}")
         for name in ("nu", "e", "L", "gamma", "dt_floor", "steps_per_contact"):
             object.__setattr__(self, name, _number(name, getattr(self, name)))
         for name in ("tolerance", "contact_time"):
@@ -122,6 +141,7 @@ class Scene:
             strategy=self.strategy,
             contact_time=self.contact_time,
             steps_per_contact=self.steps_per_contact,
+            **self.contact.core_kwargs(),
         )
         object.__setattr__(self, "tolerance", tol)
         object.__setattr__(self, "n_disks", n)
@@ -144,7 +164,7 @@ class Scene:
         if self.strategy == "soft":
             soft = dict(strategy="soft", contact_time=self.resolved_contact_time(),
                         steps_per_contact=self.steps_per_contact)
-        return dict(**soft,
+        return dict(**soft, **self.contact.core_kwargs(),
             area_fraction=self.nu,
             restitution=self.e,
             box_length=self.L,

@@ -2,7 +2,7 @@
 //! attached, detach for the compute, check signals between chunks, hand out owned arrays.
 
 use super::errors::to_pyerr;
-use crate::collision::{Smooth, SpringDashpot};
+use crate::collision::{Rough, Smooth, SpringDashpot};
 use crate::measure::BatchStats;
 use crate::params::{OverlapRule, Params};
 use crate::sim::{Checkpoint, Simulation};
@@ -19,6 +19,7 @@ const CHUNK_DISK_STEPS: u64 = 2_000_000;
 /// One simulation per contact law; each is its own compiled instantiation of the stepper.
 enum Engine {
     Smooth(Simulation<Smooth>),
+    Rough(Simulation<Rough>),
     Soft(Simulation<SpringDashpot>),
 }
 
@@ -27,6 +28,7 @@ macro_rules! on {
     ($engine:expr, $s:ident => $body:expr) => {
         match $engine {
             Engine::Smooth($s) => $body,
+            Engine::Rough($s) => $body,
             Engine::Soft($s) => $body,
         }
     };
@@ -35,6 +37,7 @@ macro_rules! on {
 /// Checkpoint tags of the laws.
 const TAG_SMOOTH: u8 = 0;
 const TAG_SOFT: u8 = 1;
+const TAG_ROUGH: u8 = 2;
 
 #[pyclass(name = "Simulation", module = "granshear._core")]
 pub struct PySimulation {
@@ -65,7 +68,8 @@ impl PySimulation {
         tolerance = None, overlap_rule = "all", dt_floor = 0.1, initial_fluctuation = 0.1,
         threads = None, positions = None, velocities = None, offset = 0.0,
         spectrum_grid = None, filter_half_width = 5, ic = 1.0, exact_field = false,
-        strategy = "overlap", contact_time = None, steps_per_contact = 50.0))]
+        strategy = "overlap", contact_time = None, steps_per_contact = 50.0,
+        friction = None, tangential_restitution = None, spins = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         area_fraction: f64,
@@ -88,6 +92,9 @@ impl PySimulation {
         strategy: &str,
         contact_time: Option<f64>,
         steps_per_contact: f64,
+        friction: Option<f64>,
+        tangential_restitution: Option<f64>,
+        spins: Option<Vec<f64>>,
     ) -> PyResult<Self> {
         let overlap_rule = match overlap_rule {
             "all" => OverlapRule::All,
@@ -111,7 +118,7 @@ impl PySimulation {
             read_pairs("velocities", velocities)?,
         ) {
             (None, None) => None,
-            (Some((x, y)), Some((u, v))) => Some(DiskState { x, y, u, v }),
+            (Some((x, y)), Some((u, v))) => Some(DiskState::new(x, y, u, v)),
             _ => {
                 return Err(PyValueError::new_err(
                     "positions and velocities must be given together",
@@ -119,7 +126,31 @@ impl PySimulation {
             }
         };
         let e = params.restitution;
+        let rough = match (friction, tangential_restitution) {
+            (None, None) => None,
+            (Some(mu), Some(beta0)) => Some(Rough::new(e, mu, beta0).map_err(to_pyerr)?),
+            _ => {
+                return Err(PyValueError::new_err(
+                    "rough disks need both friction (mu) and tangential_restitution (beta0)",
+                ))
+            }
+        };
         let mut inner = match (strategy, contact_time) {
+            ("overlap", _) if rough.is_some() => {
+                let law = rough.expect("checked above");
+                Engine::Rough(
+                    match state {
+                        None => {
+                            Simulation::new_rough(params, law.friction, law.tangential_restitution)
+                        }
+                        Some(mut s) => {
+                            s.w = spins.unwrap_or_else(|| vec![-0.5 * params.shear_rate; s.len()]);
+                            Simulation::with_state(params, law, s, offset)
+                        }
+                    }
+                    .map_err(to_pyerr)?,
+                )
+            }
             ("overlap", _) => Engine::Smooth(
                 match state {
                     None => Simulation::new(params),
@@ -184,6 +215,7 @@ impl PySimulation {
     fn checkpoint_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
         let bytes = match &self.inner {
             Engine::Smooth(s) => s.checkpoint().to_bytes(TAG_SMOOTH),
+            Engine::Rough(s) => s.checkpoint().to_bytes(TAG_ROUGH),
             Engine::Soft(s) => s.checkpoint().to_bytes(TAG_SOFT),
         };
         PyBytes::new(py, &bytes)
@@ -195,6 +227,11 @@ impl PySimulation {
     fn from_checkpoint(data: &[u8], threads: Option<usize>) -> PyResult<Self> {
         let inner = match Checkpoint::<Smooth>::tag(data).map_err(to_pyerr)? {
             TAG_SMOOTH => Engine::Smooth(
+                Checkpoint::from_bytes(data)
+                    .and_then(Simulation::from_checkpoint)
+                    .map_err(to_pyerr)?,
+            ),
+            TAG_ROUGH => Engine::Rough(
                 Checkpoint::from_bytes(data)
                     .and_then(Simulation::from_checkpoint)
                     .map_err(to_pyerr)?,
@@ -289,6 +326,11 @@ impl PySimulation {
         (p[0], p[1])
     }
 
+    /// Angular velocities (n_disks,), a copy (empty unless the disks are rough).
+    fn spins<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        on!(&self.inner, s => s.wrapped_state()).w.to_pyarray(py)
+    }
+
     fn peculiar_energy(&self) -> f64 {
         on!(&self.inner, s => s.peculiar_energy())
     }
@@ -379,6 +421,8 @@ fn batch_dict<'py>(py: Python<'py>, b: &BatchStats) -> PyResult<Bound<'py, PyDic
     d.set_item("dt_min", if b.steps > 0 { b.dt_min } else { f64::NAN })?;
     d.set_item("dt_max", b.dt_max)?;
     d.set_item("zero_offset_instants", b.zero_offset_instants)?;
+    d.set_item("spin", b.spin.to_vec())?;
+    d.set_item("angular_moment", c.angular_moment.to_vec())?;
     Ok(d)
 }
 
@@ -386,7 +430,7 @@ fn batch_dict<'py>(py: Python<'py>, b: &BatchStats) -> PyResult<Bound<'py, PyDic
 #[pyfunction]
 #[pyo3(signature = (*, area_fraction, restitution, box_length, shear_rate = 1.0,
     tolerance = None, dt_floor = 0.1, strategy = "overlap", contact_time = None,
-    steps_per_contact = 50.0))]
+    steps_per_contact = 50.0, friction = None, tangential_restitution = None))]
 #[allow(clippy::too_many_arguments)]
 fn check_scene(
     area_fraction: f64,
@@ -398,6 +442,8 @@ fn check_scene(
     strategy: &str,
     contact_time: Option<f64>,
     steps_per_contact: f64,
+    friction: Option<f64>,
+    tangential_restitution: Option<f64>,
 ) -> PyResult<(usize, f64, f64)> {
     let mut p = Params::new(area_fraction, restitution, box_length);
     p.shear_rate = shear_rate;
@@ -407,6 +453,9 @@ fn check_scene(
     if strategy == "soft" {
         crate::collision::SpringDashpot::check(restitution, contact_time, steps_per_contact)
             .map_err(to_pyerr)?;
+    }
+    if let (Some(mu), Some(beta0)) = (friction, tangential_restitution) {
+        Rough::new(restitution, mu, beta0).map_err(to_pyerr)?;
     }
     Ok((p.n_disks(), p.real_area_fraction(), p.tolerance))
 }

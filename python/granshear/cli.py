@@ -1,0 +1,282 @@
+"""The ``granshear`` command: run one flow, reproduce the paper's Table I, or sweep a grid.
+
+``granshear --help`` lists the commands and ``granshear COMMAND --help`` explains each one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import json
+import sys
+import warnings
+from pathlib import Path
+from typing import Any
+
+from . import __version__
+from .errors import ParameterError, SimulationError
+from .run import simulate
+from .scene import CLASSIC_L
+
+__all__ = ["main", "build_parser"]
+
+_INTRO = """\
+Simulate rapid granular shear flows of inelastic disks in a sliding periodic cell (the overlap
+method of Hopkins & Louge 1991). A flow is fixed by three numbers: the area fraction nu of the
+disks, their coefficient of restitution e, and the side L of the square cell in disk diameters.
+Stresses are reported dimensionless, T / (rho d^2 gamma^2), with normal stresses positive in
+compression and -T21 the shear stress.
+"""
+
+_RUN_EXAMPLES = f"""\
+examples:
+  granshear run --nu 0.3 --e 0.2 --L 83.27
+        one flow: the stresses of each period and of the steady state, printed
+  granshear run --nu 0.3 --e 0.2 --L 83.27 --out runs/a --spectrum
+        also writes runs/a/result.json (and figures), and measures the microstructure
+  granshear run --nu 0.6 --e 0.5 --L 20.82 --tolerance 0.0025
+        a finer step than the classic one: slower, and a check of convergence
+
+The paper's cells are L = {CLASSIC_L[32]:.2f}, {CLASSIC_L[64]:.2f}, {CLASSIC_L[128]:.2f} and \
+{CLASSIC_L[256]:.2f} (quoted as 21, 42, 83, 167).
+"""
+
+_TABLE_EXAMPLES = """\
+examples:
+  granshear table1
+        the six L/d = 21 rows of Table I, 4 seeds each (a few minutes on 2 cores)
+  granshear table1 --seeds 2 --collisions-per-disk 200
+        a quicker, rougher look
+  granshear table1 --L-over-d 167
+        the L/d = 167 row (nu = 0.1, e = 0.2): larger and slower
+"""
+
+_SWEEP_EXAMPLES = """\
+examples:
+  granshear sweep --nu 0.1,0.3 --e 0.5,0.9 --L 20.82 --seeds 2 --out sweep.csv
+        8 runs in local processes, one row each, saved as CSV
+  granshear sweep --nu 0.3 --e 0.2,0.5,0.8 --L 41.63 --scheduler tcp://10.0.0.5:8786
+        the same on a Dask cluster (pip install "granshear[dask]"; granshear on every worker)
+"""
+
+
+def _floats(text: str) -> list[float]:
+    try:
+        values = [float(t) for t in text.split(",") if t.strip()]
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(f"not a comma-separated list of numbers: {text!r}"
+                                         ) from err
+    if not values:
+        raise argparse.ArgumentTypeError("give at least one number")
+    return values
+
+
+def _seeds(text: str) -> int | list[int]:
+    try:
+        if "," in text:
+            return [int(t) for t in text.split(",") if t.strip()]
+        return int(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(f"not a number of seeds or a list of seeds: {text!r}"
+                                         ) from err
+
+
+def _add_run_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--collisions-per-disk", type=int, default=500, metavar="N",
+                   help="length of a period: each disk collides N times on average "
+                        "(default 500, the paper's)")
+    p.add_argument("--max-periods", type=int, default=6, metavar="N",
+                   help="give up on a steady state after N periods (default 6)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``granshear`` command."""
+    fmt = argparse.RawDescriptionHelpFormatter
+    parser = argparse.ArgumentParser(
+        prog="granshear", description=_INTRO, formatter_class=fmt,
+        epilog="Run 'granshear COMMAND --help' for the options and examples of each command.")
+    parser.add_argument("--version", action="version", version=f"granshear {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    run = sub.add_parser(
+        "run", formatter_class=fmt, epilog=_RUN_EXAMPLES,
+        help="simulate one flow to its steady state and report its stresses",
+        description="Simulate one flow: run periods (each disk collides N times in one) until\n"
+                    "two successive periods agree, measure one more, and print the stresses\n"
+                    "with their error bars and the method's diagnostics.")
+    run.add_argument("--nu", type=float, required=True, help="area fraction of the disks, "
+                     "0 < nu < 0.9069")
+    run.add_argument("--e", type=float, required=True,
+                     help="coefficient of restitution, 0 <= e <= 1 (e = 1 heats without bound)")
+    run.add_argument("--L", type=float, required=True, dest="L",
+                     help="side of the square cell in disk diameters, L >= 4")
+    run.add_argument("--seed", type=int, default=1, metavar="N",
+                     help="seed of the initial state (default 1)")
+    run.add_argument("--tolerance", type=float, default=None, metavar="FRACTION",
+                     help="target mean overlap of collisions as a fraction of d (default: the "
+                          "classic 2%% at nu = 0.1, 1%% at 0.3, 0.5%% at 0.6); halving it "
+                          "doubles the cost")
+    _add_run_options(run)
+    run.add_argument("--threads", type=int, default=None, metavar="N",
+                     help="worker threads (default: all cores; results do not depend on it)")
+    run.add_argument("--out", type=Path, default=None, metavar="DIR",
+                     help="write DIR/result.json and the figures there")
+    run.add_argument("--spectrum", action="store_true",
+                     help="also measure the microstructure (the concentration spectrum)")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.set_defaults(func=_cmd_run)
+
+    table = sub.add_parser(
+        "table1", aliases=["validate"], formatter_class=fmt, epilog=_TABLE_EXAMPLES,
+        help="reproduce Table I of Hopkins & Louge (1991) beside the published values",
+        description="Run the rows of Hopkins & Louge (1991), Table I, at one cell size with\n"
+                    "several seeds, and print ours (mean +/- standard error over the seeds)\n"
+                    "beside the published values shipped with granshear.")
+    table.add_argument("--seeds", type=int, default=4, metavar="N",
+                       help="seeds per row (default 4)")
+    table.add_argument("--L-over-d", type=int, default=21, dest="L_over_d", metavar="N",
+                       help="cell size of the rows to run, as the paper quotes it (default 21)")
+    _add_run_options(table)
+    table.add_argument("--threads", type=int, default=None, metavar="N",
+                       help="worker threads per run (default: all cores)")
+    table.set_defaults(func=_cmd_table1)
+
+    sweep = sub.add_parser(
+        "sweep", formatter_class=fmt, epilog=_SWEEP_EXAMPLES,
+        help="run a grid of flows, locally or on a Dask cluster, into one table",
+        description="Run every combination of the given nu, e, L and seeds, each run on one\n"
+                    "thread, in local processes or on a Dask cluster. A run that fails is\n"
+                    "reported in its row; the others go on.")
+    sweep.add_argument("--nu", type=_floats, required=True, metavar="LIST",
+                       help="area fractions, comma-separated (0.1,0.3)")
+    sweep.add_argument("--e", type=_floats, required=True, metavar="LIST",
+                       help="coefficients of restitution, comma-separated")
+    sweep.add_argument("--L", type=_floats, required=True, dest="L", metavar="LIST",
+                       help="cell sides in disk diameters, comma-separated")
+    sweep.add_argument("--seeds", type=_seeds, default=1, metavar="N|LIST",
+                       help="n for seeds 1..n, or a comma-separated list (default 1)")
+    _add_run_options(sweep)
+    sweep.add_argument("--workers", type=int, default=None, metavar="N",
+                       help="local processes (default: one per core)")
+    sweep.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="run on the Dask cluster of this scheduler (tcp://host:8786)")
+    sweep.add_argument("--out", type=Path, default=None, metavar="CSV",
+                       help="write the whole table (every column) to this CSV file")
+    sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sweep.set_defaults(func=_cmd_sweep)
+    return parser
+
+
+def _json_default(value: Any) -> Any:
+    if hasattr(value, "tolist"):  # numpy scalars and arrays
+        return value.tolist()
+    raise TypeError(f"{type(value).__name__} is not JSON serializable")
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    kwargs: dict[str, Any] = dict(
+        nu=args.nu, e=args.e, L=args.L, seed=args.seed, tolerance=args.tolerance,
+        collisions_per_disk=args.collisions_per_disk, max_periods=args.max_periods,
+        threads=args.threads, progress=False if args.no_progress else None)
+    if args.spectrum:
+        if "measure" not in inspect.signature(simulate).parameters:
+            print(f"granshear: error: --spectrum needs a granshear whose simulate() measures "
+                  f"the spectrum; this one ({__version__}) measures stresses only. Run again "
+                  f"without --spectrum.", file=sys.stderr)
+            return 2
+        kwargs["measure"] = ("stress", "spectrum")
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+    result = simulate(**kwargs)
+    print(result.summary())
+    if args.out is None:
+        return 0
+    path = args.out / "result.json"
+    path.write_text(json.dumps(result.to_dict(), indent=2, default=_json_default) + "\n")
+    written = [path]
+    figures = [("plot_snapshot", "snapshot.png")]
+    if args.spectrum:
+        figures.append(("plot_spectrum", "spectrum.png"))
+    for method, name in figures:
+        if not hasattr(result, method):
+            print(f"granshear: note: no {name}: this granshear's Result has no {method}()",
+                  file=sys.stderr)
+            continue
+        try:
+            getattr(result, method)(path=args.out / name)
+        except ImportError as err:
+            print(f"granshear: note: no {name} ({err}); the figures need matplotlib: "
+                  f'pip install "granshear[plot]"', file=sys.stderr)
+            continue
+        written.append(args.out / name)
+    print("wrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
+def _cmd_table1(args: argparse.Namespace) -> int:
+    from .validate import format_table, paper_rows, validate
+
+    sizes = sorted({int(r["L_over_d"]) for r in paper_rows()})
+    if args.L_over_d not in sizes:
+        print(f"granshear: error: the paper's table has rows at L/d = "
+              f"{', '.join(map(str, sizes))} only, not {args.L_over_d}", file=sys.stderr)
+        return 2
+    rows = validate(L_over_d=args.L_over_d, seeds=args.seeds,
+                    collisions_per_disk=args.collisions_per_disk,
+                    max_periods=args.max_periods, threads=args.threads)
+    print(f"Hopkins & Louge (1991), Table I, L/d = {args.L_over_d}: granshear (mean ± standard "
+          f"error over {args.seeds} seeds) beside the published values")
+    print(format_table(rows))
+    return 0
+
+
+#: The columns `granshear sweep` prints (the CSV holds every column).
+SWEEP_COLUMNS = ("nu_requested", "e", "L", "seed", "n_disks", "steady", "total_T11",
+                 "total_T21", "total_T22", "temperature", "collisions_per_disk",
+                 "steps_per_collision", "wall_time", "error")
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep import sweep
+
+    df = sweep(nu=args.nu, e=args.e, L=args.L, seeds=args.seeds, client=args.scheduler,
+               max_workers=args.workers, progress=False if args.no_progress else None,
+               collisions_per_disk=args.collisions_per_disk, max_periods=args.max_periods)
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        df.to_csv(args.out, index=False)
+    import pandas as pd
+
+    with pd.option_context("display.width", 200, "display.max_columns", None,
+                           "display.max_colwidth", 60):
+        print(df[[c for c in SWEEP_COLUMNS if c in df.columns]].to_string(index=False))
+    failed = int(df["error"].notna().sum())
+    print(f"{len(df)} runs, {failed} failed" + (f"; table written to {args.out}"
+                                                 if args.out is not None else ""))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``granshear`` command; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    try:
+        # Warnings (a run without a steady state) are told once each, after the output.
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            status = args.func(args)
+        for w in caught:
+            print(f"granshear: warning: {w.message}", file=sys.stderr)
+        return status
+    except ParameterError as err:
+        print(f"granshear: error: {err}", file=sys.stderr)
+        return 2
+    except SimulationError as err:
+        print(f"granshear: the simulation failed: {err}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("granshear: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,111 @@
+"""granshear.sweep: a grid of runs in local processes or on a Dask cluster, one row per run."""
+
+import math
+import sys
+
+import numpy as np
+import pytest
+
+import granshear as gs
+from granshear.sweep import run_point, sweep
+
+pd = pytest.importorskip("pandas")
+
+SMALL = dict(e=0.5, L=20.82, collisions_per_disk=30, max_periods=3)
+STRESSES = ["total_T11", "total_T21", "total_T22", "kinetic_T11", "collisional_T11"]
+
+
+def check_rows(df, grid):
+    """Grid order, the leading columns, no error, finite stresses."""
+    assert list(df.columns[:5]) == ["nu_requested", "e", "L", "seed", "error"]
+    assert [tuple(r) for r in df[["nu_requested", "e", "L", "seed"]].itertuples(index=False)] \
+        == grid
+    ok = df[df["error"].isna()]
+    assert np.all(np.isfinite(ok[STRESSES].to_numpy(dtype=float)))
+    assert np.all(ok["n_disks"] > 0) and set(ok["threads"]) == {1}
+
+
+def test_sweep_is_exported_at_the_top_level():
+    assert gs.sweep is sweep
+
+
+def test_local_process_pool():
+    df = sweep(nu=[0.1, 0.3], seeds=2, max_workers=2, progress=False, **SMALL)
+    grid = [(nu, 0.5, 20.82, s) for nu in (0.1, 0.3) for s in (1, 2)]
+    check_rows(df, grid)
+    assert df["error"].isna().all()
+    assert df["nu"].tolist() == pytest.approx([0.0997, 0.0997, 0.3008, 0.3008], abs=1e-4)
+    # The rows are the runs' own results, bit for bit.
+    one = gs.simulate(nu=0.3, seed=2, threads=1, progress=False, **SMALL).to_dict()
+    for key in STRESSES + ["steps", "collisions", "temperature"]:
+        assert df.loc[3, key] == one[key]
+
+
+def test_a_failed_point_is_reported_in_its_row():
+    df = sweep(nu=[0.3, 0.95], seeds=[7], max_workers=2, progress=False, **SMALL)
+    check_rows(df, [(0.3, 0.5, 20.82, 7), (0.95, 0.5, 20.82, 7)])
+    assert df.loc[0, "error"] is None and bool(df.loc[0, "steady"]) in (True, False)
+    assert df.loc[1, "error"].startswith("ParameterError: nu = 0.95 is out of range")
+    assert math.isnan(df.loc[1, "total_T11"])
+
+
+def test_run_point_never_raises_for_a_run():
+    row = run_point(dict(nu=0.3, e=2.0, L=20.82, seed=1, progress=False))
+    assert row["error"].startswith("ParameterError: e = 2")
+    assert (row["nu_requested"], row["e"], row["seed"]) == (0.3, 2.0, 1)
+    row = run_point(dict(nu=0.3, e=0.5, L=20.82, seed=1, bogus=1))
+    assert row["error"].startswith("TypeError")
+
+
+@pytest.mark.parametrize("kwargs, exc, match", [
+    (dict(seeds=0), gs.ParameterError, "seeds = 0"),
+    (dict(seeds=[]), gs.ParameterError, "seeds"),
+    (dict(seeds=[1, -2]), gs.ParameterError, "seeds"),
+    (dict(seeds=1.5), TypeError, "int"),
+    (dict(nu="0.3"), TypeError, "nu must be a number"),
+    (dict(nu=[]), gs.ParameterError, "nu is empty"),
+    (dict(checkpoint="x.gsc"), TypeError, "checkpoint"),
+    (dict(client=42), TypeError, "client must be"),
+])
+def test_bad_arguments(kwargs, exc, match):
+    args = dict(nu=0.3, e=0.5, L=20.82, progress=False, collisions_per_disk=5)
+    args.update(kwargs)
+    with pytest.raises(exc, match=match):
+        sweep(**args)
+
+
+def test_missing_dask_names_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "dask", None)
+    with pytest.raises(ImportError, match=r'pip install "granshear\[dask\]"'):
+        sweep(nu=0.3, e=0.5, L=20.82, client="tcp://127.0.0.1:1", progress=False)
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as c:
+        yield c
+
+
+@pytest.mark.filterwarnings("ignore::granshear.NoSteadyStateWarning")
+def test_dask_local_cluster(cluster):
+    from dask.distributed import Client
+
+    grid = [(nu, e, 20.82, 1) for nu in (0.1, 0.3) for e in (0.5, 0.9)]
+    with Client(cluster) as client:
+        df = sweep(nu=[0.1, 0.3], e=[0.5, 0.9], L=20.82, client=client, progress=False,
+                   collisions_per_disk=30, max_periods=3)
+        assert client.status == "running"  # a client it was given stays open
+    check_rows(df, grid)
+    assert df["error"].isna().all()
+    local = sweep(nu=[0.1, 0.3], e=[0.5, 0.9], L=20.82, max_workers=2, progress=False,
+                  collisions_per_disk=30, max_periods=3)
+    np.testing.assert_array_equal(df[STRESSES].to_numpy(), local[STRESSES].to_numpy())
+
+
+def test_dask_scheduler_address_and_a_failed_point(cluster):
+    df = sweep(nu=[0.3, 0.95], client=cluster.scheduler_address, progress=False, **SMALL)
+    check_rows(df, [(0.3, 0.5, 20.82, 1), (0.95, 0.5, 20.82, 1)])
+    assert df.loc[0, "error"] is None
+    assert df.loc[1, "error"].startswith("ParameterError: nu = 0.95")
