@@ -19,9 +19,6 @@ pub struct CollisionSums {
     pub overlap_max: f64,
     /// Sum of the normal approach speeds g . k (impact velocities).
     pub impact_speed: f64,
-    /// Rough disks: sum of r_ij (x) (angular impulse on i), the collisional couple stress.
-    #[serde(default)]
-    pub angular_moment: [f64; 2],
 }
 
 impl CollisionSums {
@@ -35,8 +32,6 @@ impl CollisionSums {
         self.overlap_first += o.overlap_first;
         self.overlap_max = self.overlap_max.max(o.overlap_max);
         self.impact_speed += o.impact_speed;
-        self.angular_moment[0] += o.angular_moment[0];
-        self.angular_moment[1] += o.angular_moment[1];
     }
 }
 
@@ -306,7 +301,8 @@ impl ContactLaw for Rough {
         s.v[i] += py;
         s.u[j] -= px;
         s.v[j] -= py;
-        // Both spins turn the same way: the angular impulse (a k) x P_i = a pt on each.
+        // Both spins turn the same way: the angular impulse (a k) x P_i = a pt on each, so no
+        // spin passes from one disk to the other (the collisional couple stress is zero).
         let dw = a * pt / DISK_INERTIA;
         s.w[i] += dw;
         s.w[j] += dw;
@@ -316,9 +312,6 @@ impl ContactLaw for Rough {
         sums.impulse_moment[1] += rx * py;
         sums.impulse_moment[2] += ry * px;
         sums.impulse_moment[3] += ry * py;
-        let angular = DISK_INERTIA * dw;
-        sums.angular_moment[0] += rx * angular;
-        sums.angular_moment[1] += ry * angular;
         sums.count += 1;
         sums.first += c.first as u64;
         sums.overlap_all += c.overlap;

@@ -130,8 +130,9 @@ class Result:
     #: The measured period's concentration spectrum (``measure=("stress", "spectrum")``).
     spectrum: Spectrum | None = field(default=None, repr=False)
     #: Rough disks: ``mean_spin`` (in gamma; the mean flow turns at -1/2), ``spin_temperature``
-    #: I <w'^2> / m in (gamma d)^2, ``spin_temperature_ratio`` (to the translational T), and
-    #: the kinetic and collisional couple stresses (x, y) in rho d^3 gamma^2.
+    #: I <w'^2> / m in (gamma d)^2, ``spin_temperature_ratio`` (to the translational T),
+    #: ``couple_stress`` (x, y) in rho d^3 gamma^2 and ``stress_antisymmetric``,
+    #: (T21 - T12) / 2 of the collisional stress.
     spin: dict[str, Any] | None = field(default=None, repr=False)
 
     @property

@@ -307,18 +307,21 @@ class _Run:
         n, g, L = self.sim.n_disks, self.scene.gamma, self.scene.L
         dur = sum(b["duration"] for b in batches)
         w, w2, cxw, cyw = (sum(b["spin"][k] for b in batches) / dur for k in range(4))
-        am = [sum(b["angular_moment"][k] for b in batches) for k in range(2)]
         tot = _sum_batches(batches)
         kxx, _, kyy = tot["kinetic"]
         t_trans = (kxx + kyy) / (2 * n * dur)
         inertia = 0.125  # m d^2 / 8
         t_spin = inertia * (w2 / n - (w / n) ** 2)
-        # Couple stresses per unit length, dimensionless by rho d^3 gamma^2 (rho = 4 m/(pi d^2)).
+        # Couple stress: the flux of spin carried by the disks, (1/L^2) sum I w C, per unit
+        # length and dimensionless by rho d^3 gamma^2 (rho = 4 m/(pi d^2)). Collisions add no
+        # flux of spin (both disks gain the same angular impulse); they drive the spin through
+        # the antisymmetric part of the collisional stress.
         scale = math.pi / 4.0 / (L**2 * g**2)
-        return {"mean_spin": w / n / g, "spin_temperature": t_spin / g**2,
-                "spin_temperature_ratio": t_spin / t_trans,
-                "couple_stress_kinetic": [inertia * cxw * scale, inertia * cyw * scale],
-                "couple_stress_collisional": [am[0] * scale / dur, am[1] * scale / dur]}
+        col = np.array(tot["impulse_moment"]).reshape(2, 2) * scale / dur
+        return {"mean_spin": float(w / n / g), "spin_temperature": float(t_spin / g**2),
+                "spin_temperature_ratio": float(t_spin / t_trans),
+                "couple_stress": [float(inertia * cxw * scale), float(inertia * cyw * scale)],
+                "stress_antisymmetric": float(0.5 * (col[1, 0] - col[0, 1]))}
 
     def _scale(self) -> float:
         # T* = T / (rho d^2 gamma^2), rho = 4/pi: the sums over area L^2 times pi / 4.

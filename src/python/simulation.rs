@@ -422,7 +422,6 @@ fn batch_dict<'py>(py: Python<'py>, b: &BatchStats) -> PyResult<Bound<'py, PyDic
     d.set_item("dt_max", b.dt_max)?;
     d.set_item("zero_offset_instants", b.zero_offset_instants)?;
     d.set_item("spin", b.spin.to_vec())?;
-    d.set_item("angular_moment", c.angular_moment.to_vec())?;
     Ok(d)
 }
 
