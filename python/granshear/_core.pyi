@@ -29,7 +29,14 @@ class Simulation:
         filter_half_width: int = 5,
         ic: float = 1.0,
         exact_field: bool = False,
+        strategy: str = "overlap",
+        contact_time: float | None = None,
+        steps_per_contact: float = 50.0,
+        friction: float | None = None,
+        tangential_restitution: float | None = None,
+        spins: list[float] | None = None,
     ) -> None: ...
+    def spins(self) -> npt.NDArray[np.float64]: ...
     def take_spectrum(
         self,
     ) -> tuple[npt.NDArray[np.float64], float, int] | None: ...
@@ -71,6 +78,11 @@ def check_scene(
     shear_rate: float = 1.0,
     tolerance: float | None = None,
     dt_floor: float = 0.1,
+    strategy: str = "overlap",
+    contact_time: float | None = None,
+    steps_per_contact: float = 50.0,
+    friction: float | None = None,
+    tangential_restitution: float | None = None,
 ) -> tuple[int, float, float]: ...
 
 def concentration_spectrum(
