@@ -34,3 +34,40 @@ impl Default for BatchStats {
         }
     }
 }
+
+/// Counts in logarithmic bins: bin k holds values in [lo 10^(k/per_decade), lo 10^((k+1)/per_decade)).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LogHistogram {
+    pub lo: f64,
+    pub per_decade: u32,
+    /// Below `lo`, the bins, above the last bin.
+    pub under: u64,
+    pub counts: Vec<u64>,
+    pub over: u64,
+}
+
+impl LogHistogram {
+    /// Impact speeds in gamma d: 1e-6 to 1e4, 20 bins a decade.
+    pub fn impact_speeds() -> Self {
+        Self {
+            lo: 1e-6,
+            per_decade: 20,
+            under: 0,
+            counts: vec![0; 200],
+            over: 0,
+        }
+    }
+
+    #[inline]
+    pub fn add(&mut self, value: f64) {
+        if value.is_nan() || value < self.lo {
+            self.under += 1;
+            return;
+        }
+        let k = ((value / self.lo).log10() * self.per_decade as f64) as usize;
+        match self.counts.get_mut(k) {
+            Some(c) => *c += 1,
+            None => self.over += 1,
+        }
+    }
+}

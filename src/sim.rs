@@ -6,7 +6,7 @@ use crate::collision::{CollisionSums, ContactLaw, Rough, Smooth, SpringDashpot};
 use crate::controller::DtController;
 use crate::error::{Error, Result};
 use crate::init::initial_state;
-use crate::measure::BatchStats;
+use crate::measure::{BatchStats, LogHistogram};
 use crate::neighbours::NeighbourList;
 use crate::params::Params;
 use crate::spectrum::{ConcentrationSpectrum, SpectrumConfig, SpectrumSums};
@@ -50,6 +50,7 @@ pub struct Checkpoint<L> {
     pub total_collisions: u64,
     pub batch: BatchStats,
     pub spectrum: Option<(SpectrumConfig, SpectrumSums)>,
+    pub impacts: Option<LogHistogram>,
 }
 
 impl<L: serde::Serialize + serde::de::DeserializeOwned> Checkpoint<L> {
@@ -103,6 +104,8 @@ pub struct Simulation<L: ContactLaw = Smooth> {
     batch: BatchStats,
     /// Observer: the concentration spectrum, fed at every zero of the offset (only if asked).
     spectrum: Option<ConcentrationSpectrum>,
+    /// Observer: the distribution of impact speeds g . k of detected contacts (only if asked).
+    impacts: Option<LogHistogram>,
 }
 
 impl Simulation<Smooth> {
@@ -192,6 +195,7 @@ impl<L: ContactLaw> Simulation<L> {
             total_collisions: 0,
             batch: BatchStats::default(),
             spectrum: None,
+            impacts: None,
         })
     }
 
@@ -213,6 +217,7 @@ impl<L: ContactLaw> Simulation<L> {
             total_collisions: self.total_collisions,
             batch: self.batch,
             spectrum: self.spectrum.as_ref().map(|s| (*s.config(), s.sums())),
+            impacts: self.impacts.clone(),
         }
     }
 
@@ -241,6 +246,7 @@ impl<L: ContactLaw> Simulation<L> {
         sim.steps = cp.steps;
         sim.total_collisions = cp.total_collisions;
         sim.batch = cp.batch;
+        sim.impacts = cp.impacts;
         if let Some((config, sums)) = cp.spectrum {
             sim.measure_spectrum(config)?;
             if let Some(s) = sim.spectrum.as_mut() {
@@ -327,6 +333,18 @@ impl<L: ContactLaw> Simulation<L> {
         })
     }
 
+    /// Record the impact speeds of detected contacts from now on.
+    pub fn measure_impacts(&mut self) {
+        self.impacts = Some(LogHistogram::impact_speeds());
+    }
+
+    /// The impact-speed histogram since the last call (and a fresh one), if it is measured.
+    pub fn take_impacts(&mut self) -> Option<LogHistogram> {
+        self.impacts
+            .as_mut()
+            .map(|h| std::mem::replace(h, LogHistogram::impact_speeds()))
+    }
+
     /// How often the neighbour list was rebuilt.
     pub fn rebuilds(&self) -> u64 {
         self.neighbours.rebuilds()
@@ -353,11 +371,25 @@ impl<L: ContactLaw> Simulation<L> {
     /// Step until the batch holds `collisions` collisions or `max_steps` steps were taken;
     /// true when the collision target was reached.
     pub fn run_collisions(&mut self, collisions: u64, max_steps: u64) -> Result<bool> {
+        self.run_collisions_until(collisions, max_steps, false)
+    }
+
+    /// As `run_collisions`; with `stop_at_zero_offset` it also returns right after a step that
+    /// landed on D = 0 (for measurements taken there).
+    pub fn run_collisions_until(
+        &mut self,
+        collisions: u64,
+        max_steps: u64,
+        stop_at_zero_offset: bool,
+    ) -> Result<bool> {
         for _ in 0..max_steps {
             if self.batch.collisions.count >= collisions {
                 return Ok(true);
             }
             self.step()?;
+            if stop_at_zero_offset && self.cell.offset == 0.0 && self.params.shear_rate > 0.0 {
+                break;
+            }
         }
         Ok(self.batch.collisions.count >= collisions)
     }
@@ -409,6 +441,9 @@ impl<L: ContactLaw> Simulation<L> {
         }
         let mut sums = CollisionSums::default();
         for c in self.neighbours.contacts() {
+            if let Some(h) = self.impacts.as_mut() {
+                h.add(approach_speed(c, &self.state));
+            }
             self.law.collide(c, 1.0, dt, &mut self.state, &mut sums);
         }
 
@@ -507,6 +542,16 @@ impl<L: ContactLaw> Simulation<L> {
         }
         Ok(total)
     }
+}
+
+/// g . k of a detected contact with the present velocities (positive: approaching).
+#[inline]
+fn approach_speed(c: &crate::neighbours::Contact, s: &DiskState) -> f64 {
+    let (i, j) = (c.i as usize, c.j as usize);
+    let r = (c.dx * c.dx + c.dy * c.dy).sqrt();
+    let gx = s.u[i] - s.u[j] + c.du;
+    let gy = s.v[i] - s.v[j];
+    -(gx * c.dx + gy * c.dy) / r
 }
 
 /// Sums over disks of w, w^2, C_x w, C_y w (rough disks), after the step's collisions.

@@ -11,6 +11,12 @@ from ._core import __version__
 from .contact import Rough, Smooth
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError, SimulationError
 from .measure import SpectrumMeasure
+from .observers import (
+    CollisionsMeasure,
+    PairCorrelationMeasure,
+    SnapshotsMeasure,
+    VelocityDistributionMeasure,
+)
 from .result import Period, Result, Stress
 from .run import resume, simulate
 from .scene import CLASSIC_L, Scene
@@ -20,6 +26,10 @@ from .sweep import sweep
 __all__ = [
     "CLASSIC_L",
     "CheckpointError",
+    "CollisionsMeasure",
+    "PairCorrelationMeasure",
+    "SnapshotsMeasure",
+    "VelocityDistributionMeasure",
     "NoSteadyStateWarning",
     "ParameterError",
     "Period",

@@ -3,14 +3,19 @@ everything else is built only when asked for, in ``simulate(..., measure=(...))`
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 from typing import Any
 
 from .errors import ParameterError
+from .observers import (
+    CollisionsMeasure,
+    PairCorrelationMeasure,
+    SnapshotsMeasure,
+    VelocityDistributionMeasure,
+)
 from .spectrum import DEFAULT_CELL_WIDTH
 
-__all__ = ["SpectrumMeasure", "parse_measure"]
+__all__ = ["SpectrumMeasure", "parse_measure", "ZERO_OFFSET_OBSERVERS"]
 
 
 @dataclass(frozen=True)
@@ -45,32 +50,44 @@ class SpectrumMeasure:
                     ic=self.ic, exact_field=self.exact)
 
 
-_NAMES = {"stress": None, "spectrum": SpectrumMeasure}
+_NAMES: dict[str, Any] = {
+    "stress": None,
+    "spectrum": SpectrumMeasure,
+    "snapshots": SnapshotsMeasure,
+    "pair_correlation": PairCorrelationMeasure,
+    "velocity_distribution": VelocityDistributionMeasure,
+    "collisions": CollisionsMeasure,
+}
+#: Measurements sampled at the instants the sliding offset is zero, in Python.
+ZERO_OFFSET_OBSERVERS = ("snapshots", "pair_correlation", "velocity_distribution")
+_KINDS = {kind: name for name, kind in _NAMES.items() if kind is not None}
 
 
-def parse_measure(measure: str | Iterable[Any]) -> dict[str, Any]:
-    """``("stress", "spectrum")`` or measurement objects -> {name: options or None}."""
-    if isinstance(measure, (str, SpectrumMeasure)):
+def parse_measure(measure: Any) -> dict[str, Any]:
+    """Names (``("stress", "spectrum")``) or measurement objects -> {name: options or None}."""
+    if isinstance(measure, str) or type(measure) in _KINDS:
         measure = (measure,)
     out: dict[str, Any] = {"stress": None}
     for m in measure:
-        if isinstance(m, SpectrumMeasure):
-            out["spectrum"] = m
+        if type(m) in _KINDS:
+            out[_KINDS[type(m)]] = m
         elif isinstance(m, str) and m in _NAMES:
             kind = _NAMES[m]
             out[m] = kind() if kind is not None else None
         else:
             raise ParameterError(f"measure = {m!r} is not one of {sorted(_NAMES)} "
-                                 "(or a SpectrumMeasure)")
+                                 "(or one of their option objects)")
     return out
 
 
 def measure_to_json(parsed: dict[str, Any]) -> dict[str, Any]:
-    return {k: (asdict(v) if v is not None else None) for k, v in parsed.items()}
+    def fields(v: Any) -> dict[str, Any]:
+        d = asdict(v)
+        d.pop("name", None)
+        return d
+
+    return {k: (fields(v) if v is not None else None) for k, v in parsed.items()}
 
 
 def measure_from_json(data: dict[str, Any]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for k, v in data.items():
-        out[k] = SpectrumMeasure(**v) if k == "spectrum" else None
-    return out
+    return {k: (_NAMES[k](**v) if v is not None else None) for k, v in data.items()}

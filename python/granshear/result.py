@@ -134,6 +134,28 @@ class Result:
     #: ``couple_stress`` (x, y) in rho d^3 gamma^2 and ``stress_antisymmetric``,
     #: (T21 - T12) / 2 of the collisional stress.
     spin: dict[str, Any] | None = field(default=None, repr=False)
+    #: The measured period's other measurements, by name (see ``pair_correlation`` etc.).
+    measurements: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @property
+    def pair_correlation(self):
+        """g(r, theta) (``measure=(..., "pair_correlation")``), or None."""
+        return self.measurements.get("pair_correlation")
+
+    @property
+    def velocity_distribution(self):
+        """Distribution of the peculiar velocities (``"velocity_distribution"``), or None."""
+        return self.measurements.get("velocity_distribution")
+
+    @property
+    def snapshots(self):
+        """Frames at zero offset (``"snapshots"``), or None."""
+        return self.measurements.get("snapshots")
+
+    @property
+    def collision_statistics(self):
+        """Collision rate and impact speeds (``"collisions"``), or None."""
+        return self.measurements.get("collisions")
 
     @property
     def n_disks(self) -> int:

@@ -24,7 +24,7 @@ from . import _core
 from .checkpoint import read_checkpoint, write_checkpoint
 from .contact import Rough, Smooth
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError
-from .measure import measure_to_json, parse_measure
+from .measure import ZERO_OFFSET_OBSERVERS, measure_from_json, measure_to_json, parse_measure
 from .result import Period, Result, Stress, _frozen
 from .scene import Scene
 
@@ -182,8 +182,13 @@ def resume(path: str | os.PathLike, *, threads: int | None = None,
 
 
 def _observer_kwargs(measured: dict[str, Any], scene: Scene) -> dict[str, Any]:
-    spec = measured.get("spectrum")
-    return spec.core_kwargs(scene.L) if spec is not None else {}
+    """What the core must measure itself: the spectrum and the impact speeds."""
+    out: dict[str, Any] = {}
+    if measured.get("spectrum") is not None:
+        out.update(measured["spectrum"].core_kwargs(scene.L))
+    if measured.get("collisions") is not None:
+        out.update(measure_impacts=True)
+    return out
 
 
 def _scene_fields(scene: Scene) -> dict[str, Any]:
@@ -218,6 +223,12 @@ class _RunState:
     measure: dict[str, Any] = field(default_factory=lambda: {"stress": None})
     #: The last finished period's spectrum sums: (power_sum as nested lists, sigma2, count).
     spectrum: list | None = None
+    #: Zero-offset observers: the open period's states, and the last finished period's.
+    observing: dict[str, Any] = field(default_factory=dict)
+    observed: dict[str, Any] = field(default_factory=dict)
+    last_sample_time: float = -1.0
+    #: The last finished period's impact-speed histogram from the core.
+    impacts: list | None = None
 
 
 class _Run:
@@ -233,6 +244,11 @@ class _Run:
         self.last_save = self.t0
         # About a tenth of a second of stepping between two looks at the clock.
         self.chunk = max(1, 5_000_000 // sim.n_disks)
+        measured = measure_from_json(state.measure)
+        self.observers = [measured[k] for k in ZERO_OFFSET_OBSERVERS if measured.get(k)]
+        self.collisions = measured.get("collisions")
+        for obs in self.observers:
+            state.observing.setdefault(obs.name, obs.new_state())
 
     def wall(self) -> float:
         return self.state.wall_before + time.perf_counter() - self.t0
@@ -268,8 +284,14 @@ class _Run:
     def _loop(self, bar: Any) -> None:
         st, sim, n = self.state, self.sim, self.sim.n_disks
         tp = time.perf_counter()
+        sampling = bool(self.observers)
         while not st.done:
-            while not sim.run_collisions(st.per_batch, self.chunk):
+            while True:
+                reached = sim.run_collisions(st.per_batch, self.chunk, sampling)
+                if sampling and sim.offset == 0.0 and sim.time != st.last_sample_time:
+                    self._sample()
+                if reached:
+                    break
                 if time.perf_counter() - self.last_save >= self.every:
                     self.save()
             st.current.append(sim.take_batch())
@@ -285,6 +307,11 @@ class _Run:
             spec = sim.take_spectrum()
             if spec is not None:
                 st.spectrum = [spec[0].tolist(), spec[1], spec[2]]
+            impacts = sim.take_impacts()
+            if impacts is not None:
+                st.impacts = [impacts[0], impacts[1], impacts[2], impacts[3].tolist(), impacts[4]]
+            st.observed = st.observing
+            st.observing = {obs.name: obs.new_state() for obs in self.observers}
             st.period_walls.append(time.perf_counter() - tp)
             tp = time.perf_counter()
             p = len(st.periods)
@@ -295,6 +322,23 @@ class _Run:
                     st.steady_at = p
                 st.done = p == st.max_periods
             self.save()
+
+    def _sample(self) -> None:
+        """Feed the zero-offset observers the present state (D = 0: plainly periodic)."""
+        st, sim, sc = self.state, self.sim, self.scene
+        pos, vel = sim.positions(), sim.velocities()
+        for obs in self.observers:
+            obs.sample(st.observing[obs.name], pos, vel, sim.time, sc.L, sc.gamma)
+        st.last_sample_time = sim.time
+
+    def _measurements(self) -> dict[str, Any]:
+        st, sc = self.state, self.scene
+        out = {obs.name: obs.result(st.observed.get(obs.name, obs.new_state()), L=sc.L)
+               for obs in self.observers}
+        if self.collisions is not None and st.impacts is not None:
+            out["collisions"] = self.collisions.from_core(st.periods[-1], st.impacts,
+                                                          self.sim.n_disks, sc.gamma)
+        return out
 
     def _last_two(self) -> tuple[Stress, Stress]:
         scale = self._scale()
@@ -358,6 +402,7 @@ class _Run:
             scene=scene,
             spectrum=spectrum,
             spin=self._spin(batches),
+            measurements=self._measurements(),
             stress=periods[-1].stress,
             periods=tuple(periods),
             temperature=float(periods[-1].temperature),

@@ -69,7 +69,7 @@ impl PySimulation {
         threads = None, positions = None, velocities = None, offset = 0.0,
         spectrum_grid = None, filter_half_width = 5, ic = 1.0, exact_field = false,
         strategy = "overlap", contact_time = None, steps_per_contact = 50.0,
-        friction = None, tangential_restitution = None, spins = None))]
+        friction = None, tangential_restitution = None, spins = None, measure_impacts = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         area_fraction: f64,
@@ -95,6 +95,7 @@ impl PySimulation {
         friction: Option<f64>,
         tangential_restitution: Option<f64>,
         spins: Option<Vec<f64>>,
+        measure_impacts: bool,
     ) -> PyResult<Self> {
         let overlap_rule = match overlap_rule {
             "all" => OverlapRule::All,
@@ -189,6 +190,9 @@ impl PySimulation {
             };
             on!(&mut inner, s => s.measure_spectrum(config)).map_err(to_pyerr)?;
         }
+        if measure_impacts {
+            on!(&mut inner, s => s.measure_impacts());
+        }
         Ok(Self {
             inner,
             pool,
@@ -209,6 +213,17 @@ impl PySimulation {
         let n = (sums.power_sum.len() as f64).sqrt().round() as usize;
         let power = sums.power_sum.to_pyarray(py).reshape([n, n])?;
         Ok(Some((power, sums.sigma2_sum, sums.n_snapshots)))
+    }
+
+    /// The impact-speed histogram since the last call as (lo, bins per decade, under, counts,
+    /// over), or None when impacts are not measured.
+    #[allow(clippy::type_complexity)]
+    fn take_impacts<'py>(
+        &mut self,
+        py: Python<'py>,
+    ) -> Option<(f64, u32, u64, Bound<'py, numpy::PyArray1<u64>>, u64)> {
+        let h = on!(&mut self.inner, s => s.take_impacts())?;
+        Some((h.lo, h.per_decade, h.under, h.counts.to_pyarray(py), h.over))
     }
 
     /// The core state as bytes, to continue bit for bit with `from_checkpoint`.
@@ -255,25 +270,33 @@ impl PySimulation {
         })
     }
 
-    /// Step until the current batch holds `collisions` collisions (or `max_steps` steps);
-    /// returns True when the target was reached. Ctrl-C is honoured between chunks.
-    #[pyo3(signature = (collisions, max_steps = u64::MAX))]
+    /// Step until the current batch holds `collisions` collisions (or `max_steps` steps, or,
+    /// with `stop_at_zero_offset`, a step that landed on D = 0); returns True when the target
+    /// was reached. Ctrl-C is honoured between chunks.
+    #[pyo3(signature = (collisions, max_steps = u64::MAX, stop_at_zero_offset = false))]
     fn run_collisions(
         &mut self,
         py: Python<'_>,
         collisions: u64,
         max_steps: u64,
+        stop_at_zero_offset: bool,
     ) -> PyResult<bool> {
         let chunk = (CHUNK_DISK_STEPS / self.n_disks() as u64).max(1);
         let mut left = max_steps;
         loop {
             let n = left.min(chunk);
             let (engine, pool) = (&mut self.inner, &self.pool);
-            let reached = py
-                .detach(|| pool.install(|| on!(engine, s => s.run_collisions(collisions, n))))
+            let (reached, landed) = py
+                .detach(|| {
+                    pool.install(|| {
+                        on!(engine, s => s
+                            .run_collisions_until(collisions, n, stop_at_zero_offset)
+                            .map(|r| (r, stop_at_zero_offset && s.cell.offset == 0.0)))
+                    })
+                })
                 .map_err(to_pyerr)?;
             left -= n;
-            if reached || left == 0 {
+            if reached || landed || left == 0 {
                 return Ok(reached);
             }
             py.check_signals()?;
