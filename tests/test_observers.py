@@ -64,7 +64,8 @@ def test_velocity_distribution_of_gaussian_velocities():
     vd = m.result(st)
     width = vd.x[1] - vd.x[0]
     assert vd.p_x.sum() * width == pytest.approx(1.0)
-    assert vd.flatness_x == pytest.approx(3.0, abs=0.1) and vd.flatness_y == pytest.approx(3.0, abs=0.1)
+    assert vd.flatness_x == pytest.approx(3.0, abs=0.1)
+    assert vd.flatness_y == pytest.approx(3.0, abs=0.1)
     peak = 1 / math.sqrt(2 * math.pi)
     assert vd.p_x[len(vd.x) // 2] == pytest.approx(peak, rel=0.05)
 
