@@ -43,16 +43,8 @@ pub trait ContactLaw: Send + Sync {
     const SPINS: bool = false;
 
     /// Apply the impulse to the pair (impulsive laws: if it still approaches with the present
-    /// velocities) and add its contribution to `sums`. `contact` is the contact distance
-    /// (d_i + d_j) / 2 and `dt` the step just taken.
-    fn collide(
-        &self,
-        c: &Contact,
-        contact: f64,
-        dt: f64,
-        s: &mut DiskState,
-        sums: &mut CollisionSums,
-    );
+    /// velocities) and add its contribution to `sums`; `dt` is the step just taken.
+    fn collide(&self, c: &Contact, dt: f64, s: &mut DiskState, sums: &mut CollisionSums);
 }
 
 /// Smooth disks: a normal impulse with restitution e; tangential velocities are unchanged.
@@ -64,14 +56,7 @@ pub struct Smooth {
 
 impl ContactLaw for Smooth {
     #[inline]
-    fn collide(
-        &self,
-        c: &Contact,
-        contact: f64,
-        _dt: f64,
-        s: &mut DiskState,
-        sums: &mut CollisionSums,
-    ) {
+    fn collide(&self, c: &Contact, _dt: f64, s: &mut DiskState, sums: &mut CollisionSums) {
         let (i, j) = (c.i as usize, c.j as usize);
         let r = (c.dx * c.dx + c.dy * c.dy).sqrt();
         // k points from i to j; r_ij = r_i - r_j = -|r| k.
@@ -86,14 +71,16 @@ impl ContactLaw for Smooth {
         if gk <= 0.0 {
             return; // an earlier impulse of this step already turned the pair apart
         }
-        // Equal masses m = 1: reduced mass 1/2. P on i = -(1/2)(1 + e)(g . k) k.
-        let p = 0.5 * (1.0 + self.restitution) * gk;
-        s.u[i] -= p * kx;
-        s.v[i] -= p * ky;
-        s.u[j] += p * kx;
-        s.v[j] += p * ky;
-        // r_ij (x) P_i with r_ij = -contact k: contact p k k.
-        let w = contact * p;
+        // P on i = -mu_ij (1 + e)(g . k) k with the reduced mass mu_ij = m_i m_j / (m_i + m_j)
+        // (1/2 for equal disks of mass 1; masses d^2 otherwise).
+        let (mi, mj) = (s.mass(i), s.mass(j));
+        let p = mi * mj / (mi + mj) * (1.0 + self.restitution) * gk;
+        s.u[i] -= p / mi * kx;
+        s.v[i] -= p / mi * ky;
+        s.u[j] += p / mj * kx;
+        s.v[j] += p / mj * ky;
+        // r_ij (x) P_i with r_ij = -sigma k: sigma p k k.
+        let w = c.sigma * p;
         sums.impulse_moment[0] += w * kx * kx;
         sums.impulse_moment[1] += w * kx * ky;
         sums.impulse_moment[2] += w * ky * kx;
@@ -170,14 +157,7 @@ impl ContactLaw for SpringDashpot {
     const IMPULSIVE: bool = false;
 
     #[inline]
-    fn collide(
-        &self,
-        c: &Contact,
-        _contact: f64,
-        dt: f64,
-        s: &mut DiskState,
-        sums: &mut CollisionSums,
-    ) {
+    fn collide(&self, c: &Contact, dt: f64, s: &mut DiskState, sums: &mut CollisionSums) {
         let (i, j) = (c.i as usize, c.j as usize);
         let r = (c.dx * c.dx + c.dy * c.dy).sqrt();
         if r == 0.0 {
@@ -264,14 +244,7 @@ impl ContactLaw for Rough {
     const SPINS: bool = true;
 
     #[inline]
-    fn collide(
-        &self,
-        c: &Contact,
-        contact: f64,
-        _dt: f64,
-        s: &mut DiskState,
-        sums: &mut CollisionSums,
-    ) {
+    fn collide(&self, c: &Contact, _dt: f64, s: &mut DiskState, sums: &mut CollisionSums) {
         let (i, j) = (c.i as usize, c.j as usize);
         let r = (c.dx * c.dx + c.dy * c.dy).sqrt();
         let (kx, ky) = if r > 0.0 {
@@ -307,7 +280,7 @@ impl ContactLaw for Rough {
         s.w[i] += dw;
         s.w[j] += dw;
         // r_ij (x) P_i with r_ij = -contact k: not symmetric once P has a tangential part.
-        let (rx, ry) = (-contact * kx, -contact * ky);
+        let (rx, ry) = (-c.sigma * kx, -c.sigma * ky);
         sums.impulse_moment[0] += rx * px;
         sums.impulse_moment[1] += rx * py;
         sums.impulse_moment[2] += ry * px;
@@ -347,6 +320,7 @@ mod tests {
             dx: sep.dx,
             dy: sep.dy,
             du: 0.0,
+            sigma: 1.0,
             overlap: gap,
             first: true,
         };
@@ -364,7 +338,7 @@ mod tests {
             let (gx, gy) = (a - c, b - d);
             let gk = gx * kx + gy * ky;
             let mut sums = CollisionSums::default();
-            Smooth { restitution: e }.collide(&con, 1.0, 0.0, &mut s, &mut sums);
+            Smooth { restitution: e }.collide(&con, 0.0, &mut s, &mut sums);
             if gk > 0.0 {
                 // Exact outcome: c_i' = c_i - (1+e)/2 (g.k) k, c_j' = c_j + (1+e)/2 (g.k) k.
                 let p = 0.5 * (1.0 + e) * gk;

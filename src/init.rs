@@ -17,20 +17,31 @@ pub fn initial_state(params: &Params) -> Result<DiskState> {
     let mut rng = Pcg64Mcg::seed_from_u64(params.seed);
     let n = params.n_disks();
     let l = params.box_length;
+    let d = params.sizes.diameters(n);
     let (x, y) = if params.area_fraction <= RANDOM_INSERTION_LIMIT {
-        random_insertion(n, l, &mut rng).map_or_else(|| lattice(n, l, params, &mut rng), Ok)?
+        random_insertion(&d, n, l, &mut rng).map_or_else(|| lattice(n, l, params, &mut rng), Ok)?
     } else {
         lattice(n, l, params, &mut rng)?
     };
     let le = LeesEdwards::new(l, params.shear_rate);
-    let (u, v) = velocities(&y, &le, params.initial_fluctuation, &mut rng);
-    Ok(DiskState::new(x, y, u, v))
+    let mut state = DiskState::new(x, y, Vec::new(), Vec::new());
+    state.d = d;
+    let (u, v) = velocities(&state, &le, params.initial_fluctuation, &mut rng);
+    (state.u, state.v) = (u, v);
+    Ok(state)
 }
 
 /// Velocities u = gamma (y - L/2) + C_x, v = C_y with Gaussian C of the given rms per
-/// component and zero total peculiar momentum.
-fn velocities(y: &[f64], le: &LeesEdwards, rms: f64, rng: &mut Pcg64Mcg) -> (Vec<f64>, Vec<f64>) {
-    let n = y.len();
+/// component and zero total peculiar momentum sum_i m_i C_i.
+fn velocities(
+    s: &DiskState,
+    le: &LeesEdwards,
+    rms: f64,
+    rng: &mut Pcg64Mcg,
+) -> (Vec<f64>, Vec<f64>) {
+    let (n, y) = (s.len(), &s.y);
+    let mass: Vec<f64> = (0..n).map(|k| s.mass(k)).collect();
+    let total: f64 = mass.iter().sum();
     let mut cx: Vec<f64> = (0..n)
         .map(|_| rms * rng.sample::<f64, _>(StandardNormal))
         .collect();
@@ -38,7 +49,7 @@ fn velocities(y: &[f64], le: &LeesEdwards, rms: f64, rng: &mut Pcg64Mcg) -> (Vec
         .map(|_| rms * rng.sample::<f64, _>(StandardNormal))
         .collect();
     for c in [&mut cx, &mut cy] {
-        let mean = c.iter().sum::<f64>() / n as f64;
+        let mean = c.iter().zip(&mass).map(|(v, m)| m * v).sum::<f64>() / total;
         c.iter_mut().for_each(|v| *v -= mean);
     }
     let u = cx
@@ -49,9 +60,23 @@ fn velocities(y: &[f64], le: &LeesEdwards, rms: f64, rng: &mut Pcg64Mcg) -> (Vec
     (u, cy)
 }
 
-/// Random sequential insertion on a grid of cells of width >= 1; `None` if it stalls.
-fn random_insertion(n: usize, l: f64, rng: &mut Pcg64Mcg) -> Option<(Vec<f64>, Vec<f64>)> {
-    let nc = (l.floor() as usize).max(1);
+/// Random sequential insertion (largest disks first, as `diameters` lists them; empty: all of
+/// diameter 1) on a grid of cells at least as wide as the largest disk; `None` if it stalls.
+fn random_insertion(
+    diameters: &[f64],
+    n: usize,
+    l: f64,
+    rng: &mut Pcg64Mcg,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let diameter = |k: usize| {
+        if diameters.is_empty() {
+            1.0
+        } else {
+            diameters[k]
+        }
+    };
+    let d_max = diameters.iter().copied().fold(1.0, f64::max);
+    let nc = ((l / d_max).floor() as usize).max(1);
     let w = l / nc as f64;
     // A cell of width >= 1 holds a few centres at most: a short list per cell.
     let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nc * nc];
@@ -64,6 +89,7 @@ fn random_insertion(n: usize, l: f64, rng: &mut Pcg64Mcg) -> Option<(Vec<f64>, V
             return None;
         }
         let (px, py) = (rng.random::<f64>() * l, rng.random::<f64>() * l);
+        let di = diameter(x.len());
         let (cx, cy) = (
             ((px / w) as usize).min(nc - 1),
             ((py / w) as usize).min(nc - 1),
@@ -76,7 +102,8 @@ fn random_insertion(n: usize, l: f64, rng: &mut Pcg64Mcg) -> Option<(Vec<f64>, V
                 let mut dy = py - y[j as usize];
                 dx -= l * (dx / l).round();
                 dy -= l * (dy / l).round();
-                dx * dx + dy * dy >= 1.0
+                let sigma = 0.5 * (di + diameter(j as usize));
+                dx * dx + dy * dy >= sigma * sigma
             })
         });
         if free {
@@ -107,12 +134,13 @@ fn best_lattice(n: usize, l: f64) -> (usize, usize, f64) {
 
 fn lattice(n: usize, l: f64, params: &Params, rng: &mut Pcg64Mcg) -> Result<(Vec<f64>, Vec<f64>)> {
     let (rows, cols, dmin) = best_lattice(n, l);
-    if dmin < 1.0 {
+    let d_max = params.sizes.max_diameter();
+    if dmin < d_max {
         return Err(Error::Overpacked {
             nu: params.area_fraction,
             n_disks: n,
             box_length: l,
-            max: params.real_area_fraction() * dmin * dmin,
+            max: params.real_area_fraction() * (dmin / d_max).powi(2),
         });
     }
     let (ax, ay) = (l / cols as f64, l / rows as f64);
@@ -124,7 +152,7 @@ fn lattice(n: usize, l: f64, params: &Params, rng: &mut Pcg64Mcg) -> Result<(Vec
         let pick = k + (rng.random::<f64>() * (sites.len() - k) as f64) as usize;
         sites.swap(k, pick.min(last));
     }
-    let slack = 0.5 * (dmin - 1.0) * (1.0 - 1e-9);
+    let slack = 0.5 * (dmin - d_max) * (1.0 - 1e-9);
     let (mut x, mut y) = (Vec::with_capacity(n), Vec::with_capacity(n));
     for &s in &sites[..n] {
         let (r, c) = (s / cols, s % cols);

@@ -20,6 +20,8 @@ pub struct Contact {
     pub dy: f64,
     /// Velocity shift of j's image (0 or -/+ gamma L), added to u_i - u_j.
     pub du: f64,
+    /// Contact distance (d_i + d_j) / 2.
+    pub sigma: f64,
     /// Contact distance minus |r_ij| at detection.
     pub overlap: f64,
     /// The pair did not overlap one step earlier (a first contact, not a repeat).
@@ -57,6 +59,7 @@ pub struct NeighbourList {
 
 impl NeighbourList {
     /// An empty (stale) list for `n_disks` disks in a cell whose offset is now `offset`.
+    /// `contact` is the largest contact distance (the largest diameter).
     pub fn new(n_disks: usize, contact: f64, skin: f64, offset: f64) -> Self {
         Self {
             skin,
@@ -171,10 +174,18 @@ impl NeighbourList {
         };
         let chunks = &mut self.chunks;
         chunks.resize_with(self.pairs.len().div_ceil(PAIR_CHUNK), Vec::new);
+        // Equal disks and disks of several sizes each get their own loop.
+        let sized = !state.d.is_empty();
         let check = |(pairs, out): (&[Pair], &mut Vec<Contact>)| {
             out.clear();
-            for p in pairs {
-                geo.check::<APPROACHING>(p, state, out);
+            if sized {
+                for p in pairs {
+                    geo.check::<APPROACHING, true>(p, state, out);
+                }
+            } else {
+                for p in pairs {
+                    geo.check::<APPROACHING, false>(p, state, out);
+                }
             }
         };
         if self.pairs.len() >= PARALLEL_MIN_PAIRS {
@@ -207,13 +218,23 @@ struct Geometry {
 
 impl Geometry {
     #[inline(always)]
-    fn check<const APPROACHING: bool>(&self, p: &Pair, s: &DiskState, out: &mut Vec<Contact>) {
+    fn check<const APPROACHING: bool, const SIZED: bool>(
+        &self,
+        p: &Pair,
+        s: &DiskState,
+        out: &mut Vec<Contact>,
+    ) {
         let (i, j) = (p.i as usize, p.j as usize);
         let (sx, sy) = (p.sx as f64, p.sy as f64);
         let dx = s.x[i] - s.x[j] - sy * self.offset - sx * self.l;
         let dy = s.y[i] - s.y[j] - sy * self.l;
         let r2 = dx * dx + dy * dy;
-        if r2 >= self.contact * self.contact {
+        let sigma = if SIZED {
+            0.5 * (s.d[i] + s.d[j])
+        } else {
+            self.contact
+        };
+        if r2 >= sigma * sigma {
             return;
         }
         let du = -sy * self.image_velocity;
@@ -230,8 +251,9 @@ impl Geometry {
             dx,
             dy,
             du,
-            overlap: self.contact - r2.sqrt(),
-            first: px * px + py * py >= self.contact * self.contact,
+            sigma,
+            overlap: sigma - r2.sqrt(),
+            first: px * px + py * py >= sigma * sigma,
         });
     }
 }
@@ -245,6 +267,9 @@ fn permute(state: &mut DiskState, ids: &mut [u32], order: &[u32]) {
     state.v = gather(&state.v);
     if !state.w.is_empty() {
         state.w = gather(&state.w);
+    }
+    if !state.d.is_empty() {
+        state.d = gather(&state.d);
     }
     let old: Vec<u32> = ids.to_vec();
     for (slot, &k) in order.iter().enumerate() {

@@ -17,6 +17,47 @@ pub enum OverlapRule {
     First,
 }
 
+/// The disks' diameters, in units of the small (or only) diameter d.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub enum Sizes {
+    /// Every disk of diameter d (the default; pays nothing for sizes).
+    #[default]
+    Mono,
+    /// Two sizes: a number fraction `fraction` of large disks of diameter `ratio` d.
+    Bidisperse { ratio: f64, fraction: f64 },
+}
+
+impl Sizes {
+    /// Mean disk area over pi d^2 / 4.
+    fn mean_area(&self) -> f64 {
+        match *self {
+            Sizes::Mono => 1.0,
+            Sizes::Bidisperse { ratio, fraction } => 1.0 - fraction + fraction * ratio * ratio,
+        }
+    }
+
+    /// The largest diameter.
+    pub fn max_diameter(&self) -> f64 {
+        match *self {
+            Sizes::Mono => 1.0,
+            Sizes::Bidisperse { ratio, .. } => ratio.max(1.0),
+        }
+    }
+
+    /// The diameters of `n` disks (empty for monodisperse): the first round(fraction n) large.
+    pub fn diameters(&self, n: usize) -> Vec<f64> {
+        match *self {
+            Sizes::Mono => Vec::new(),
+            Sizes::Bidisperse { ratio, fraction } => {
+                let large = (fraction * n as f64).round() as usize;
+                (0..n)
+                    .map(|k| if k < large { ratio } else { 1.0 })
+                    .collect()
+            }
+        }
+    }
+}
+
 /// Everything that defines a run of the overlap method. Lengths in d, masses in m.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Params {
@@ -39,6 +80,9 @@ pub struct Params {
     pub dt_floor: f64,
     /// Rms of each initial fluctuation velocity component, in d per unit time.
     pub initial_fluctuation: f64,
+    /// The disks' diameters.
+    #[serde(default)]
+    pub sizes: Sizes,
 }
 
 impl Params {
@@ -70,17 +114,26 @@ impl Params {
             overlap_rule: OverlapRule::All,
             dt_floor: 0.1,
             initial_fluctuation: 0.1,
+            sizes: Sizes::Mono,
         }
     }
 
-    /// J = round(nu L^2 / (pi d^2 / 4)).
+    /// J = round(nu L^2 / (pi <d^2> / 4)).
     pub fn n_disks(&self) -> usize {
-        (self.area_fraction * self.box_length * self.box_length / (PI / 4.0)).round() as usize
+        let area = PI / 4.0 * self.sizes.mean_area();
+        (self.area_fraction * self.box_length * self.box_length / area).round() as usize
     }
 
-    /// The area fraction that `n_disks` really gives.
+    /// The area fraction that the `n_disks` disks really fill.
     pub fn real_area_fraction(&self) -> f64 {
-        self.n_disks() as f64 * PI / 4.0 / (self.box_length * self.box_length)
+        let n = self.n_disks();
+        let d = self.sizes.diameters(n);
+        let area: f64 = if d.is_empty() {
+            n as f64
+        } else {
+            d.iter().map(|d| d * d).sum()
+        };
+        area * PI / 4.0 / (self.box_length * self.box_length)
     }
 
     pub fn validate(self) -> Result<Self> {
@@ -122,6 +175,22 @@ impl Params {
             1.0e12,
             "0 <= initial_fluctuation <= 1e12",
         )?;
+        if let Sizes::Bidisperse { ratio, fraction } = self.sizes {
+            check_range(
+                "ratio",
+                ratio,
+                1.0,
+                10.0,
+                "1 <= ratio <= 10 (large over small diameter)",
+            )?;
+            check_range(
+                "fraction",
+                fraction,
+                0.0,
+                1.0,
+                "0 <= fraction <= 1 (number fraction of large disks)",
+            )?;
+        }
         let n = self.n_disks();
         if n < 2 {
             return Err(Error::InvalidParameter {

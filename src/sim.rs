@@ -126,6 +126,7 @@ impl Simulation<Rough> {
     pub fn new_rough(params: Params, friction: f64, tangential_restitution: f64) -> Result<Self> {
         let params = params.validate()?;
         let law = Rough::new(params.restitution, friction, tangential_restitution)?;
+        equal_sizes(&params, "rough disks")?;
         let mut state = initial_state(&params)?;
         state.w = vec![-0.5 * params.shear_rate; state.len()];
         Self::with_state(params, law, state, 0.0)
@@ -138,6 +139,7 @@ impl Simulation<SpringDashpot> {
     pub fn new_soft(params: Params, contact_time: f64, steps_per_contact: f64) -> Result<Self> {
         let params = params.validate()?;
         SpringDashpot::check(params.restitution, Some(contact_time), steps_per_contact)?;
+        equal_sizes(&params, "soft disks")?;
         let state = initial_state(&params)?;
         let law = SpringDashpot::new(params.restitution, contact_time, steps_per_contact);
         let mut sim = Self::with_state(params, law, state, 0.0)?;
@@ -154,7 +156,8 @@ impl<L: ContactLaw> Simulation<L> {
         let n = state.len();
         let lens = [state.y.len(), state.u.len(), state.v.len()];
         let spins_fit = state.w.len() == if L::SPINS { n } else { 0 };
-        if n < 2 || lens.iter().any(|&m| m != n) || !spins_fit {
+        let sizes_fit = state.d.is_empty() || state.d.len() == n;
+        if n < 2 || lens.iter().any(|&m| m != n) || !spins_fit || !sizes_fit {
             return Err(Error::InvalidParameter {
                 name: "positions",
                 value: n as f64,
@@ -183,7 +186,7 @@ impl<L: ContactLaw> Simulation<L> {
         }
         Ok(Self {
             ids: (0..n as u32).collect(),
-            neighbours: NeighbourList::new(n, 1.0, SKIN, offset),
+            neighbours: NeighbourList::new(n, params.sizes.max_diameter(), SKIN, offset),
             partials: vec![[0.0; 6]; n.div_ceil(CHUNK)],
             controller: DtController::new(&params, n),
             params,
@@ -298,6 +301,7 @@ impl<L: ContactLaw> Simulation<L> {
         let s = &self.state;
         let mut out = DiskState::new(vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         out.w = vec![0.0; s.w.len()];
+        out.d = vec![0.0; s.d.len()];
         for (slot, &id) in self.ids.iter().enumerate() {
             let (mut x, mut y, mut u) = (s.x[slot], s.y[slot], s.u[slot]);
             self.wrap_unwrapped(&mut x, &mut y, &mut u);
@@ -305,6 +309,9 @@ impl<L: ContactLaw> Simulation<L> {
             (out.x[k], out.y[k], out.u[k], out.v[k]) = (x, y, u, s.v[slot]);
             if !s.w.is_empty() {
                 out.w[k] = s.w[slot];
+            }
+            if !s.d.is_empty() {
+                out.d[k] = s.d[slot];
             }
         }
         out
@@ -320,6 +327,7 @@ impl<L: ContactLaw> Simulation<L> {
 
     /// Measure the concentration spectrum from now on, at every zero of the offset.
     pub fn measure_spectrum(&mut self, config: SpectrumConfig) -> Result<()> {
+        equal_sizes(&self.params, "the concentration spectrum")?;
         self.spectrum = Some(ConcentrationSpectrum::new(config, self.params.box_length)?);
         Ok(())
     }
@@ -350,20 +358,22 @@ impl<L: ContactLaw> Simulation<L> {
         self.neighbours.rebuilds()
     }
 
-    /// Total peculiar momentum sum_i C_i (conserved by flight, wraps and collisions).
+    /// Total peculiar momentum sum_i m_i C_i (conserved by flight, wraps and collisions).
     pub fn peculiar_momentum(&self) -> [f64; 2] {
         let s = &self.state;
         let px = (0..s.len())
-            .map(|k| s.u[k] - self.cell.stream_velocity(s.y[k]))
+            .map(|k| s.mass(k) * (s.u[k] - self.cell.stream_velocity(s.y[k])))
             .sum();
-        [px, s.v.iter().sum()]
+        [px, (0..s.len()).map(|k| s.mass(k) * s.v[k]).sum()]
     }
 
     /// Kinetic energy of the peculiar motion, sum_i |C_i|^2 / 2.
     pub fn peculiar_energy(&self) -> f64 {
         let s = &self.state;
         (0..s.len())
-            .map(|k| (s.u[k] - self.cell.stream_velocity(s.y[k])).powi(2) + s.v[k].powi(2))
+            .map(|k| {
+                s.mass(k) * ((s.u[k] - self.cell.stream_velocity(s.y[k])).powi(2) + s.v[k].powi(2))
+            })
             .sum::<f64>()
             * 0.5
     }
@@ -417,7 +427,13 @@ impl<L: ContactLaw> Simulation<L> {
             self.cell.advance(dt);
         }
         self.neighbours.advance(&self.cell, dt, lands);
-        let flight = self.free_flight(dt)?;
+        // Disks of several sizes weigh their kinetic sums by mass (equal disks pay nothing).
+        let weighted =
+            (!self.state.d.is_empty()).then(|| weighted_kinetic(&self.state, &self.cell, dt));
+        let mut flight = self.free_flight(dt)?;
+        if let Some(w) = weighted {
+            flight[..3].copy_from_slice(&w);
+        }
 
         let shear = self.params.shear_rate;
         let largest = flight[4].sqrt();
@@ -444,7 +460,7 @@ impl<L: ContactLaw> Simulation<L> {
             if let Some(h) = self.impacts.as_mut() {
                 h.add(approach_speed(c, &self.state));
             }
-            self.law.collide(c, 1.0, dt, &mut self.state, &mut sums);
+            self.law.collide(c, dt, &mut self.state, &mut sums);
         }
 
         self.time += dt;
@@ -542,6 +558,32 @@ impl<L: ContactLaw> Simulation<L> {
         }
         Ok(total)
     }
+}
+
+/// What is implemented for equal disks only says so.
+fn equal_sizes(params: &Params, what: &str) -> Result<()> {
+    match params.sizes {
+        crate::params::Sizes::Mono => Ok(()),
+        crate::params::Sizes::Bidisperse { ratio, .. } => Err(Error::InvalidParameter {
+            name: "diameters",
+            value: ratio,
+            expected: format!("equal disks: {what} is implemented for one size only"),
+        }),
+    }
+}
+
+/// sum_i m_i C_i C_i ([xx, xy, yy]) at mid-flight, before the flight of `dt`.
+fn weighted_kinetic(s: &DiskState, le: &LeesEdwards, dt: f64) -> [f64; 3] {
+    let mut acc = [0.0; 3];
+    for k in 0..s.len() {
+        let m = s.mass(k);
+        let cx = s.u[k] - le.stream_velocity(s.y[k] + 0.5 * dt * s.v[k]);
+        let cy = s.v[k];
+        acc[0] += m * cx * cx;
+        acc[1] += m * cx * cy;
+        acc[2] += m * cy * cy;
+    }
+    acc
 }
 
 /// g . k of a detected contact with the present velocities (positive: approaching).

@@ -9,10 +9,13 @@ pub struct DiskState {
     /// Angular velocities: only rough disks have them (empty otherwise).
     #[serde(default)]
     pub w: Vec<f64>,
+    /// Diameters, for disks of unequal sizes (empty: all of diameter 1); masses are d^2.
+    #[serde(default)]
+    pub d: Vec<f64>,
 }
 
 impl DiskState {
-    /// Positions and velocities; no spins.
+    /// Positions and velocities of equal disks; no spins.
     pub fn new(x: Vec<f64>, y: Vec<f64>, u: Vec<f64>, v: Vec<f64>) -> Self {
         Self {
             x,
@@ -20,11 +23,22 @@ impl DiskState {
             u,
             v,
             w: Vec::new(),
+            d: Vec::new(),
         }
     }
 
     pub fn len(&self) -> usize {
         self.x.len()
+    }
+
+    /// Mass of disk k (d_k^2; 1 for equal disks).
+    #[inline]
+    pub fn mass(&self, k: usize) -> f64 {
+        if self.d.is_empty() {
+            1.0
+        } else {
+            self.d[k] * self.d[k]
+        }
     }
 
     pub fn is_empty(&self) -> bool {

@@ -22,6 +22,7 @@ fn pair(angle: f64, gap: f64, c: [f64; 6]) -> (DiskState, Contact) {
         dx: -r * kx,
         dy: -r * ky,
         du: 0.0,
+        sigma: 1.0,
         overlap: gap,
         first: true,
     };
@@ -55,7 +56,7 @@ proptest! {
         let a = 0.5 * (1.0 - gap);
         let gt = -(s.u[0] - s.u[1]) * ky + (s.v[0] - s.v[1]) * kx + a * (s.w[0] + s.w[1]);
         let mut sums = CollisionSums::default();
-        law.collide(&con, 1.0, 0.0, &mut s, &mut sums);
+        law.collide(&con, 0.0, &mut s, &mut sums);
         prop_assert!((s.u[0] + s.u[1] - p0.0).abs() < 1e-12 && (s.v[0] + s.v[1] - p0.1).abs() < 1e-12);
         prop_assert!((angular_momentum(&s) - l0).abs() < 1e-11);
         if gk > 0.0 {

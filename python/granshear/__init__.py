@@ -8,7 +8,7 @@ The quick path is one call::
 """
 
 from ._core import __version__
-from .contact import Rough, Smooth
+from .contact import Bidisperse, Rough, Smooth
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError, SimulationError
 from .measure import SpectrumMeasure
 from .observers import (
@@ -24,6 +24,7 @@ from .spectrum import Spectrum, power_spectrum
 from .sweep import sweep
 
 __all__ = [
+    "Bidisperse",
     "CLASSIC_L",
     "CheckpointError",
     "CollisionsMeasure",

@@ -1,10 +1,11 @@
-"""Contact laws. Each is its own compiled inner loop in the core; a scene picks one."""
+"""Contact laws and size distributions. Each law is its own compiled inner loop in the core;
+a scene picks one, and equal disks pay nothing for sizes."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Smooth", "Rough"]
+__all__ = ["Smooth", "Rough", "Bidisperse"]
 
 
 @dataclass(frozen=True)
@@ -30,3 +31,17 @@ class Rough:
 
     def core_kwargs(self) -> dict:
         return dict(friction=float(self.mu), tangential_restitution=float(self.beta0))
+
+
+@dataclass(frozen=True)
+class Bidisperse:
+    """Two sizes: a number fraction ``fraction`` (0 to 1) of large disks of diameter
+    ``ratio`` d (1 <= ratio <= 10), the rest of diameter d, the unit of length. Masses are
+    proportional to areas, contacts at (d_i + d_j) / 2, and nu counts the real areas.
+    ``ratio=1`` reproduces the equal-disk run exactly."""
+
+    ratio: float
+    fraction: float = 0.5
+
+    def core_kwargs(self) -> dict:
+        return dict(size_ratio=float(self.ratio), large_fraction=float(self.fraction))

@@ -126,6 +126,8 @@ class Result:
     controller: dict[str, int]
     positions: np.ndarray = field(repr=False)
     velocities: np.ndarray = field(repr=False)
+    #: Disk diameters in d (disks of several sizes only; None for equal disks).
+    diameters: np.ndarray | None = field(default=None, repr=False)
     meta: dict[str, Any] = field(default_factory=dict)
     #: The measured period's concentration spectrum (``measure=("stress", "spectrum")``).
     spectrum: Spectrum | None = field(default=None, repr=False)
@@ -236,7 +238,7 @@ class Result:
 
         if title is None:
             title = f"nu = {self.nu:.3f}, e = {self.e}, L/d = {self.L:.2f}"
-        return snapshot(self.positions, self.L, path=path, title=title)
+        return snapshot(self.positions, self.L, diameters=self.diameters, path=path, title=title)
 
     def plot_spectrum(self, *, zoom=None, path=None):
         """Contours of <F^2> over the frequency square and a zoom on the peak (HL91 Figs 4-5)."""

@@ -22,7 +22,7 @@ import numpy as np
 
 from . import _core
 from .checkpoint import read_checkpoint, write_checkpoint
-from .contact import Rough, Smooth
+from .contact import Bidisperse, Rough, Smooth
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError
 from .measure import ZERO_OFFSET_OBSERVERS, measure_from_json, measure_to_json, parse_measure
 from .result import Period, Result, Stress, _frozen
@@ -195,6 +195,8 @@ def _scene_fields(scene: Scene) -> dict[str, Any]:
     """The scene's inputs, JSON-friendly (the contact law as a tagged dict)."""
     out = {f.name: getattr(scene, f.name) for f in dataclasses.fields(scene) if f.init}
     out["contact"] = {"law": type(scene.contact).__name__, **dataclasses.asdict(scene.contact)}
+    if scene.diameters is not None:
+        out["diameters"] = dataclasses.asdict(scene.diameters)
     return out
 
 
@@ -202,6 +204,8 @@ def _scene_from_fields(fields: dict[str, Any]) -> Scene:
     fields = dict(fields)
     law = dict(fields.pop("contact"))
     kind = {"Smooth": Smooth, "Rough": Rough}[law.pop("law")]
+    if fields.get("diameters") is not None:
+        fields["diameters"] = Bidisperse(**fields["diameters"])
     return Scene(**fields, contact=kind(**law))
 
 
@@ -425,6 +429,7 @@ class _Run:
             controller=dict(zip(("retunes", "floor_bound", "cap_bound"), sim.controller_counts,
                                 strict=True)),
             positions=_frozen(sim.positions()),
+            diameters=_frozen(sim.diameters()) if scene.diameters is not None else None,
             velocities=_frozen(sim.velocities()),
             meta={"version": _core.__version__, "build": _core.BUILD_PROFILE,
                   "collisions_per_disk_per_period": st.collisions_per_disk, "batches": BATCHES},

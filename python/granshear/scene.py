@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field
 
 from . import _core
-from .contact import Rough, Smooth
+from .contact import Bidisperse, Rough, Smooth
 
 __all__ = ["Scene", "CLASSIC_L", "STRATEGIES", "SOFT_CONTACT_FRACTION", "mean_free_time"]
 
@@ -84,6 +84,9 @@ class Scene:
     contact : Smooth or Rough, optional
         The contact law, ``granshear.Smooth(e)`` (the default, from ``e``) or
         ``granshear.Rough(e, mu, beta0)``.
+    diameters : Bidisperse, optional
+        Disks of two sizes, ``granshear.Bidisperse(ratio=1.4, fraction=0.5)``; default: all
+        of diameter d. Rough and soft disks and the spectrum need equal disks.
     """
 
     nu: float
@@ -98,6 +101,7 @@ class Scene:
     contact_time: float | None = None
     steps_per_contact: float = 50.0
     contact: Smooth | Rough | None = None
+    diameters: Bidisperse | None = None
     n_disks: int = field(init=False)
     real_nu: float = field(init=False)
 
@@ -114,6 +118,9 @@ class Scene:
         elif self.e is not None and _number("e", self.e) != self.contact.e:
             raise ValueError(f"e = {self.e} contradicts the contact law's e = {self.contact.e}")
         object.__setattr__(self, "e", self.contact.e)
+        if self.diameters is not None and not isinstance(self.diameters, Bidisperse):
+            raise TypeError(f"diameters must be granshear.Bidisperse, got "
+                            f"{type(self.diameters).__name__}")
         if isinstance(self.contact, Rough) and self.strategy != "overlap":
             raise ValueError(f"rough disks run with strategy 'overlap', not {self.strategy!r}")
         for name in ("nu", "e", "L", "gamma", "dt_floor", "steps_per_contact"):
@@ -142,10 +149,14 @@ class Scene:
             contact_time=self.contact_time,
             steps_per_contact=self.steps_per_contact,
             **self.contact.core_kwargs(),
+            **self._size_kwargs(),
         )
         object.__setattr__(self, "tolerance", tol)
         object.__setattr__(self, "n_disks", n)
         object.__setattr__(self, "real_nu", real_nu)
+
+    def _size_kwargs(self) -> dict:
+        return self.diameters.core_kwargs() if self.diameters is not None else {}
 
     @property
     def steady_possible(self) -> bool:
@@ -164,7 +175,7 @@ class Scene:
         if self.strategy == "soft":
             soft = dict(strategy="soft", contact_time=self.resolved_contact_time(),
                         steps_per_contact=self.steps_per_contact)
-        return dict(**soft, **self.contact.core_kwargs(),
+        return dict(**soft, **self.contact.core_kwargs(), **self._size_kwargs(),
             area_fraction=self.nu,
             restitution=self.e,
             box_length=self.L,

@@ -4,7 +4,7 @@
 use super::errors::to_pyerr;
 use crate::collision::{Rough, Smooth, SpringDashpot};
 use crate::measure::BatchStats;
-use crate::params::{OverlapRule, Params};
+use crate::params::{OverlapRule, Params, Sizes};
 use crate::sim::{Checkpoint, Simulation};
 use crate::spectrum::SpectrumConfig;
 use crate::state::DiskState;
@@ -69,7 +69,8 @@ impl PySimulation {
         threads = None, positions = None, velocities = None, offset = 0.0,
         spectrum_grid = None, filter_half_width = 5, ic = 1.0, exact_field = false,
         strategy = "overlap", contact_time = None, steps_per_contact = 50.0,
-        friction = None, tangential_restitution = None, spins = None, measure_impacts = false))]
+        friction = None, tangential_restitution = None, spins = None, measure_impacts = false,
+        size_ratio = None, large_fraction = 0.5))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         area_fraction: f64,
@@ -96,6 +97,8 @@ impl PySimulation {
         tangential_restitution: Option<f64>,
         spins: Option<Vec<f64>>,
         measure_impacts: bool,
+        size_ratio: Option<f64>,
+        large_fraction: f64,
     ) -> PyResult<Self> {
         let overlap_rule = match overlap_rule {
             "all" => OverlapRule::All,
@@ -113,13 +116,18 @@ impl PySimulation {
         params.overlap_rule = overlap_rule;
         params.dt_floor = dt_floor;
         params.initial_fluctuation = initial_fluctuation;
+        params.sizes = sizes(size_ratio, large_fraction);
         let (pool, threads) = make_pool(threads)?;
         let state = match (
             read_pairs("positions", positions)?,
             read_pairs("velocities", velocities)?,
         ) {
             (None, None) => None,
-            (Some((x, y)), Some((u, v))) => Some(DiskState::new(x, y, u, v)),
+            (Some((x, y)), Some((u, v))) => {
+                let mut s = DiskState::new(x, y, u, v);
+                s.d = params.sizes.diameters(s.len());
+                Some(s)
+            }
             _ => {
                 return Err(PyValueError::new_err(
                     "positions and velocities must be given together",
@@ -349,6 +357,11 @@ impl PySimulation {
         (p[0], p[1])
     }
 
+    /// Diameters (n_disks,), a copy (empty for equal disks of diameter 1).
+    fn diameters<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        on!(&self.inner, s => s.wrapped_state()).d.to_pyarray(py)
+    }
+
     /// Angular velocities (n_disks,), a copy (empty unless the disks are rough).
     fn spins<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
         on!(&self.inner, s => s.wrapped_state()).w.to_pyarray(py)
@@ -396,6 +409,17 @@ impl PySimulation {
     fn controller_counts(&self) -> (u64, u64, u64) {
         let c = on!(&self.inner, s => s.controller());
         (c.retunes, c.floor_bound, c.cap_bound)
+    }
+}
+
+/// Equal disks, or two sizes when a size ratio is given.
+fn sizes(size_ratio: Option<f64>, large_fraction: f64) -> Sizes {
+    match size_ratio {
+        None => Sizes::Mono,
+        Some(ratio) => Sizes::Bidisperse {
+            ratio,
+            fraction: large_fraction,
+        },
     }
 }
 
@@ -452,7 +476,8 @@ fn batch_dict<'py>(py: Python<'py>, b: &BatchStats) -> PyResult<Bound<'py, PyDic
 #[pyfunction]
 #[pyo3(signature = (*, area_fraction, restitution, box_length, shear_rate = 1.0,
     tolerance = None, dt_floor = 0.1, strategy = "overlap", contact_time = None,
-    steps_per_contact = 50.0, friction = None, tangential_restitution = None))]
+    steps_per_contact = 50.0, friction = None, tangential_restitution = None,
+    size_ratio = None, large_fraction = 0.5))]
 #[allow(clippy::too_many_arguments)]
 fn check_scene(
     area_fraction: f64,
@@ -466,8 +491,11 @@ fn check_scene(
     steps_per_contact: f64,
     friction: Option<f64>,
     tangential_restitution: Option<f64>,
+    size_ratio: Option<f64>,
+    large_fraction: f64,
 ) -> PyResult<(usize, f64, f64)> {
     let mut p = Params::new(area_fraction, restitution, box_length);
+    p.sizes = sizes(size_ratio, large_fraction);
     p.shear_rate = shear_rate;
     p.tolerance = tolerance.unwrap_or(p.tolerance);
     p.dt_floor = dt_floor;

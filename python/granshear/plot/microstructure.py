@@ -18,6 +18,7 @@ def snapshot(
     L: float,
     *,
     offset: float = 0.0,
+    diameters=None,
     ax=None,
     path=None,
     title: str | None = None,
@@ -38,6 +39,8 @@ def snapshot(
         Side of the periodic cell, in d.
     offset : float, optional
         Lees-Edwards offset D in d: the row of images above the cell is shifted by +D in x.
+    diameters : array_like, shape (J,), optional
+        Disk diameters in d (default: all 1).
     ax : matplotlib.axes.Axes, optional
         Axes to draw in; a new figure is made when None.
     path : str or path-like, optional
@@ -70,7 +73,13 @@ def snapshot(
         for column in (-1, 0, 1):
             images.append(shifted + np.array([column * side, 0.0]))
     images = np.concatenate(images)
-    images = images[np.all((images > -0.5) & (images < side + 0.5), axis=1)]
+    sizes = np.ones(len(positions)) if diameters is None else np.asarray(diameters, float)
+    if sizes.shape != (len(positions),):
+        raise ValueError(f"diameters must have shape ({len(positions)},), got {sizes.shape}")
+    sizes = np.tile(sizes, 9)
+    reach = 0.5 * sizes.max()
+    keep = np.all((images > -reach) & (images < side + reach), axis=1)
+    images, sizes = images[keep], sizes[keep]
 
     if ax is None:
         fig, ax = plt.subplots(figsize=(6.0, 6.6))
@@ -79,8 +88,8 @@ def snapshot(
     border = Rectangle((0.0, 0.0), side, side, fill=False, edgecolor="black", linewidth=1.2)
     ax.add_patch(border)
     disks = EllipseCollection(
-        widths=1.0,
-        heights=1.0,
+        widths=sizes,
+        heights=sizes,
         angles=0.0,
         units="xy",
         offsets=images,

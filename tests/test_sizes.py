@@ -1,0 +1,53 @@
+"""Disks of two sizes through the public API."""
+
+import math
+
+import numpy as np
+import pytest
+
+import granshear as gs
+
+
+def test_ratio_one_reproduces_the_equal_disk_run():
+    kw = dict(nu=0.3, e=0.7, L=20.82, seed=1, collisions_per_disk=50)
+    a = gs.simulate(**kw)
+    b = gs.simulate(**kw, diameters=gs.Bidisperse(ratio=1.0, fraction=0.5))
+    assert np.array_equal(a.positions, b.positions)
+    np.testing.assert_allclose(b.stress.total, a.stress.total, rtol=1e-12)
+
+
+def test_a_mixture_fills_its_real_area_and_conserves_momentum():
+    s = gs.Scene(nu=0.5, e=0.7, L=41.63, seed=2, diameters=gs.Bidisperse(1.4, 0.3))
+    sim = gs._core.Simulation(**s.core_kwargs(), threads=1)
+    d = sim.diameters()
+    assert np.count_nonzero(d == 1.4) == round(0.3 * len(d))
+    area = (math.pi / 4 * d**2).sum() / s.L**2
+    assert area == pytest.approx(s.real_nu, rel=1e-12) and abs(s.real_nu - 0.5) < 0.005
+    sim.run_steps(3000)
+    p = np.array(sim.peculiar_momentum())
+    assert np.all(np.abs(p) < 1e-10)
+
+
+def test_mixture_result_carries_its_diameters(tmp_path):
+    kw = dict(nu=0.4, e=0.6, L=20.82, seed=1, collisions_per_disk=40,
+              diameters=gs.Bidisperse(1.4, 0.5))
+    r = gs.simulate(**kw, checkpoint=tmp_path / "m.gsc")
+    assert r.diameters is not None and r.diameters.shape == (r.n_disks,)
+    assert r.steady and np.all(np.isfinite(r.stress.total)) and r.max_overlap < 0.1
+    again = gs.resume(tmp_path / "m.gsc")
+    assert np.array_equal(again.stress.total, r.stress.total)
+
+
+@pytest.mark.parametrize("kw, name", [(dict(diameters=gs.Bidisperse(0.5, 0.5)), "ratio"),
+                                      (dict(diameters=gs.Bidisperse(1.4, 1.5)), "fraction")])
+def test_bad_sizes_name_themselves(kw, name):
+    with pytest.raises(gs.ParameterError, match=rf"^{name} = "):
+        gs.Scene(nu=0.3, e=0.5, L=20.82, **kw)
+
+
+def test_what_needs_equal_disks_says_so():
+    mix = gs.Bidisperse(1.4, 0.5)
+    with pytest.raises(gs.ParameterError, match="diameters"):
+        gs.simulate(nu=0.3, e=0.5, L=20.82, diameters=mix, measure=("stress", "spectrum"))
+    with pytest.raises(gs.ParameterError, match="diameters"):
+        gs.simulate(nu=0.3, L=20.82, diameters=mix, contact=gs.Rough(0.5, 0.5, 0.4))
