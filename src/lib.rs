@@ -8,6 +8,7 @@ pub mod cells;
 pub mod collision;
 pub mod controller;
 pub mod error;
+pub mod event;
 pub mod init;
 pub mod measure;
 pub mod neighbours;

@@ -1,8 +1,8 @@
 """Measurements taken at the instants the sliding offset is zero (the cell is then exactly
 periodic): snapshots, the pair correlation g(r, theta), the velocity distribution; and the
 collision statistics. Each is switched on by name in ``simulate(..., measure=(...))``; one that
-is not asked for is not computed. Every accumulator keeps a JSON-friendly state, so runs with
-measurements checkpoint and resume bit for bit.
+is not asked for is not computed. Every accumulator keeps its state in a dict of numbers and
+arrays that a checkpoint stores as JSON, so runs with measurements resume bit for bit.
 """
 
 from __future__ import annotations
@@ -57,8 +57,8 @@ class SnapshotsMeasure:
         st["count"] += 1
         if (st["count"] - 1) % self.every == 0 and len(st["times"]) < self.max_frames:
             st["times"].append(time)
-            st["positions"].append(pos.tolist())
-            st["velocities"].append(vel.tolist())
+            st["positions"].append(pos)
+            st["velocities"].append(vel)
 
     def result(self, st: dict, **_: Any) -> Snapshots:
         return Snapshots(times=_frozen(st["times"]), positions=_frozen(st["positions"]),
@@ -109,7 +109,7 @@ class PairCorrelationMeasure:
         theta = np.mod(np.arctan2(d[:, 1], d[:, 0]), math.pi)
         rb, tb = self._bins()
         h, _, _ = np.histogram2d(r, theta, bins=(rb, tb))
-        st["counts"] = (np.array(st["counts"]) + h).tolist()
+        st["counts"] = np.asarray(st["counts"]) + h
         st["n"] += 1
         st["n_disks"] = len(pos)
 
@@ -160,7 +160,7 @@ class VelocityDistributionMeasure:
         for k, key in ((0, "hx"), (1, "hy")):
             rms = math.sqrt(float(np.mean(c[:, k] ** 2))) or 1.0
             h, _ = np.histogram(c[:, k] / rms, bins=edges)
-            st[key] = (np.array(st[key]) + h).tolist()
+            st[key] = np.asarray(st[key]) + h
             st["m2"][k] += float(np.mean(c[:, k] ** 2))
             st["m4"][k] += float(np.mean(c[:, k] ** 4))
         st["n"] += 1

@@ -153,8 +153,17 @@ def simulate(
     if not (isinstance(checkpoint_every, (int, float)) and checkpoint_every > 0):
         raise ParameterError(f"checkpoint_every = {checkpoint_every} is out of range: > 0 s")
     measured = parse_measure(measure)
-    sim = _core.Simulation(threads=threads, **scene.core_kwargs(), **_observer_kwargs(
-        measured, scene))
+    if scene.strategy == "event":
+        unsupported = sorted(k for k in measured if k not in ("stress", "spectrum"))
+        if unsupported:
+            raise ParameterError(f"measure = {unsupported} is not available with the "
+                                 "event-driven strategy (stress, spectrum)")
+        if checkpoint is not None:
+            raise ParameterError("checkpoint is not available with the event-driven strategy")
+        engine = _core.EventSimulation
+    else:
+        engine = _core.Simulation
+    sim = engine(threads=threads, **scene.core_kwargs(), **_observer_kwargs(measured, scene))
     state = _RunState(scene_fields=_scene_fields(scene), collisions_per_disk=cpd,
                       max_periods=max_periods,
                       per_batch=max(1, math.ceil(cpd * sim.n_disks / 2 / BATCHES)),
@@ -175,10 +184,21 @@ def resume(path: str | os.PathLike, *, threads: int | None = None,
         state = _RunState(**meta["run"])
     except (KeyError, TypeError, ValueError) as err:
         raise CheckpointError(f"{path}: the run's description does not parse ({err})") from err
-    sim = _core.Simulation.from_checkpoint(core, threads=threads)
+    sim = _core.Simulation.from_checkpoint(core, threads=threads)  # event runs save none
     if sim.n_disks != scene.n_disks or state.scene_fields != meta["scene"]:
         raise CheckpointError(f"{path}: the core state does not belong to its scene")
     return _Run(scene, sim, state, path, float(checkpoint_every), progress).execute()
+
+
+def _jsonable(x: Any) -> Any:
+    """Arrays (of the observers' states) as nested lists, for a checkpoint's JSON."""
+    if isinstance(x, dict):
+        return {k: _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    return x
 
 
 def _observer_kwargs(measured: dict[str, Any], scene: Scene) -> dict[str, Any]:
@@ -261,9 +281,8 @@ class _Run:
         if self.path is None:
             return
         st = dataclasses.replace(self.state, wall_before=self.wall())
-        write_checkpoint(self.path, {"scene": st.scene_fields, "run": dataclasses.asdict(st),
-                                     "version": _core.__version__},
-                         self.sim.checkpoint_bytes())
+        write_checkpoint(self.path, {"scene": st.scene_fields, "run": _jsonable(
+            dataclasses.asdict(st)), "version": _core.__version__}, self.sim.checkpoint_bytes())
         self.last_save = time.perf_counter()
 
     def execute(self) -> Result:
@@ -291,7 +310,8 @@ class _Run:
         sampling = bool(self.observers)
         while not st.done:
             while True:
-                reached = sim.run_collisions(st.per_batch, self.chunk, sampling)
+                reached = (sim.run_collisions(st.per_batch, self.chunk, sampling) if sampling
+                           else sim.run_collisions(st.per_batch, self.chunk))
                 if sampling and sim.offset == 0.0 and sim.time != st.last_sample_time:
                     self._sample()
                 if reached:
@@ -311,7 +331,7 @@ class _Run:
             spec = sim.take_spectrum()
             if spec is not None:
                 st.spectrum = [spec[0].tolist(), spec[1], spec[2]]
-            impacts = sim.take_impacts()
+            impacts = sim.take_impacts() if self.collisions is not None else None
             if impacts is not None:
                 st.impacts = [impacts[0], impacts[1], impacts[2], impacts[3].tolist(), impacts[4]]
             st.observed = st.observing

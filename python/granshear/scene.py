@@ -11,7 +11,7 @@ from .contact import Bidisperse, Rough, Smooth
 __all__ = ["Scene", "CLASSIC_L", "STRATEGIES", "SOFT_CONTACT_FRACTION", "mean_free_time"]
 
 #: The ways to simulate a scene.
-STRATEGIES = ("overlap", "soft")
+STRATEGIES = ("overlap", "soft", "event")
 #: Default soft-disk contact time, as a fraction of the kinetic theory's mean free time.
 SOFT_CONTACT_FRACTION = 0.02
 
@@ -72,9 +72,12 @@ class Scene:
     dt_floor : float
         The step never falls below this fraction of what the first-contact rule asks for, so
         repeat contacts in dense inelastic flows cannot collapse it; 0 <= dt_floor <= 1.
-    strategy : {"overlap", "soft"}
+    strategy : {"overlap", "soft", "event"}
         ``"overlap"``: the hard-particle/overlap method (default; accuracy knob ``tolerance``).
         ``"soft"``: spring-dashpot soft disks (accuracy knob ``contact_time``), 0 < e <= 1.
+        ``"event"``: exact event-driven hard disks (no knob; the TC model against inelastic
+        collapse), the reference for what accuracy costs. Smooth equal disks; measures
+        stresses and the spectrum; no checkpoints.
     contact_time : float or None
         Soft disks: duration t_c of a contact in 1/gamma. ``None`` picks
         ``SOFT_CONTACT_FRACTION`` of the mean free time that the kinetic theory
@@ -121,6 +124,8 @@ class Scene:
         if self.diameters is not None and not isinstance(self.diameters, Bidisperse):
             raise TypeError(f"diameters must be granshear.Bidisperse, got "
                             f"{type(self.diameters).__name__}")
+        if self.strategy == "event" and self.diameters is not None:
+            raise ValueError("the event-driven strategy has equal disks only")
         if isinstance(self.contact, Rough) and self.strategy != "overlap":
             raise ValueError(f"rough disks run with strategy 'overlap', not {self.strategy!r}")
         for name in ("nu", "e", "L", "gamma", "dt_floor", "steps_per_contact"):
@@ -170,7 +175,12 @@ class Scene:
         return SOFT_CONTACT_FRACTION * mean_free_time(self.real_nu, min(self.e, 0.99)) / self.gamma
 
     def core_kwargs(self) -> dict:
-        """The keyword arguments of ``_core.Simulation`` for this scene."""
+        """The keyword arguments of ``_core.Simulation`` (or, for ``strategy="event"``,
+        ``_core.EventSimulation``) for this scene."""
+        if self.strategy == "event":
+            return dict(area_fraction=self.nu, restitution=self.e, box_length=self.L,
+                        shear_rate=self.gamma, seed=self.seed,
+                        initial_fluctuation=0.1 * self.gamma)
         soft = {}
         if self.strategy == "soft":
             soft = dict(strategy="soft", contact_time=self.resolved_contact_time(),

@@ -1,6 +1,7 @@
 //! The Python extension `granshear._core`: conversions only; the physics lives in the core.
 
 pub(crate) mod errors;
+mod event;
 mod simulation;
 mod spectrum;
 
@@ -19,5 +20,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     simulation::register(m)?;
     spectrum::register(m)?;
+    event::register(m)?;
     Ok(())
 }

@@ -46,7 +46,7 @@ pub struct PySimulation {
     threads: usize,
 }
 
-fn read_pairs(
+pub(crate) fn read_pairs(
     name: &'static str,
     a: Option<PyReadonlyArray2<'_, f64>>,
 ) -> PyResult<Option<(Vec<f64>, Vec<f64>)>> {
@@ -439,7 +439,7 @@ fn make_pool(threads: Option<usize>) -> PyResult<(rayon::ThreadPool, usize)> {
     Ok((pool, threads))
 }
 
-fn pairs<'py>(py: Python<'py>, a: &[f64], b: &[f64]) -> Bound<'py, PyArray2<f64>> {
+pub(crate) fn pairs<'py>(py: Python<'py>, a: &[f64], b: &[f64]) -> Bound<'py, PyArray2<f64>> {
     let mut flat = Vec::with_capacity(2 * a.len());
     for k in 0..a.len() {
         flat.push(a[k]);
@@ -452,7 +452,7 @@ fn pairs<'py>(py: Python<'py>, a: &[f64], b: &[f64]) -> Bound<'py, PyArray2<f64>
     arr
 }
 
-fn batch_dict<'py>(py: Python<'py>, b: &BatchStats) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn batch_dict<'py>(py: Python<'py>, b: &BatchStats) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let c = &b.collisions;
     d.set_item("duration", b.duration)?;

@@ -1,0 +1,683 @@
+//! The event-driven ("predictor") method (SPEC section 7): exact hard disks (d = 1, m = 1) in
+//! the sliding cell of SPEC 2, with the collision rule of SPEC 3, from the same initial states
+//! and into the same `BatchStats` as the overlap method.
+//!
+//! Between events every disk flies in a straight line, so every event can be predicted
+//! exactly: two disks touching (through an image too; an image also moves in a straight line,
+//! since D grows linearly in time), a disk leaving its cell (see `grid`), and the end of the
+//! strain period, when D is zero again. Predictions wait in a priority queue (`queue`), each
+//! with the event counters its disks had; one whose disk has had an event since is stale. Each
+//! disk keeps its state at the time of its own last event and is advanced lazily.
+//!
+//! One event ([`EventSimulation::step`]):
+//! 1. take the earliest prediction; drop it if stale;
+//! 2. advance its disks to its time, adding their flights to the kinetic time integral;
+//! 3. execute it: a collision (the impulse of SPEC 3, elastic by the TC rule when either disk
+//!    collided less than `tc` ago), or a cell crossing (through the top or bottom of the cell
+//!    with the jump of SPEC 2);
+//! 4. bump the disks' event counters and predict their next events.
+//!
+//! When D is zero again, every disk is brought to the present, the clock restarts at 0 and all
+//! events are predicted anew: the clock stays small (times keep full precision) and the rows of
+//! cells line up again. That is also where the concentration spectrum (SPEC 6) takes its
+//! snapshots, when asked to. Reading the state (`synchronised`, `take_batch`) moves no disk: it
+//! computes the present from the lazy state, so a run does not depend on when it is read.
+//!
+//! Inelastic collapse (infinitely many collisions in finite time, at low e and high nu) is
+//! handled by the TC model of Luding & McNamara (1998): a collision of a disk whose previous
+//! collision was less than `tc` ago is elastic. `EventBatch::tc_fired` counts how often.
+
+mod flight;
+mod grid;
+mod queue;
+
+use self::flight::{contact_time, kinetic_integral};
+use self::grid::{nearest_integer, Cell, Face, SlidingGrid, NO_DISK};
+use self::queue::{Event, EventQueue, Kind};
+use crate::boundary::{wrap_coordinate, LeesEdwards};
+use crate::error::{check_range, Error, Result};
+use crate::init::initial_state;
+use crate::measure::BatchStats;
+use crate::params::{Params, MAX_DISKS};
+use crate::spectrum::{ConcentrationSpectrum, SpectrumConfig, SpectrumSums};
+use crate::state::DiskState;
+
+/// The TC time when none is given, in units of 1/gamma (without shear: of d over the rms speed
+/// of the initial state). At gamma = 1, L = 20.82 the mean free time is about 0.45 at nu = 0.3,
+/// e = 0.5 and 0.1 at nu = 0.6, e = 0.5, so this is 2e-6 to 1e-5 of it; the rule then fires for
+/// less than 1 collision in 1000. At nu = 0.6, e = 0.2 it fires for about 13% of them whatever
+/// tc (1e-10 to 1e-5: chains of collisions at one instant), the stresses stay within their 5%
+/// statistics, and only the collision rate grows as tc shrinks (34 to 200 per disk and unit
+/// time from tc = 1e-5 to 1e-10; 53 here).
+pub const DEFAULT_TC: f64 = 1e-6;
+
+/// Rounding level of a relative velocity, relative to the speeds it is the difference of (lab
+/// frame: up to gamma L / 2). Generous, so that a collision always changes the velocities.
+const ROUNDING: f64 = 64.0 * f64::EPSILON;
+
+/// A disk as the event loop keeps it: its state at the time of its own last event.
+#[derive(Debug, Clone, Copy)]
+#[repr(align(64))]
+struct Disk {
+    x: f64,
+    y: f64,
+    /// Lab-frame velocity.
+    u: f64,
+    v: f64,
+    /// Time of the stored state.
+    t: f64,
+    /// When it next leaves its cell: pairs predicted later would be stale by then.
+    exit: f64,
+    /// Event counter: bumped by each of its events, it makes older predictions stale.
+    stamp: u32,
+    cell: Cell,
+}
+
+/// What a batch of events adds up to: the sums of the overlap method (`steps` counts events;
+/// every collision is a first contact; the overlap fields are 0) and how often the TC rule made
+/// a collision elastic.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventBatch {
+    pub stats: BatchStats,
+    pub tc_fired: u64,
+}
+
+pub struct EventSimulation {
+    params: Params,
+    tc: f64,
+    /// The sliding cell; its offset is D at `now`.
+    cell: LeesEdwards,
+    grid: SlidingGrid,
+    disks: Vec<Disk>,
+    /// Time of each disk's last collision (TC rule).
+    last_collision: Vec<f64>,
+    queue: EventQueue,
+    /// Time since the offset was last zero: the clock of every stored time.
+    now: f64,
+    /// When the offset is next zero: 1/gamma (infinite without shear).
+    period_end: f64,
+    /// The offset at now = 0: zero under shear, the given offset without.
+    static_offset: f64,
+    /// The run's time at now = 0.
+    time_base: f64,
+    steps: u64,
+    collisions: u64,
+    batch: EventBatch,
+    /// Run time at which the batch began, and the kinetic integral the flights then in
+    /// progress had already given the batch before it.
+    batch_start: f64,
+    taken_flights: [f64; 3],
+    /// Observer: the concentration spectrum, fed at every zero of the offset (only if asked).
+    spectrum: Option<ConcentrationSpectrum>,
+}
+
+impl EventSimulation {
+    /// A smooth-disk scene with its initial state from `params.seed` (the overlap method's);
+    /// `tc` is the TC time (None: [`DEFAULT_TC`]). Tolerance and controller fields are unused.
+    pub fn new(params: Params, tc: Option<f64>) -> Result<Self> {
+        let params = params.validate()?;
+        let state = initial_state(&params)?;
+        Self::with_state(params, tc, state, 0.0)
+    }
+
+    /// A scene from a given state (lab-frame velocities), with the sliding offset D at
+    /// `offset`; positions are wrapped into the cell. Pairs that overlap are resolved by the
+    /// rule of stable detection: they collide at once if approaching, never if receding.
+    pub fn with_state(
+        params: Params,
+        tc: Option<f64>,
+        mut state: DiskState,
+        offset: f64,
+    ) -> Result<Self> {
+        let params = params.validate()?;
+        if params.sizes != crate::params::Sizes::Mono || !state.d.is_empty() {
+            return Err(Error::InvalidParameter {
+                name: "diameters",
+                value: params.sizes.max_diameter(),
+                expected: "equal disks: the event-driven strategy has one size only".into(),
+            });
+        }
+        let n = state.len();
+        let lens = [state.y.len(), state.u.len(), state.v.len()];
+        if !(2..=MAX_DISKS).contains(&n) || lens.iter().any(|&m| m != n) {
+            return Err(Error::InvalidParameter {
+                name: "positions",
+                value: n as f64,
+                expected: format!("2 to {MAX_DISKS} disks, with as many velocities as positions"),
+            });
+        }
+        let (l, gamma) = (params.box_length, params.shear_rate);
+        if !(0.0..l).contains(&offset) {
+            return Err(Error::InvalidParameter {
+                name: "offset",
+                value: offset,
+                expected: format!("0 <= offset < L = {l}"),
+            });
+        }
+        if gamma > 0.0 && !(1.0 / gamma).is_finite() {
+            return Err(Error::InvalidParameter {
+                name: "gamma",
+                value: gamma,
+                expected: "gamma = 0 or gamma >= 1e-300 (the event-driven clock runs to 1/gamma)"
+                    .into(),
+            });
+        }
+        let mut cell = LeesEdwards::new(l, gamma);
+        cell.offset = offset;
+        for k in 0..n {
+            let finite = [state.x[k], state.y[k], state.u[k], state.v[k]]
+                .iter()
+                .all(|c| c.is_finite());
+            if !finite {
+                return Err(Error::NonFinite { step: 0, disk: k });
+            }
+            cell.wrap(&mut state.x[k], &mut state.y[k], &mut state.u[k]);
+        }
+        let tc = match tc {
+            Some(tc) => check_range("tc", tc, 0.0, f64::MAX, "0 <= tc (0 turns the rule off)")?,
+            None => default_tc(gamma, &state),
+        };
+        // Under shear the clock starts where D = gamma L t puts the given offset.
+        let (now, static_offset, period_end) = if gamma > 0.0 {
+            (offset / (gamma * l), 0.0, 1.0 / gamma)
+        } else {
+            (0.0, offset, f64::INFINITY)
+        };
+        let disks = (0..n)
+            .map(|k| Disk {
+                x: state.x[k],
+                y: state.y[k],
+                u: state.u[k],
+                v: state.v[k],
+                t: now,
+                exit: f64::INFINITY,
+                stamp: 0,
+                cell: Cell::default(),
+            })
+            .collect();
+        let mut sim = Self {
+            grid: SlidingGrid::new(l, gamma, static_offset, n),
+            params,
+            tc,
+            cell,
+            disks,
+            last_collision: vec![f64::NEG_INFINITY; n],
+            queue: EventQueue::default(),
+            now,
+            period_end,
+            static_offset,
+            time_base: -now,
+            steps: 0,
+            collisions: 0,
+            batch: EventBatch::default(),
+            batch_start: 0.0,
+            taken_flights: [0.0; 3],
+            spectrum: None,
+        };
+        sim.cell.offset = sim.offset_at(now);
+        sim.predict_all()?;
+        Ok(sim)
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+    /// The TC time in use.
+    pub fn tc(&self) -> f64 {
+        self.tc
+    }
+    pub fn n_disks(&self) -> usize {
+        self.disks.len()
+    }
+    /// Time since the start of the run.
+    pub fn time(&self) -> f64 {
+        self.time_base + self.now
+    }
+    /// The offset D of the upper image row now.
+    pub fn offset(&self) -> f64 {
+        self.cell.offset
+    }
+    /// Events executed so far.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    pub fn total_collisions(&self) -> u64 {
+        self.collisions
+    }
+    /// Mean time between events so far (NaN before the first).
+    pub fn mean_event_interval(&self) -> f64 {
+        if self.steps > 0 {
+            self.time() / self.steps as f64
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// The state at the present time: every disk flown on from its last event and wrapped into
+    /// the cell. Reading it changes nothing.
+    pub fn synchronised(&self) -> DiskState {
+        let n = self.disks.len();
+        let (mut xs, mut ys, mut us) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        for d in &self.disks {
+            let h = self.now - d.t;
+            let (mut x, mut y, mut u) = (d.x + d.u * h, d.y + d.v * h, d.u);
+            self.cell.wrap(&mut x, &mut y, &mut u);
+            xs.push(x);
+            ys.push(y);
+            us.push(u);
+        }
+        DiskState::new(xs, ys, us, self.disks.iter().map(|d| d.v).collect())
+    }
+
+    /// Total peculiar momentum sum_i C_i (conserved by flight, wraps and collisions).
+    pub fn peculiar_momentum(&self) -> [f64; 2] {
+        let s = self.synchronised();
+        let px = (0..s.len())
+            .map(|k| s.u[k] - self.cell.stream_velocity(s.y[k]))
+            .sum();
+        [px, s.v.iter().sum()]
+    }
+
+    /// Kinetic energy of the peculiar motion, sum_i |C_i|^2 / 2.
+    pub fn peculiar_energy(&self) -> f64 {
+        let s = self.synchronised();
+        (0..s.len())
+            .map(|k| (s.u[k] - self.cell.stream_velocity(s.y[k])).powi(2) + s.v[k].powi(2))
+            .sum::<f64>()
+            * 0.5
+    }
+
+    /// The sums gathered since the last call, and a fresh batch. Flights in progress count up
+    /// to the present (the rest goes to the next batch).
+    pub fn take_batch(&mut self) -> EventBatch {
+        let open = self.open_flights();
+        let mut b = std::mem::take(&mut self.batch);
+        for ((k, o), t) in b.stats.kinetic.iter_mut().zip(open).zip(self.taken_flights) {
+            *k += o - t;
+        }
+        self.taken_flights = open;
+        let t = self.time();
+        b.stats.duration = t - self.batch_start;
+        self.batch_start = t;
+        b
+    }
+
+    /// Measure the concentration spectrum from now on, at every zero of the offset.
+    pub fn measure_spectrum(&mut self, config: SpectrumConfig) -> Result<()> {
+        self.spectrum = Some(ConcentrationSpectrum::new(config, self.params.box_length)?);
+        Ok(())
+    }
+
+    /// The spectrum's sums since the last call (and fresh ones), if it is measured.
+    pub fn take_spectrum(&mut self) -> Option<SpectrumSums> {
+        self.spectrum.as_mut().map(|s| {
+            let sums = s.sums();
+            s.reset();
+            sums
+        })
+    }
+
+    /// Execute events until the batch holds `collisions` collisions or `max_steps` events were
+    /// executed; true when the collision target was reached.
+    pub fn run_collisions(&mut self, collisions: u64, max_steps: u64) -> Result<bool> {
+        for _ in 0..max_steps {
+            if self.batch.stats.collisions.count >= collisions || !self.step()? {
+                break;
+            }
+        }
+        Ok(self.batch.stats.collisions.count >= collisions)
+    }
+
+    /// Execute `steps` events (fewer if no event can ever happen).
+    pub fn run_steps(&mut self, steps: u64) -> Result<()> {
+        for _ in 0..steps {
+            if !self.step()? {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// Execute the next event; false if none will ever happen (nothing moves, nothing slides).
+    pub fn step(&mut self) -> Result<bool> {
+        loop {
+            let Some(ev) = self.queue.pop_before(self.period_end) else {
+                if self.period_end == f64::INFINITY {
+                    return Ok(false);
+                }
+                self.set_clock(self.period_end);
+                self.new_period()?;
+                break;
+            };
+            if !self.is_current(&ev) {
+                continue;
+            }
+            self.set_clock(ev.time);
+            match ev.kind() {
+                Kind::Collision(j) => self.collide(ev.disk, j)?,
+                Kind::Crossing(face) => self.cross(ev.disk, face)?,
+            }
+            break;
+        }
+        self.steps += 1;
+        self.batch.stats.steps += 1;
+        Ok(true)
+    }
+
+    /// Whether neither disk of `ev` has had an event since it was predicted.
+    fn is_current(&self, ev: &Event) -> bool {
+        self.disks[ev.disk as usize].stamp == ev.stamp
+            && match ev.kind() {
+                Kind::Collision(j) => self.disks[j as usize].stamp == ev.other_stamp,
+                Kind::Crossing(_) => true,
+            }
+    }
+
+    /// Move the clock to the next event at `t` (the offset with it).
+    fn set_clock(&mut self, t: f64) {
+        let dt = t - self.now;
+        let b = &mut self.batch.stats;
+        b.dt_min = b.dt_min.min(dt);
+        b.dt_max = b.dt_max.max(dt);
+        self.now = t;
+        self.cell.offset = self.offset_at(t);
+    }
+
+    /// D at clock time t, in [0, L).
+    fn offset_at(&self, t: f64) -> f64 {
+        let d = self.static_offset + self.cell.image_velocity() * t;
+        wrap_coordinate(d, self.params.box_length)
+    }
+
+    /// Two disks touch: the impulse of SPEC 3 along the line of centres, with e = 1 when the
+    /// TC rule applies.
+    fn collide(&mut self, i: u32, j: u32) -> Result<()> {
+        self.advance(i)?;
+        self.advance(j)?;
+        let (a, b) = (self.disks[i as usize], self.disks[j as usize]);
+        let s = self.cell.separation(a.x, a.y, b.x, b.y);
+        let (i, j) = (i as usize, j as usize);
+        let last = &mut self.last_collision;
+        let tc_rule = self.params.restitution < 1.0
+            && (self.now - last[i] < self.tc || self.now - last[j] < self.tc);
+        let e = if tc_rule {
+            1.0
+        } else {
+            self.params.restitution
+        };
+        let Some(hit) = smooth_impulse(s.dx, s.dy, a.u - b.u + s.du, a.v - b.v, e) else {
+            return Ok(()); // only grazing, by rounding: nothing changes
+        };
+        let (kx, ky, p) = (hit.kx, hit.ky, hit.p);
+        (last[i], last[j]) = (self.now, self.now);
+        let da = &mut self.disks[i];
+        da.u -= p * kx;
+        da.v -= p * ky;
+        let finite = da.u.is_finite() && da.v.is_finite();
+        let db = &mut self.disks[j];
+        db.u += p * kx;
+        db.v += p * ky;
+        if !(finite && db.u.is_finite() && db.v.is_finite()) {
+            return Err(Error::NonFinite {
+                step: self.steps,
+                disk: i,
+            });
+        }
+
+        // r_ij (x) P_i with r_ij = -d k and P_i = -p k (contact distance d = 1).
+        let sums = &mut self.batch.stats.collisions;
+        sums.impulse_moment[0] += p * kx * kx;
+        sums.impulse_moment[1] += p * kx * ky;
+        sums.impulse_moment[2] += p * ky * kx;
+        sums.impulse_moment[3] += p * ky * ky;
+        sums.count += 1;
+        sums.first += 1;
+        sums.impact_speed += hit.gk;
+        self.batch.tc_fired += tc_rule as u64;
+        self.collisions += 1;
+
+        for k in [i, j] {
+            let d = &mut self.disks[k];
+            d.stamp = d.stamp.wrapping_add(1);
+        }
+        self.predict(i as u32)?;
+        self.predict(j as u32)
+    }
+
+    /// A disk leaves its cell: into the next cell of its row, or into the row above or below.
+    /// Through the top of the cell it comes back at the bottom shifted by -D with u -= gamma L
+    /// (through the bottom: +D, +gamma L), its peculiar velocity unchanged.
+    fn cross(&mut self, i: u32, face: Face) -> Result<()> {
+        self.advance(i)?;
+        let (l, jump, offset, now) = (
+            self.params.box_length,
+            self.cell.image_velocity(),
+            self.cell.offset,
+            self.now,
+        );
+        let nx = self.grid.rows();
+        let d = &mut self.disks[i as usize];
+        let from = d.cell;
+        let row = from.row as usize;
+        let to = match face {
+            Face::East => self.grid.beside(from, true),
+            Face::West => self.grid.beside(from, false),
+            Face::North | Face::South => {
+                let row = match face {
+                    Face::North if row + 1 == nx => {
+                        d.y -= l;
+                        d.x -= offset;
+                        d.u -= jump;
+                        0
+                    }
+                    Face::North => row + 1,
+                    _ if row == 0 => {
+                        d.y += l;
+                        d.x += offset;
+                        d.u += jump;
+                        nx - 1
+                    }
+                    _ => row - 1,
+                };
+                d.x = wrap_coordinate(d.x, l);
+                self.grid.in_row(d.x, row, now)
+            }
+        };
+        d.cell = to;
+        d.stamp = d.stamp.wrapping_add(1);
+        self.grid.remove(from, i);
+        self.grid.insert(to, i);
+        self.predict(i)
+    }
+
+    /// D is zero again: bring every disk to the present (a snapshot for the spectrum: the field
+    /// is exactly periodic now), restart the clock at 0 and predict every event anew.
+    fn new_period(&mut self) -> Result<()> {
+        for i in 0..self.disks.len() as u32 {
+            self.advance(i)?;
+        }
+        if let Some(spectrum) = self.spectrum.as_mut() {
+            let x: Vec<f64> = self.disks.iter().map(|d| d.x).collect();
+            let y: Vec<f64> = self.disks.iter().map(|d| d.y).collect();
+            spectrum.add_snapshot(&x, &y);
+        }
+        let p = self.period_end;
+        for d in &mut self.disks {
+            d.t = 0.0;
+        }
+        for t in &mut self.last_collision {
+            *t -= p;
+        }
+        self.time_base += p;
+        self.now = 0.0;
+        self.cell.offset = self.offset_at(0.0);
+        self.batch.stats.zero_offset_instants += 1;
+        self.predict_all()
+    }
+
+    /// Fly disk i from its last event to now, adding its flight to the kinetic integral.
+    fn advance(&mut self, i: u32) -> Result<()> {
+        let (gamma, l) = (self.params.shear_rate, self.params.box_length);
+        let d = &mut self.disks[i as usize];
+        let h = self.now - d.t;
+        if h > 0.0 {
+            let flight = kinetic_integral(d.u - self.cell.stream_velocity(d.y), d.v, gamma, h);
+            for (s, f) in self.batch.stats.kinetic.iter_mut().zip(flight) {
+                *s += f;
+            }
+            d.x = wrap_coordinate(d.x + d.u * h, l);
+            d.y += d.v * h;
+            d.t = self.now;
+            if !(d.x.is_finite() && d.y.is_finite()) {
+                return Err(Error::NonFinite {
+                    step: self.steps,
+                    disk: i as usize,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The kinetic integral of every flight from its disk's last event to now.
+    fn open_flights(&self) -> [f64; 3] {
+        let gamma = self.params.shear_rate;
+        let mut sum = [0.0; 3];
+        for d in &self.disks {
+            let c = d.u - self.cell.stream_velocity(d.y);
+            let f = kinetic_integral(c, d.v, gamma, self.now - d.t);
+            for (s, f) in sum.iter_mut().zip(f) {
+                *s += f;
+            }
+        }
+        sum
+    }
+
+    /// Sort the disks (all at now) into cells and predict every event afresh.
+    fn predict_all(&mut self) -> Result<()> {
+        self.queue.clear();
+        self.grid.clear();
+        for i in 0..self.disks.len() as u32 {
+            let d = &mut self.disks[i as usize];
+            d.cell = self.grid.locate(d.x, d.y, self.now);
+            self.grid.insert(d.cell, i);
+        }
+        for i in 0..self.disks.len() as u32 {
+            self.schedule_exit(i);
+        }
+        for i in 0..self.disks.len() as u32 {
+            self.predict_contacts(i, true)?;
+        }
+        Ok(())
+    }
+
+    /// The next events of disk i (at now): its exit from its cell, and its contacts.
+    fn predict(&mut self, i: u32) -> Result<()> {
+        self.schedule_exit(i);
+        self.predict_contacts(i, false)
+    }
+
+    fn schedule_exit(&mut self, i: u32) {
+        let d = &mut self.disks[i as usize];
+        let (s, face) = self.grid.exit(d.cell, d.x, d.y, d.u, d.v, self.now);
+        d.exit = self.now + s;
+        if d.exit < self.period_end {
+            self.queue.push(Event::crossing(d.exit, i, face, d.stamp));
+        }
+    }
+
+    /// Contacts of disk i (at now) with the disks of its stencil (`half`: the half stencil, for
+    /// predicting every pair once). Only contacts before both disks leave their cells and
+    /// before the period ends are queued: any later one would be stale by then. A time that
+    /// overflows to NaN is an error (the pair would pass through each other).
+    fn predict_contacts(&mut self, i: u32, half: bool) -> Result<()> {
+        let (now, end, l) = (self.now, self.period_end, self.params.box_length);
+        let inv_l = 1.0 / l;
+        let a = self.disks[i as usize];
+        let (grid, disks, queue) = (&self.grid, &self.disks, &mut self.queue);
+        let mut overflow = false;
+        for &(first, img) in grid.stencil(i, a.cell, now, self.cell.offset, half).lists() {
+            let mut j = first;
+            while j != NO_DISK {
+                let b = &disks[j as usize];
+                if j != i {
+                    let h = now - b.t;
+                    let mut rx = a.x - (b.x + b.u * h + img.shift_x);
+                    rx -= l * nearest_integer((rx - img.expect_dx) * inv_l);
+                    let ry = a.y - (b.y + b.v * h + img.shift_y);
+                    let ub = b.u + img.shift_u;
+                    let slow = ROUNDING * (a.u.abs() + a.v.abs() + ub.abs() + b.v.abs());
+                    let t = now + contact_time(rx, ry, a.u - ub, a.v - b.v, slow);
+                    if t < end && t <= a.exit.min(b.exit) {
+                        queue.push(Event::collision(t, i, j, a.stamp, b.stamp));
+                    }
+                    overflow |= t.is_nan();
+                }
+                j = grid.next(j);
+            }
+        }
+        if overflow {
+            return Err(Error::NonFinite {
+                step: self.steps,
+                disk: i as usize,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The TC time when none is given: [`DEFAULT_TC`] over gamma, or without shear times d over the
+/// rms speed of the state (times 1 when nothing moves).
+fn default_tc(gamma: f64, state: &DiskState) -> f64 {
+    if gamma > 0.0 {
+        return DEFAULT_TC / gamma;
+    }
+    let n = state.len() as f64;
+    let ms = (0..state.len())
+        .map(|k| state.u[k] * state.u[k] + state.v[k] * state.v[k])
+        .sum::<f64>()
+        / n;
+    if ms > 0.0 && ms.is_finite() {
+        DEFAULT_TC / ms.sqrt()
+    } else {
+        DEFAULT_TC
+    }
+}
+
+/// The impulse of a smooth collision.
+#[derive(Debug, Clone, Copy)]
+struct Impulse {
+    /// Unit vector from i to j.
+    kx: f64,
+    ky: f64,
+    /// Approach speed g . k > 0.
+    gk: f64,
+    /// The impulse on i is -p k, on j +p k.
+    p: f64,
+}
+
+/// SPEC 3 for r = r_i - r_j and g = c_i - c_j of a pair in contact, computed in the same steps
+/// as `collision::Smooth`: k = -r/|r|, p = (m/2)(1 + e) g . k; None if the pair does not
+/// approach.
+#[inline]
+fn smooth_impulse(dx: f64, dy: f64, gx: f64, gy: f64, e: f64) -> Option<Impulse> {
+    let r = (dx * dx + dy * dy).sqrt();
+    let (kx, ky) = if r > 0.0 {
+        (-dx / r, -dy / r)
+    } else {
+        (1.0, 0.0)
+    };
+    let gk = gx * kx + gy * ky;
+    (gk > 0.0).then_some(Impulse {
+        kx,
+        ky,
+        gk,
+        p: 0.5 * (1.0 + e) * gk,
+    })
+}
+
+#[cfg(test)]
+mod tests;

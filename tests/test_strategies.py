@@ -1,0 +1,89 @@
+"""The three strategies on the same scenes: the overlap method and soft disks converge toward
+the exact event-driven stresses as their knobs shrink, and agree at the smallest knob."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import granshear as gs
+from granshear.accuracy import accuracy_cost
+
+RUN = dict(collisions_per_disk=300, max_periods=4)
+
+
+def mean_total(scene, seeds, run=RUN):
+    rs = [gs.simulate(dataclasses.replace(scene, seed=s), **run) for s in seeds]
+    t = np.array([r.stress.total for r in rs])
+    return t.mean(axis=0), t.std(axis=0, ddof=1) / np.sqrt(len(rs))
+
+
+@pytest.fixture(scope="module")
+def dense_reference():
+    scene = gs.Scene(nu=0.6, e=0.5, L=20.82, strategy="event")
+    return scene, mean_total(scene, range(1, 5))
+
+
+def test_event_strategy_runs_the_protocol(dense_reference):
+    scene, (ref, err) = dense_reference
+    r = gs.simulate(dataclasses.replace(scene, seed=1), **RUN)
+    assert r.steady and r.scene.strategy == "event"
+    assert ref[0, 0] > 0 and ref[1, 0] < 0 and np.all(err > 0)
+
+
+def test_overlap_method_converges_to_the_event_driven_stresses(dense_reference):
+    scene, (ref, err) = dense_reference
+    dev = {}
+    for tol in (0.02, 0.001):
+        sc = dataclasses.replace(scene, strategy="overlap", tolerance=tol)
+        mean, e = mean_total(sc, range(1, 5))
+        dev[tol] = np.abs(mean[0, 0] / ref[0, 0] - 1), np.hypot(e[0, 0], err[0, 0]) / ref[0, 0]
+    assert dev[0.001][0] < dev[0.02][0]  # the deviation falls with the tolerance
+    # At the small tolerance the two agree within their error bars (3 sigma) or 2%.
+    assert dev[0.001][0] < max(3 * dev[0.001][1], 0.02), dev
+
+
+def test_soft_disks_converge_to_the_event_driven_stresses(dense_reference):
+    scene, (ref, err) = dense_reference
+    t_free = gs.scene.mean_free_time(scene.real_nu, scene.e)
+    dev = {}
+    for frac in (0.2, 0.01):
+        sc = dataclasses.replace(scene, strategy="soft", contact_time=frac * t_free)
+        mean, e = mean_total(sc, range(1, 3))
+        dev[frac] = np.abs(mean[0, 0] / ref[0, 0] - 1), np.hypot(e[0, 0], err[0, 0]) / ref[0, 0]
+    assert dev[0.01][0] < dev[0.2][0]
+    assert dev[0.01][0] < max(3 * dev[0.01][1], 0.03), dev
+
+
+def test_dilute_scene_all_three_agree():
+    scene = gs.Scene(nu=0.1, e=0.5, L=20.82)
+    seeds, run = range(1, 7), dict(collisions_per_disk=500, max_periods=6)
+    ref, err = mean_total(dataclasses.replace(scene, strategy="event"), seeds, run)
+    for kw in (dict(strategy="overlap", tolerance=0.005), dict(strategy="soft")):
+        mean, e = mean_total(dataclasses.replace(scene, **kw), seeds, run)
+        for i, j in ((0, 0), (1, 1), (1, 0)):
+            assert abs(mean[i, j] - ref[i, j]) < max(3 * np.hypot(e[i, j], err[i, j]),
+                                                     0.03 * abs(ref[i, j])), (kw, i, j)
+
+
+def test_accuracy_cost_table_and_plot(tmp_path):
+    pytest.importorskip("matplotlib")
+    cost = accuracy_cost(nu=0.3, e=0.5, L=20.82, tolerances=(0.02, 0.005),
+                         contact_fractions=(0.05,), seeds=2, collisions_per_disk=100,
+                         max_periods=3)
+    t = cost.table
+    assert list(t["strategy"]) == ["overlap", "overlap", "soft", "event"]
+    assert np.all(t["wall_time"] > 0) and t.loc[t.strategy == "event", "max_dev"].iloc[0] == 0
+    assert {"T11", "T11_err", "T11_dev", "-T21_dev", "max_dev"} <= set(t.columns)
+    fig = cost.plot(path=tmp_path / "front.png")
+    assert fig is not None and (tmp_path / "front.png").stat().st_size > 5000
+    assert "overlap" in str(cost)
+
+
+def test_event_strategy_refuses_what_it_lacks(tmp_path):
+    with pytest.raises(gs.ParameterError, match="checkpoint"):
+        gs.simulate(nu=0.3, e=0.5, L=20.82, strategy="event", checkpoint=tmp_path / "x")
+    with pytest.raises(gs.ParameterError, match="pair_correlation"):
+        gs.simulate(nu=0.3, e=0.5, L=20.82, strategy="event", measure=("pair_correlation",))
+    with pytest.raises(ValueError, match="equal disks"):
+        gs.Scene(nu=0.3, e=0.5, L=20.82, strategy="event", diameters=gs.Bidisperse(1.4))
