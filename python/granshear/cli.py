@@ -55,7 +55,7 @@ _SWEEP_EXAMPLES = """\
 examples:
   granshear sweep --nu 0.1,0.3 --e 0.5,0.9 --L 20.82 --seeds 2 --out sweep.csv
         8 runs in local processes, one row each, saved as CSV
-  granshear sweep --nu 0.3 --e 0.2,0.5,0.8 --L 41.63 --scheduler tcp://10.0.0.5:8786
+  granshear sweep --nu 0.3 --e 0.2,0.5,0.8 --L 41.63 --scheduler tcp://scheduler-host:8786
         the same on a Dask cluster (pip install "granshear[dask]"; granshear on every worker)
 """
 
@@ -87,6 +87,12 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
                         "(default 500, the paper's)")
     p.add_argument("--max-periods", type=int, default=6, metavar="N",
                    help="give up on a steady state after N periods (default 6)")
+
+
+_ACCURACY_EXAMPLES = """examples:
+  granshear accuracy --nu 0.3 --e 0.5 --L 41.63 --out runs/accuracy
+  granshear accuracy --nu 0.6 --e 0.5 --L 20.82 --seeds 2 --tolerances 0.02,0.005
+"""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -164,6 +170,27 @@ def build_parser() -> argparse.ArgumentParser:
                        help="write the whole table (every column) to this CSV file")
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
     sweep.set_defaults(func=_cmd_sweep)
+
+    acc = sub.add_parser(
+        "accuracy", formatter_class=fmt, epilog=_ACCURACY_EXAMPLES,
+        help="what accuracy costs: every strategy's knob against the exact reference",
+        description="Run the overlap method over a ladder of tolerances, soft disks over a\n"
+                    "ladder of contact times and the exact event-driven reference on one\n"
+                    "scene, several seeds each; print wall time and stresses with their\n"
+                    "deviation from the reference, and draw the accuracy-cost front.")
+    acc.add_argument("--nu", type=float, required=True, help="area fraction, 0 < nu < 0.9069")
+    acc.add_argument("--e", type=float, required=True, help="restitution, 0 < e < 1")
+    acc.add_argument("--L", type=float, required=True, dest="L", help="cell side in d")
+    acc.add_argument("--seeds", type=int, default=3, metavar="N", help="seeds per point (3)")
+    acc.add_argument("--tolerances", type=_floats, default=None, metavar="LIST",
+                     help="overlap tolerances, fractions of d (0.04,0.02,0.01,0.005,0.0025)")
+    acc.add_argument("--contact-fractions", type=_floats, default=None, metavar="LIST",
+                     help="soft contact times as fractions of the mean free time "
+                          "(0.08,0.04,0.02,0.01)")
+    _add_run_options(acc)
+    acc.add_argument("--out", type=Path, default=None, metavar="DIR",
+                     help="write DIR/accuracy.csv and DIR/accuracy.png")
+    acc.set_defaults(func=_cmd_accuracy)
     return parser
 
 
@@ -253,6 +280,25 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     failed = int(df["error"].notna().sum())
     print(f"{len(df)} runs, {failed} failed" + (f"; table written to {args.out}"
                                                  if args.out is not None else ""))
+    return 0
+
+
+def _cmd_accuracy(args: argparse.Namespace) -> int:
+    from .accuracy import CONTACT_FRACTIONS, TOLERANCES, accuracy_cost
+
+    cost = accuracy_cost(nu=args.nu, e=args.e, L=args.L, seeds=args.seeds,
+                         tolerances=args.tolerances or TOLERANCES,
+                         contact_fractions=args.contact_fractions or CONTACT_FRACTIONS,
+                         collisions_per_disk=args.collisions_per_disk,
+                         max_periods=args.max_periods)
+    print(cost)
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+        cost.table.to_csv(args.out / "accuracy.csv", index=False)
+        try:
+            cost.plot(path=args.out / "accuracy.png")
+        except ImportError:
+            print('granshear: no figure without matplotlib: pip install "granshear[plot]"')
     return 0
 
 

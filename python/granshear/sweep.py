@@ -84,7 +84,7 @@ def _dask(client: Any) -> tuple[Any, Any, bool]:
     if isinstance(client, distributed.Client):
         return distributed, client, False
     raise TypeError("client must be None, a dask.distributed.Client or a scheduler address "
-                    f"such as 'tcp://10.0.0.5:8786', got {type(client).__name__}")
+                    f"such as 'tcp://scheduler-host:8786', got {type(client).__name__}")
 
 
 def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
