@@ -25,6 +25,8 @@ pub enum Sizes {
     Mono,
     /// Two sizes: a number fraction `fraction` of large disks of diameter `ratio` d.
     Bidisperse { ratio: f64, fraction: f64 },
+    /// Diameters spread evenly over [d, max d] (the quantiles of a uniform distribution).
+    Uniform { max: f64 },
 }
 
 impl Sizes {
@@ -33,6 +35,8 @@ impl Sizes {
         match *self {
             Sizes::Mono => 1.0,
             Sizes::Bidisperse { ratio, fraction } => 1.0 - fraction + fraction * ratio * ratio,
+            // <d^2> for d uniform on [1, max].
+            Sizes::Uniform { max } => 1.0 + (max - 1.0) + (max - 1.0).powi(2) / 3.0,
         }
     }
 
@@ -41,10 +45,11 @@ impl Sizes {
         match *self {
             Sizes::Mono => 1.0,
             Sizes::Bidisperse { ratio, .. } => ratio.max(1.0),
+            Sizes::Uniform { max } => max,
         }
     }
 
-    /// The diameters of `n` disks (empty for monodisperse): the first round(fraction n) large.
+    /// The diameters of `n` disks, largest first (empty for monodisperse).
     pub fn diameters(&self, n: usize) -> Vec<f64> {
         match *self {
             Sizes::Mono => Vec::new(),
@@ -54,6 +59,10 @@ impl Sizes {
                     .map(|k| if k < large { ratio } else { 1.0 })
                     .collect()
             }
+            // Largest first, at the midpoints of n equal slices of [1, max].
+            Sizes::Uniform { max } => (0..n)
+                .map(|k| max - (max - 1.0) * (k as f64 + 0.5) / n as f64)
+                .collect(),
         }
     }
 }

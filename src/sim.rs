@@ -564,9 +564,9 @@ impl<L: ContactLaw> Simulation<L> {
 fn equal_sizes(params: &Params, what: &str) -> Result<()> {
     match params.sizes {
         crate::params::Sizes::Mono => Ok(()),
-        crate::params::Sizes::Bidisperse { ratio, .. } => Err(Error::InvalidParameter {
+        sizes => Err(Error::InvalidParameter {
             name: "diameters",
-            value: ratio,
+            value: sizes.max_diameter(),
             expected: format!("equal disks: {what} is implemented for one size only"),
         }),
     }

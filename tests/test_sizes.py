@@ -51,3 +51,14 @@ def test_what_needs_equal_disks_says_so():
         gs.simulate(nu=0.3, e=0.5, L=20.82, diameters=mix, measure=("stress", "spectrum"))
     with pytest.raises(gs.ParameterError, match="diameters"):
         gs.simulate(nu=0.3, L=20.82, diameters=mix, contact=gs.Rough(0.5, 0.5, 0.4))
+
+
+def test_uniform_sizes_spread_evenly():
+    s = gs.Scene(nu=0.4, e=0.7, L=30.0, seed=1, diameters=gs.UniformSizes(max=1.5))
+    sim = gs._core.Simulation(**s.core_kwargs(), threads=1)
+    d = np.sort(sim.diameters())
+    assert d.min() > 1.0 and d.max() < 1.5
+    np.testing.assert_allclose(np.diff(d), 0.5 / len(d), rtol=1e-9)
+    assert (math.pi / 4 * d**2).sum() / s.L**2 == pytest.approx(s.real_nu, rel=1e-12)
+    r = gs.simulate(s, collisions_per_disk=40)
+    assert np.all(np.isfinite(r.stress.total)) and r.max_overlap < 0.1

@@ -8,7 +8,7 @@ The quick path is one call::
 """
 
 from ._core import __version__
-from .contact import Bidisperse, Rough, Smooth
+from .contact import Bidisperse, Rough, Smooth, UniformSizes
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError, SimulationError
 from .measure import SpectrumMeasure
 from .observers import (
@@ -41,6 +41,7 @@ __all__ = [
     "Smooth",
     "Spectrum",
     "SpectrumMeasure",
+    "UniformSizes",
     "Stress",
     "__version__",
     "power_spectrum",

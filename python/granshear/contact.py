@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Smooth", "Rough", "Bidisperse"]
+__all__ = ["Smooth", "Rough", "Bidisperse", "UniformSizes"]
 
 
 @dataclass(frozen=True)
@@ -45,3 +45,15 @@ class Bidisperse:
 
     def core_kwargs(self) -> dict:
         return dict(size_ratio=float(self.ratio), large_fraction=float(self.fraction))
+
+
+@dataclass(frozen=True)
+class UniformSizes:
+    """Diameters spread evenly over [d, ``max`` d] (1 <= max <= 10): the J quantiles of a
+    uniform distribution, so the spread is exact for any J. Masses are proportional to areas
+    and nu counts the real areas."""
+
+    max: float
+
+    def core_kwargs(self) -> dict:
+        return dict(size_max=float(self.max))

@@ -22,7 +22,7 @@ import numpy as np
 
 from . import _core
 from .checkpoint import read_checkpoint, write_checkpoint
-from .contact import Bidisperse, Rough, Smooth
+from .contact import Bidisperse, Rough, Smooth, UniformSizes
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError
 from .measure import ZERO_OFFSET_OBSERVERS, measure_from_json, measure_to_json, parse_measure
 from .result import Period, Result, Stress, _frozen
@@ -216,17 +216,20 @@ def _scene_fields(scene: Scene) -> dict[str, Any]:
     out = {f.name: getattr(scene, f.name) for f in dataclasses.fields(scene) if f.init}
     out["contact"] = {"law": type(scene.contact).__name__, **dataclasses.asdict(scene.contact)}
     if scene.diameters is not None:
-        out["diameters"] = dataclasses.asdict(scene.diameters)
+        out["diameters"] = {"kind": type(scene.diameters).__name__,
+                            **dataclasses.asdict(scene.diameters)}
     return out
 
 
 def _scene_from_fields(fields: dict[str, Any]) -> Scene:
     fields = dict(fields)
     law = dict(fields.pop("contact"))
-    kind = {"Smooth": Smooth, "Rough": Rough}[law.pop("law")]
+    law_kind = {"Smooth": Smooth, "Rough": Rough}[law.pop("law")]
     if fields.get("diameters") is not None:
-        fields["diameters"] = Bidisperse(**fields["diameters"])
-    return Scene(**fields, contact=kind(**law))
+        sizes = dict(fields["diameters"])
+        size_kind = {"Bidisperse": Bidisperse, "UniformSizes": UniformSizes}[sizes.pop("kind")]
+        fields["diameters"] = size_kind(**sizes)
+    return Scene(**fields, contact=law_kind(**law))
 
 
 @dataclass

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field
 
 from . import _core
-from .contact import Bidisperse, Rough, Smooth
+from .contact import Bidisperse, Rough, Smooth, UniformSizes
 
 __all__ = ["Scene", "CLASSIC_L", "STRATEGIES", "SOFT_CONTACT_FRACTION", "mean_free_time"]
 
@@ -87,9 +87,10 @@ class Scene:
     contact : Smooth or Rough, optional
         The contact law, ``granshear.Smooth(e)`` (the default, from ``e``) or
         ``granshear.Rough(e, mu, beta0)``.
-    diameters : Bidisperse, optional
-        Disks of two sizes, ``granshear.Bidisperse(ratio=1.4, fraction=0.5)``; default: all
-        of diameter d. Rough and soft disks and the spectrum need equal disks.
+    diameters : Bidisperse or UniformSizes, optional
+        Disks of two sizes, ``granshear.Bidisperse(ratio=1.4, fraction=0.5)``, or an even
+        spread, ``granshear.UniformSizes(max=1.5)``; default: all of diameter d. Rough and soft
+        disks, the event-driven strategy and the spectrum need equal disks.
     """
 
     nu: float
@@ -104,7 +105,7 @@ class Scene:
     contact_time: float | None = None
     steps_per_contact: float = 50.0
     contact: Smooth | Rough | None = None
-    diameters: Bidisperse | None = None
+    diameters: Bidisperse | UniformSizes | None = None
     n_disks: int = field(init=False)
     real_nu: float = field(init=False)
 
@@ -121,8 +122,9 @@ class Scene:
         elif self.e is not None and _number("e", self.e) != self.contact.e:
             raise ValueError(f"e = {self.e} contradicts the contact law's e = {self.contact.e}")
         object.__setattr__(self, "e", self.contact.e)
-        if self.diameters is not None and not isinstance(self.diameters, Bidisperse):
-            raise TypeError(f"diameters must be granshear.Bidisperse, got "
+        if self.diameters is not None and not isinstance(self.diameters,
+                                                         (Bidisperse, UniformSizes)):
+            raise TypeError(f"diameters must be granshear.Bidisperse or UniformSizes, got "
                             f"{type(self.diameters).__name__}")
         if self.strategy == "event" and self.diameters is not None:
             raise ValueError("the event-driven strategy has equal disks only")

@@ -70,7 +70,7 @@ impl PySimulation {
         spectrum_grid = None, filter_half_width = 5, ic = 1.0, exact_field = false,
         strategy = "overlap", contact_time = None, steps_per_contact = 50.0,
         friction = None, tangential_restitution = None, spins = None, measure_impacts = false,
-        size_ratio = None, large_fraction = 0.5))]
+        size_ratio = None, large_fraction = 0.5, size_max = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         area_fraction: f64,
@@ -99,6 +99,7 @@ impl PySimulation {
         measure_impacts: bool,
         size_ratio: Option<f64>,
         large_fraction: f64,
+        size_max: Option<f64>,
     ) -> PyResult<Self> {
         let overlap_rule = match overlap_rule {
             "all" => OverlapRule::All,
@@ -116,7 +117,7 @@ impl PySimulation {
         params.overlap_rule = overlap_rule;
         params.dt_floor = dt_floor;
         params.initial_fluctuation = initial_fluctuation;
-        params.sizes = sizes(size_ratio, large_fraction);
+        params.sizes = sizes(size_ratio, large_fraction, size_max);
         let (pool, threads) = make_pool(threads)?;
         let state = match (
             read_pairs("positions", positions)?,
@@ -412,14 +413,15 @@ impl PySimulation {
     }
 }
 
-/// Equal disks, or two sizes when a size ratio is given.
-fn sizes(size_ratio: Option<f64>, large_fraction: f64) -> Sizes {
-    match size_ratio {
-        None => Sizes::Mono,
-        Some(ratio) => Sizes::Bidisperse {
+/// Equal disks, two sizes when a size ratio is given, or an even spread up to `size_max`.
+fn sizes(size_ratio: Option<f64>, large_fraction: f64, size_max: Option<f64>) -> Sizes {
+    match (size_ratio, size_max) {
+        (Some(ratio), _) => Sizes::Bidisperse {
             ratio,
             fraction: large_fraction,
         },
+        (None, Some(max)) => Sizes::Uniform { max },
+        (None, None) => Sizes::Mono,
     }
 }
 
@@ -477,7 +479,7 @@ pub(crate) fn batch_dict<'py>(py: Python<'py>, b: &BatchStats) -> PyResult<Bound
 #[pyo3(signature = (*, area_fraction, restitution, box_length, shear_rate = 1.0,
     tolerance = None, dt_floor = 0.1, strategy = "overlap", contact_time = None,
     steps_per_contact = 50.0, friction = None, tangential_restitution = None,
-    size_ratio = None, large_fraction = 0.5))]
+    size_ratio = None, large_fraction = 0.5, size_max = None))]
 #[allow(clippy::too_many_arguments)]
 fn check_scene(
     area_fraction: f64,
@@ -493,9 +495,10 @@ fn check_scene(
     tangential_restitution: Option<f64>,
     size_ratio: Option<f64>,
     large_fraction: f64,
+    size_max: Option<f64>,
 ) -> PyResult<(usize, f64, f64)> {
     let mut p = Params::new(area_fraction, restitution, box_length);
-    p.sizes = sizes(size_ratio, large_fraction);
+    p.sizes = sizes(size_ratio, large_fraction, size_max);
     p.shear_rate = shear_rate;
     p.tolerance = tolerance.unwrap_or(p.tolerance);
     p.dt_floor = dt_floor;
