@@ -14,7 +14,14 @@ def accuracy_front(cost, *, ax=None, path=None):
     else:
         fig = ax.figure
     t = cost.table
-    for strategy, marker in (("overlap", "o"), ("soft", "s"), ("event", "*")):
+    ref = t[t["strategy"] == cost.reference].iloc[-1]
+    if cost.reference == "event":
+        ax.axvline(ref["wall_time"], color="C2", linestyle="--",
+                   label="event-driven (exact): its wall time")
+    # The reference's own statistical error: deviations below it are not resolved.
+    noise = max(ref[f"{q}_err"] / abs(ref[q]) for q in ("T11", "T22", "-T21"))
+    ax.axhline(noise, color="0.4", linestyle=":", label="standard error of the reference")
+    for strategy, marker in (("overlap", "o"), ("soft", "s")):
         part = t[t["strategy"] == strategy]
         if part.empty:
             continue
@@ -32,7 +39,7 @@ def accuracy_front(cost, *, ax=None, path=None):
     ax.set_ylabel(f"max |relative deviation| from {cost.reference}")
     s = cost.scene
     ax.set_title(f"accuracy against cost: nu = {s.nu}, e = {s.e}, L/d = {s.L:.2f}")
-    ax.legend()
+    ax.legend(loc="lower left", fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
     if path is not None:
         fig.savefig(path, dpi=110, bbox_inches="tight")
