@@ -47,6 +47,17 @@ pub trait ContactLaw: Send + Sync {
     fn collide(&self, c: &Contact, dt: f64, s: &mut DiskState, sums: &mut CollisionSums);
 }
 
+/// |r_ij| and the unit vector k from i to j (r_ij = r_i - r_j = -|r_ij| k) of a contact.
+#[inline]
+fn normal(c: &Contact) -> (f64, f64, f64) {
+    let r = (c.dx * c.dx + c.dy * c.dy).sqrt();
+    if r > 0.0 {
+        (r, -c.dx / r, -c.dy / r)
+    } else {
+        (0.0, 1.0, 0.0)
+    }
+}
+
 /// Smooth disks: a normal impulse with restitution e; tangential velocities are unchanged.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Smooth {
@@ -58,13 +69,7 @@ impl ContactLaw for Smooth {
     #[inline]
     fn collide(&self, c: &Contact, _dt: f64, s: &mut DiskState, sums: &mut CollisionSums) {
         let (i, j) = (c.i as usize, c.j as usize);
-        let r = (c.dx * c.dx + c.dy * c.dy).sqrt();
-        // k points from i to j; r_ij = r_i - r_j = -|r| k.
-        let (kx, ky) = if r > 0.0 {
-            (-c.dx / r, -c.dy / r)
-        } else {
-            (1.0, 0.0)
-        };
+        let (_, kx, ky) = normal(c);
         let gx = s.u[i] - s.u[j] + c.du;
         let gy = s.v[i] - s.v[j];
         let gk = gx * kx + gy * ky;
@@ -246,12 +251,7 @@ impl ContactLaw for Rough {
     #[inline]
     fn collide(&self, c: &Contact, _dt: f64, s: &mut DiskState, sums: &mut CollisionSums) {
         let (i, j) = (c.i as usize, c.j as usize);
-        let r = (c.dx * c.dx + c.dy * c.dy).sqrt();
-        let (kx, ky) = if r > 0.0 {
-            (-c.dx / r, -c.dy / r)
-        } else {
-            (1.0, 0.0)
-        };
+        let (r, kx, ky) = normal(c);
         let (tx, ty) = (-ky, kx);
         let gx = s.u[i] - s.u[j] + c.du;
         let gy = s.v[i] - s.v[j];

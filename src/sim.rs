@@ -334,11 +334,7 @@ impl<L: ContactLaw> Simulation<L> {
 
     /// The spectrum's sums since the last call (and fresh ones), if it is measured.
     pub fn take_spectrum(&mut self) -> Option<SpectrumSums> {
-        self.spectrum.as_mut().map(|s| {
-            let sums = s.sums();
-            s.reset();
-            sums
-        })
+        self.spectrum.as_mut().map(ConcentrationSpectrum::take_sums)
     }
 
     /// Record the impact speeds of detected contacts from now on.

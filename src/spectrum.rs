@@ -295,6 +295,13 @@ impl ConcentrationSpectrum {
         }
     }
 
+    /// The accumulated sums, and a fresh start.
+    pub fn take_sums(&mut self) -> SpectrumSums {
+        let sums = self.sums();
+        self.reset();
+        sums
+    }
+
     /// Continue from saved sums (of the same grid).
     pub fn restore(&mut self, sums: SpectrumSums) -> Result<()> {
         if sums.power_sum.len() != self.power_sum.len() {

@@ -314,11 +314,7 @@ impl EventSimulation {
 
     /// The spectrum's sums since the last call (and fresh ones), if it is measured.
     pub fn take_spectrum(&mut self) -> Option<SpectrumSums> {
-        self.spectrum.as_mut().map(|s| {
-            let sums = s.sums();
-            s.reset();
-            sums
-        })
+        self.spectrum.as_mut().map(ConcentrationSpectrum::take_sums)
     }
 
     /// Execute events until the batch holds `collisions` collisions or `max_steps` events were
