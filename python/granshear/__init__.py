@@ -8,6 +8,7 @@ The quick path is one call::
 """
 
 from ._core import __version__
+from .accuracy import AccuracyCost, accuracy_cost
 from .contact import Bidisperse, Rough, Smooth, UniformSizes
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError, SimulationError
 from .measure import SpectrumMeasure
@@ -24,6 +25,7 @@ from .spectrum import Spectrum, power_spectrum
 from .sweep import sweep
 
 __all__ = [
+    "AccuracyCost",
     "Bidisperse",
     "CLASSIC_L",
     "CheckpointError",
@@ -44,6 +46,7 @@ __all__ = [
     "UniformSizes",
     "Stress",
     "__version__",
+    "accuracy_cost",
     "power_spectrum",
     "resume",
     "simulate",
