@@ -29,9 +29,9 @@ pub struct Contact {
 }
 
 /// Pairs per chunk of the contact detection (chunks are concatenated in order).
-const PAIR_CHUNK: usize = 8192;
+const PAIR_CHUNK: usize = 4096;
 /// Fewer pairs than this are checked on the calling thread only.
-const PARALLEL_MIN_PAIRS: usize = 4 * PAIR_CHUNK;
+const PARALLEL_MIN_PAIRS: usize = 2 * PAIR_CHUNK;
 /// Disks are re-sorted into cell order every this many rebuilds.
 const SORT_EVERY: u64 = 16;
 
