@@ -1,6 +1,5 @@
 """The ``granshear`` command line: help, run, table1 (validate), sweep."""
 
-import inspect
 import json
 import subprocess
 import sys
@@ -107,8 +106,6 @@ def test_run_without_matplotlib_still_writes_result_json(monkeypatch, tmp_path, 
     assert 'pip install "granshear[plot]"' in capsys.readouterr().err
 
 
-@pytest.mark.skipif("measure" not in inspect.signature(gs.simulate).parameters,
-                    reason="this simulate measures no spectrum")
 def test_run_spectrum_writes_the_figures(tmp_path, capsys):
     pytest.importorskip("matplotlib")
     assert cli.main(RUN + ["--spectrum", "--out", str(tmp_path)]) == 0
@@ -117,14 +114,6 @@ def test_run_spectrum_writes_the_figures(tmp_path, capsys):
     data = json.loads((tmp_path / "result.json").read_text())
     assert data["spectrum_n_snapshots"] > 0
     assert "spectrum.png" in capsys.readouterr().out
-
-
-@pytest.mark.skipif("measure" in inspect.signature(gs.simulate).parameters,
-                    reason="this simulate measures the spectrum")
-def test_run_spectrum_without_support_says_so_before_running(capsys):
-    assert cli.main(RUN + ["--spectrum"]) == 2
-    err = capsys.readouterr().err
-    assert "--spectrum" in err and "stresses only" in err
 
 
 @pytest.mark.parametrize("command", ["table1", "validate"])

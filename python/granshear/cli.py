@@ -6,7 +6,6 @@
 from __future__ import annotations
 
 import argparse
-import inspect
 import json
 import sys
 import warnings
@@ -206,11 +205,6 @@ def _cmd_run(args: argparse.Namespace) -> int:
         collisions_per_disk=args.collisions_per_disk, max_periods=args.max_periods,
         threads=args.threads, progress=False if args.no_progress else None)
     if args.spectrum:
-        if "measure" not in inspect.signature(simulate).parameters:
-            print(f"granshear: error: --spectrum needs a granshear whose simulate() measures "
-                  f"the spectrum; this one ({__version__}) measures stresses only. Run again "
-                  f"without --spectrum.", file=sys.stderr)
-            return 2
         kwargs["measure"] = ("stress", "spectrum")
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
@@ -225,10 +219,6 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.spectrum:
         figures.append(("plot_spectrum", "spectrum.png"))
     for method, name in figures:
-        if not hasattr(result, method):
-            print(f"granshear: note: no {name}: this granshear's Result has no {method}()",
-                  file=sys.stderr)
-            continue
         try:
             getattr(result, method)(path=args.out / name)
         except ImportError as err:
