@@ -29,9 +29,11 @@ pub struct CellGrid {
 }
 
 impl CellGrid {
-    /// A grid over a cell of side `box_length` whose cells are at least `min_width` wide.
-    pub fn new(box_length: f64, min_width: f64) -> Self {
-        let nx = ((box_length / min_width).floor() as usize).max(1);
+    /// A grid over a cell of side `box_length` whose cells are at least `min_width` wide, and
+    /// no more than about 8 cells per disk (sparse scenes get wider cells, not more memory).
+    pub fn new(box_length: f64, min_width: f64, n_disks: usize) -> Self {
+        let most = ((8.0 * n_disks as f64).sqrt() as usize).max(4);
+        let nx = ((box_length / min_width).floor() as usize).clamp(1, most);
         Self {
             nx,
             width: box_length / nx as f64,
@@ -254,7 +256,7 @@ mod tests {
                         _ => rng.random::<f64>() * l,
                     })
                     .collect();
-                let mut grid = CellGrid::new(l, cutoff);
+                let mut grid = CellGrid::new(l, cutoff, n);
                 assert!(grid.usable());
                 grid.sort(&x, &y);
                 let (mut a, mut b) = (Vec::new(), Vec::new());

@@ -76,7 +76,8 @@ fn random_insertion(
         }
     };
     let d_max = diameters.iter().copied().fold(1.0, f64::max);
-    let nc = ((l / d_max).floor() as usize).max(1);
+    // At most about 8 cells per disk: sparse scenes get wider cells, not more memory.
+    let nc = ((l / d_max).floor() as usize).clamp(1, ((8.0 * n as f64).sqrt() as usize).max(1));
     let w = l / nc as f64;
     // A cell of width >= 1 holds a few centres at most: a short list per cell.
     let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nc * nc];

@@ -136,7 +136,7 @@ impl NeighbourList {
         let cutoff = self.contact + self.skin;
         let grid = self
             .grid
-            .get_or_insert_with(|| CellGrid::new(le.box_length, cutoff));
+            .get_or_insert_with(|| CellGrid::new(le.box_length, cutoff, state.len()));
         if grid.usable() {
             grid.sort(&state.x, &state.y);
             if self.rebuilds % SORT_EVERY == 0 {

@@ -37,6 +37,9 @@ const RADIUS: f64 = 0.5;
 /// Rows or columns handled together in the transposed passes (keeps writes cache-friendly).
 const TILE: usize = 16;
 
+/// The largest grid: its arrays stay below about a gigabyte in all.
+pub const MAX_GRID: usize = 4096;
+
 /// Grid and filter of a concentration spectrum.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SpectrumConfig {
@@ -64,11 +67,11 @@ impl SpectrumConfig {
 
     fn validate(&self) -> Result<()> {
         let n = self.grid;
-        if n < 8 {
+        if !(8..=MAX_GRID).contains(&n) {
             return Err(Error::InvalidParameter {
                 name: "spectrum_grid",
                 value: n as f64,
-                expected: "at least 8 cells per side".to_string(),
+                expected: format!("8 <= spectrum_grid <= {MAX_GRID} cells per side"),
             });
         }
         if 2 * self.filter_half_width >= n {
