@@ -107,6 +107,20 @@ impl LeesEdwards {
     }
 }
 
+/// Check a given state (every coordinate finite) and wrap every disk into the cell.
+pub fn wrap_state(le: &LeesEdwards, s: &mut crate::state::DiskState) -> crate::Result<()> {
+    for k in 0..s.len() {
+        if ![s.x[k], s.y[k], s.u[k], s.v[k]]
+            .iter()
+            .all(|c| c.is_finite())
+        {
+            return Err(crate::Error::NonFinite { step: 0, disk: k });
+        }
+        le.wrap(&mut s.x[k], &mut s.y[k], &mut s.u[k]);
+    }
+    Ok(())
+}
+
 /// `v` modulo `l`, in [0, l) even when rounding would give exactly `l`.
 #[inline]
 pub fn wrap_coordinate(v: f64, l: f64) -> f64 {

@@ -58,18 +58,9 @@ impl DtController {
     pub fn fixed(dt: f64) -> Self {
         Self {
             dt,
-            tolerance: 0.0,
-            rule: OverlapRule::All,
-            floor: 0.0,
             min_window: u64::MAX,
-            window: CollisionSums::default(),
-            window_steps: 0,
-            first_target: None,
-            history: Vec::new(),
-            retunes: 0,
-            floor_bound: 0,
-            cap_bound: 0,
             fixed: true,
+            ..Self::new(&Params::new(0.5, 0.5, 10.0), 0)
         }
     }
 

@@ -175,15 +175,7 @@ impl<L: ContactLaw> Simulation<L> {
             });
         }
         cell.offset = offset;
-        for k in 0..n {
-            let finite = [state.x[k], state.y[k], state.u[k], state.v[k]]
-                .iter()
-                .all(|c| c.is_finite());
-            if !finite {
-                return Err(Error::NonFinite { step: 0, disk: k });
-            }
-            cell.wrap(&mut state.x[k], &mut state.y[k], &mut state.u[k]);
-        }
+        crate::boundary::wrap_state(&cell, &mut state)?;
         Ok(Self {
             ids: (0..n as u32).collect(),
             neighbours: NeighbourList::new(n, params.sizes.max_diameter(), SKIN, offset),

@@ -164,15 +164,7 @@ impl EventSimulation {
         }
         let mut cell = LeesEdwards::new(l, gamma);
         cell.offset = offset;
-        for k in 0..n {
-            let finite = [state.x[k], state.y[k], state.u[k], state.v[k]]
-                .iter()
-                .all(|c| c.is_finite());
-            if !finite {
-                return Err(Error::NonFinite { step: 0, disk: k });
-            }
-            cell.wrap(&mut state.x[k], &mut state.y[k], &mut state.u[k]);
-        }
+        crate::boundary::wrap_state(&cell, &mut state)?;
         let tc = match tc {
             Some(tc) => check_range("tc", tc, 0.0, f64::MAX, "0 <= tc (0 turns the rule off)")?,
             None => default_tc(gamma, &state),
