@@ -6,7 +6,7 @@ use crate::collision::{CollisionSums, ContactLaw, Rough, Smooth, SpringDashpot};
 use crate::controller::DtController;
 use crate::error::{Error, Result};
 use crate::init::initial_state;
-use crate::measure::{BatchStats, LogHistogram};
+use crate::measure::{BatchStats, LogHistogram, StripSums};
 use crate::neighbours::NeighbourList;
 use crate::params::Params;
 use crate::spectrum::{ConcentrationSpectrum, SpectrumConfig, SpectrumSums};
@@ -51,6 +51,8 @@ pub struct Checkpoint<L> {
     pub batch: BatchStats,
     pub spectrum: Option<(SpectrumConfig, SpectrumSums)>,
     pub impacts: Option<LogHistogram>,
+    #[serde(default)]
+    pub profile: Option<StripSums>,
 }
 
 impl<L: serde::Serialize + serde::de::DeserializeOwned> Checkpoint<L> {
@@ -106,6 +108,8 @@ pub struct Simulation<L: ContactLaw = Smooth> {
     spectrum: Option<ConcentrationSpectrum>,
     /// Observer: the distribution of impact speeds g . k of detected contacts (only if asked).
     impacts: Option<LogHistogram>,
+    /// Observer: strip sums for the measured velocity profile (only if asked).
+    profile: Option<StripSums>,
 }
 
 impl Simulation<Smooth> {
@@ -191,6 +195,7 @@ impl<L: ContactLaw> Simulation<L> {
             batch: BatchStats::default(),
             spectrum: None,
             impacts: None,
+            profile: None,
         })
     }
 
@@ -213,6 +218,7 @@ impl<L: ContactLaw> Simulation<L> {
             batch: self.batch,
             spectrum: self.spectrum.as_ref().map(|s| (*s.config(), s.sums())),
             impacts: self.impacts.clone(),
+            profile: self.profile.clone(),
         }
     }
 
@@ -242,6 +248,7 @@ impl<L: ContactLaw> Simulation<L> {
         sim.total_collisions = cp.total_collisions;
         sim.batch = cp.batch;
         sim.impacts = cp.impacts;
+        sim.profile = cp.profile;
         if let Some((config, sums)) = cp.spectrum {
             sim.measure_spectrum(config)?;
             if let Some(s) = sim.spectrum.as_mut() {
@@ -327,6 +334,26 @@ impl<L: ContactLaw> Simulation<L> {
     /// The spectrum's sums since the last call (and fresh ones), if it is measured.
     pub fn take_spectrum(&mut self) -> Option<SpectrumSums> {
         self.spectrum.as_mut().map(ConcentrationSpectrum::take_sums)
+    }
+
+    /// Sum the peculiar velocities over `strips` strips in y from now on (the measured profile).
+    pub fn measure_profile(&mut self, strips: usize) -> Result<()> {
+        crate::error::check_range(
+            "profile_strips",
+            strips as f64,
+            1.0,
+            1e6,
+            "1 <= strips <= 1e6",
+        )?;
+        self.profile = Some(StripSums::new(strips));
+        Ok(())
+    }
+
+    /// The strip sums since the last call (and fresh ones), if the profile is measured.
+    pub fn take_profile(&mut self) -> Option<StripSums> {
+        self.profile
+            .as_mut()
+            .map(|p| std::mem::replace(p, StripSums::new(p.strips)))
     }
 
     /// Record the impact speeds of detected contacts from now on.
@@ -416,6 +443,9 @@ impl<L: ContactLaw> Simulation<L> {
         }
         self.neighbours.advance(&self.cell, dt, lands);
         // Disks of several sizes weigh their kinetic sums by mass (equal disks pay nothing).
+        if let Some(p) = self.profile.as_mut() {
+            p.add(&self.state, &self.cell, dt);
+        }
         let weighted =
             (!self.state.d.is_empty()).then(|| weighted_kinetic(&self.state, &self.cell, dt));
         let mut flight = self.free_flight(dt)?;

@@ -98,3 +98,18 @@ def test_observers_survive_checkpoint_and_resume(tmp_path):
     assert np.array_equal(a.snapshots.positions, b.snapshots.positions)
     assert np.array_equal(a.collision_statistics.impact_density,
                           b.collision_statistics.impact_density)
+
+
+def test_profile_and_the_kinetic_stress_against_it():
+    r = gs.simulate(nu=0.3, e=0.2, L=41.63, seed=1, collisions_per_disk=150,
+                    measure=("stress", gs.ProfileMeasure(strips=16)))
+    p = r.profile
+    assert p.y.shape == p.u.shape == p.nu.shape == (16,)
+    # Against the imposed profile the strip sums give back the run's kinetic stress exactly.
+    np.testing.assert_allclose(p.kinetic_stress_imposed, r.stress.kinetic, rtol=1e-9)
+    assert p.nu.mean() == pytest.approx(r.nu, rel=1e-9)
+    # Removing each strip's own mean can only lower the normal stresses.
+    assert p.kinetic_stress[0, 0] <= p.kinetic_stress_imposed[0, 0]
+    assert p.kinetic_stress[1, 1] <= p.kinetic_stress_imposed[1, 1]
+    # The measured profile follows the imposed one (to a fraction of gamma L here).
+    assert np.abs(p.u - p.u_imposed).max() < 0.1 * r.L

@@ -15,6 +15,7 @@ from .measure import SpectrumMeasure
 from .observers import (
     CollisionsMeasure,
     PairCorrelationMeasure,
+    ProfileMeasure,
     SnapshotsMeasure,
     VelocityDistributionMeasure,
 )
@@ -31,6 +32,7 @@ __all__ = [
     "CheckpointError",
     "CollisionsMeasure",
     "PairCorrelationMeasure",
+    "ProfileMeasure",
     "SnapshotsMeasure",
     "VelocityDistributionMeasure",
     "NoSteadyStateWarning",

@@ -38,7 +38,10 @@ class Simulation:
         measure_impacts: bool = False,
         size_ratio: float | None = None,
         large_fraction: float = 0.5,
+        size_max: float | None = None,
+        profile_strips: int | None = None,
     ) -> None: ...
+    def take_profile(self) -> npt.NDArray[np.float64] | None: ...
     def diameters(self) -> npt.NDArray[np.float64]: ...
     def take_impacts(
         self,
@@ -144,6 +147,7 @@ def check_scene(
     tangential_restitution: float | None = None,
     size_ratio: float | None = None,
     large_fraction: float = 0.5,
+    size_max: float | None = None,
 ) -> tuple[int, float, float]: ...
 
 def concentration_spectrum(

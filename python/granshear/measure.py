@@ -10,6 +10,7 @@ from .errors import ParameterError
 from .observers import (
     CollisionsMeasure,
     PairCorrelationMeasure,
+    ProfileMeasure,
     SnapshotsMeasure,
     VelocityDistributionMeasure,
 )
@@ -57,6 +58,7 @@ _NAMES: dict[str, Any] = {
     "pair_correlation": PairCorrelationMeasure,
     "velocity_distribution": VelocityDistributionMeasure,
     "collisions": CollisionsMeasure,
+    "profile": ProfileMeasure,
 }
 #: Measurements sampled at the instants the sliding offset is zero, in Python.
 ZERO_OFFSET_OBSERVERS = ("snapshots", "pair_correlation", "velocity_distribution")

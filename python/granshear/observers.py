@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 
 __all__ = ["SnapshotsMeasure", "PairCorrelationMeasure", "VelocityDistributionMeasure",
-           "CollisionsMeasure", "PairCorrelation", "VelocityDistribution", "Snapshots",
-           "CollisionStatistics"]
+           "CollisionsMeasure", "ProfileMeasure", "PairCorrelation", "VelocityDistribution",
+           "Snapshots", "CollisionStatistics", "Profile"]
 
 
 def _frozen(a: Any) -> np.ndarray:
@@ -217,3 +217,56 @@ class CollisionsMeasure:
             repeat_fraction=1.0 - first / max(n, 1),
             impact_speed=_frozen(np.sqrt(edges[1:] * edges[:-1]) / gamma),
             impact_density=_frozen(density * gamma))
+
+
+# -- mean-velocity profile -------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Profile:
+    """The measured (strip- and time-averaged) mean-velocity and concentration profiles, and the
+    kinetic stress against the measured profile beside the one against the imposed profile
+    (SPEC section 4: a large-scale mode raises the latter).
+
+    ``y`` strip centres in d; ``u`` measured mean velocity and ``u_imposed`` = gamma (y - L/2),
+    both in gamma d; ``nu`` the strip's area fraction; ``kinetic_stress`` and
+    ``kinetic_stress_imposed`` (2, 2) in rho d^2 gamma^2."""
+
+    y: np.ndarray
+    u: np.ndarray
+    u_imposed: np.ndarray
+    nu: np.ndarray
+    kinetic_stress: np.ndarray
+    kinetic_stress_imposed: np.ndarray
+
+
+@dataclass(frozen=True)
+class ProfileMeasure:
+    """Strip sums of the peculiar velocity in the core (``strips`` strips across y; default one
+    strip per 2 d)."""
+
+    strips: int | None = None
+    name: str = field(default="profile", init=False)
+
+    def resolved_strips(self, L: float) -> int:
+        return self.strips if self.strips is not None else max(1, round(L / 2))
+
+    def from_core(self, sums, L: float, gamma: float, duration: float) -> Profile:
+        s = np.asarray(sums, dtype=float)
+        n = len(s)
+        y = (np.arange(n) + 0.5) * L / n
+        count, cx, cy, cxx, cxy, cyy = s.T
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean_cx = np.where(count > 0, cx / count, 0.0)
+            mean_cy = np.where(count > 0, cy / count, 0.0)
+        scale = math.pi / 4.0 / (L**2 * gamma**2 * duration)
+
+        def tensor(xx, xy, yy):
+            return _frozen([[xx.sum(), xy.sum()], [xy.sum(), yy.sum()]]) * scale
+
+        measured = tensor(cxx - mean_cx * cx, cxy - mean_cx * cy, cyy - mean_cy * cy)
+        imposed = tensor(cxx, cxy, cyy)
+        imposed_u = gamma * (y - L / 2)
+        return Profile(y=_frozen(y), u=_frozen((imposed_u + mean_cx) / gamma),
+                       u_imposed=_frozen(imposed_u / gamma),
+                       nu=_frozen(count / duration * (math.pi / 4) / (L * L / n)),
+                       kinetic_stress=_frozen(measured), kinetic_stress_imposed=imposed)

@@ -155,6 +155,11 @@ class Result:
         return self.measurements.get("snapshots")
 
     @property
+    def profile(self):
+        """Measured mean-velocity profile and the kinetic stress against it (``"profile"``)."""
+        return self.measurements.get("profile")
+
+    @property
     def collision_statistics(self):
         """Collision rate and impact speeds (``"collisions"``), or None."""
         return self.measurements.get("collisions")

@@ -155,6 +155,7 @@ def simulate(
     measured = parse_measure(measure)
     if scene.strategy == "event":
         unsupported = sorted(k for k in measured if k not in ("stress", "spectrum"))
+        # (the event strategy measures stresses and the spectrum only)
         if unsupported:
             raise ParameterError(f"measure = {unsupported} is not available with the "
                                  "event-driven strategy (stress, spectrum)")
@@ -208,6 +209,8 @@ def _observer_kwargs(measured: dict[str, Any], scene: Scene) -> dict[str, Any]:
         out.update(measured["spectrum"].core_kwargs(scene.L))
     if measured.get("collisions") is not None:
         out.update(measure_impacts=True)
+    if measured.get("profile") is not None:
+        out.update(profile_strips=measured["profile"].resolved_strips(scene.L))
     return out
 
 
@@ -254,8 +257,9 @@ class _RunState:
     observing: dict[str, Any] = field(default_factory=dict)
     observed: dict[str, Any] = field(default_factory=dict)
     last_sample_time: float = -1.0
-    #: The last finished period's impact-speed histogram from the core.
+    #: The last finished period's impact-speed histogram and strip sums from the core.
     impacts: list | None = None
+    profile: list | None = None
 
 
 class _Run:
@@ -274,6 +278,7 @@ class _Run:
         measured = measure_from_json(state.measure)
         self.observers = [measured[k] for k in ZERO_OFFSET_OBSERVERS if measured.get(k)]
         self.collisions = measured.get("collisions")
+        self.profile = measured.get("profile")
         for obs in self.observers:
             state.observing.setdefault(obs.name, obs.new_state())
 
@@ -334,6 +339,8 @@ class _Run:
             spec = sim.take_spectrum()
             if spec is not None:
                 st.spectrum = [spec[0].tolist(), spec[1], spec[2]]
+            if self.profile is not None:
+                st.profile = sim.take_profile().tolist()
             impacts = sim.take_impacts() if self.collisions is not None else None
             if impacts is not None:
                 st.impacts = [impacts[0], impacts[1], impacts[2], impacts[3].tolist(), impacts[4]]
@@ -362,6 +369,9 @@ class _Run:
         st, sc = self.state, self.scene
         out = {obs.name: obs.result(st.observed.get(obs.name, obs.new_state()), L=sc.L)
                for obs in self.observers}
+        if self.profile is not None and st.profile is not None:
+            out["profile"] = self.profile.from_core(
+                st.profile, sc.L, sc.gamma, sum(b["duration"] for b in st.periods[-1]))
         if self.collisions is not None and st.impacts is not None:
             out["collisions"] = self.collisions.from_core(st.periods[-1], st.impacts,
                                                           self.sim.n_disks, sc.gamma)

@@ -70,7 +70,7 @@ impl PySimulation {
         spectrum_grid = None, filter_half_width = 5, ic = 1.0, exact_field = false,
         strategy = "overlap", contact_time = None, steps_per_contact = 50.0,
         friction = None, tangential_restitution = None, spins = None, measure_impacts = false,
-        size_ratio = None, large_fraction = 0.5, size_max = None))]
+        size_ratio = None, large_fraction = 0.5, size_max = None, profile_strips = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         area_fraction: f64,
@@ -100,6 +100,7 @@ impl PySimulation {
         size_ratio: Option<f64>,
         large_fraction: f64,
         size_max: Option<f64>,
+        profile_strips: Option<usize>,
     ) -> PyResult<Self> {
         let overlap_rule = match overlap_rule {
             "all" => OverlapRule::All,
@@ -202,6 +203,9 @@ impl PySimulation {
         if measure_impacts {
             on!(&mut inner, s => s.measure_impacts());
         }
+        if let Some(strips) = profile_strips {
+            on!(&mut inner, s => s.measure_profile(strips)).map_err(to_pyerr)?;
+        }
         Ok(Self {
             inner,
             pool,
@@ -233,6 +237,19 @@ impl PySimulation {
     ) -> Option<(f64, u32, u64, Bound<'py, numpy::PyArray1<u64>>, u64)> {
         let h = on!(&mut self.inner, s => s.take_impacts())?;
         Some((h.lo, h.per_decade, h.under, h.counts.to_pyarray(py), h.over))
+    }
+
+    /// The strip sums since the last call, (strips, 6) [count, C_x, C_y, C_xC_x, C_xC_y,
+    /// C_yC_y] integrated over time (mass-weighted), or None when the profile is not measured.
+    fn take_profile<'py>(
+        &mut self,
+        py: Python<'py>,
+    ) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+        let Some(p) = on!(&mut self.inner, s => s.take_profile()) else {
+            return Ok(None);
+        };
+        let flat: Vec<f64> = p.sums.iter().flatten().copied().collect();
+        Ok(Some(flat.to_pyarray(py).reshape([p.strips, 6])?))
     }
 
     /// The core state as bytes, to continue bit for bit with `from_checkpoint`.
