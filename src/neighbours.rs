@@ -55,6 +55,8 @@ pub struct NeighbourList {
     grid: Option<CellGrid>,
     #[serde(skip)]
     chunks: Vec<Vec<Contact>>,
+    #[serde(skip)]
+    scratch: Scratch,
 }
 
 impl NeighbourList {
@@ -74,6 +76,7 @@ impl NeighbourList {
             rebuilds: 0,
             grid: None,
             chunks: Vec::new(),
+            scratch: Scratch::default(),
         }
     }
 
@@ -127,7 +130,7 @@ impl NeighbourList {
 
     /// Wrap disks and offset into the cell, now and then sort the disks into cell order
     /// (permuting `ids` along), and find every pair within contact + skin.
-    pub fn rebuild(&mut self, state: &mut DiskState, ids: &mut [u32], le: &mut LeesEdwards) {
+    pub fn rebuild(&mut self, state: &mut DiskState, ids: &mut Vec<u32>, le: &mut LeesEdwards) {
         le.offset = crate::boundary::wrap_coordinate(self.offset, le.box_length);
         self.offset = le.offset;
         for k in 0..state.len() {
@@ -140,7 +143,7 @@ impl NeighbourList {
         if grid.usable() {
             grid.sort(&state.x, &state.y);
             if self.rebuilds % SORT_EVERY == 0 {
-                permute(state, ids, grid.order());
+                permute(state, ids, grid.order(), &mut self.scratch);
                 grid.relabel_in_order();
             }
             grid.pairs_within(&state.x, &state.y, le, cutoff, &mut self.pairs);
@@ -258,23 +261,37 @@ impl Geometry {
     }
 }
 
-/// Reorder the disks as `order` lists them.
-fn permute(state: &mut DiskState, ids: &mut [u32], order: &[u32]) {
-    let gather = |v: &[f64]| order.iter().map(|&k| v[k as usize]).collect::<Vec<f64>>();
-    state.x = gather(&state.x);
-    state.y = gather(&state.y);
-    state.u = gather(&state.u);
-    state.v = gather(&state.v);
-    if !state.w.is_empty() {
-        state.w = gather(&state.w);
+/// Reorder the disks as `order` lists them, through scratch arrays that are swapped in (so
+/// nothing is allocated once the scratch has grown to the number of disks).
+fn permute(state: &mut DiskState, ids: &mut Vec<u32>, order: &[u32], scratch: &mut Scratch) {
+    let mut gather = |v: &mut Vec<f64>| {
+        if v.is_empty() {
+            return;
+        }
+        scratch.f.clear();
+        scratch.f.extend(order.iter().map(|&k| v[k as usize]));
+        std::mem::swap(v, &mut scratch.f);
+    };
+    for v in [
+        &mut state.x,
+        &mut state.y,
+        &mut state.u,
+        &mut state.v,
+        &mut state.w,
+        &mut state.d,
+    ] {
+        gather(v);
     }
-    if !state.d.is_empty() {
-        state.d = gather(&state.d);
-    }
-    let old: Vec<u32> = ids.to_vec();
-    for (slot, &k) in order.iter().enumerate() {
-        ids[slot] = old[k as usize];
-    }
+    scratch.u.clear();
+    scratch.u.extend(order.iter().map(|&k| ids[k as usize]));
+    std::mem::swap(ids, &mut scratch.u);
+}
+
+/// Scratch arrays of `permute`.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    f: Vec<f64>,
+    u: Vec<u32>,
 }
 
 #[cfg(test)]
