@@ -1,16 +1,27 @@
 """Type stubs of the Rust extension. The wrapper (`granshear.simulate`) is the documented API."""
 
-from typing import Any
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "__version__",
+    "BUILD_PROFILE",
+    "Simulation",
+    "check_scene",
+    "concentration_spectrum",
+    "concentration_field",
+    "EventSimulation",
+]
+
 __version__: str
 BUILD_PROFILE: str
 
+@final
 class Simulation:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         area_fraction: float,
         restitution: float,
@@ -40,7 +51,7 @@ class Simulation:
         large_fraction: float = 0.5,
         size_max: float | None = None,
         profile_strips: int | None = None,
-    ) -> None: ...
+    ) -> Simulation: ...
     def take_profile(self) -> npt.NDArray[np.float64] | None: ...
     def diameters(self) -> npt.NDArray[np.float64]: ...
     def take_impacts(
@@ -82,11 +93,12 @@ class Simulation:
     @property
     def rebuilds(self) -> int: ...
 
+@final
 class EventSimulation:
     """Exact event-driven hard disks in the same sliding cell (the accuracy reference)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         area_fraction: float,
         restitution: float,
@@ -103,7 +115,7 @@ class EventSimulation:
         filter_half_width: int = 5,
         ic: float = 1.0,
         exact_field: bool = False,
-    ) -> None: ...
+    ) -> EventSimulation: ...
     def run_collisions(self, collisions: int, max_steps: int = ...) -> bool: ...
     def run_steps(self, steps: int) -> None: ...
     def take_batch(self) -> dict[str, Any]: ...
