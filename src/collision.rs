@@ -22,6 +22,23 @@ pub struct CollisionSums {
 }
 
 impl CollisionSums {
+    /// Take in one executed impulsive collision: its moment r_ij (x) P_i ([11, 12, 21, 22]) and
+    /// its normal approach speed.
+    #[inline]
+    pub fn record(&mut self, c: &Contact, moment: [f64; 4], approach: f64) {
+        for (m, add) in self.impulse_moment.iter_mut().zip(moment) {
+            *m += add;
+        }
+        self.count += 1;
+        self.first += c.first as u64;
+        self.overlap_all += c.overlap;
+        if c.first {
+            self.overlap_first += c.overlap;
+        }
+        self.overlap_max = self.overlap_max.max(c.overlap);
+        self.impact_speed += approach;
+    }
+
     pub fn add(&mut self, o: &CollisionSums) {
         self.count += o.count;
         self.first += o.first;
@@ -86,18 +103,8 @@ impl ContactLaw for Smooth {
         s.v[j] += p / mj * ky;
         // r_ij (x) P_i with r_ij = -sigma k: sigma p k k.
         let w = c.sigma * p;
-        sums.impulse_moment[0] += w * kx * kx;
-        sums.impulse_moment[1] += w * kx * ky;
-        sums.impulse_moment[2] += w * ky * kx;
-        sums.impulse_moment[3] += w * ky * ky;
-        sums.count += 1;
-        sums.first += c.first as u64;
-        sums.overlap_all += c.overlap;
-        if c.first {
-            sums.overlap_first += c.overlap;
-        }
-        sums.overlap_max = sums.overlap_max.max(c.overlap);
-        sums.impact_speed += gk;
+        let moment = [w * kx * kx, w * kx * ky, w * ky * kx, w * ky * ky];
+        sums.record(c, moment, gk);
     }
 }
 
@@ -281,18 +288,7 @@ impl ContactLaw for Rough {
         s.w[j] += dw;
         // r_ij (x) P_i with r_ij = -contact k: not symmetric once P has a tangential part.
         let (rx, ry) = (-c.sigma * kx, -c.sigma * ky);
-        sums.impulse_moment[0] += rx * px;
-        sums.impulse_moment[1] += rx * py;
-        sums.impulse_moment[2] += ry * px;
-        sums.impulse_moment[3] += ry * py;
-        sums.count += 1;
-        sums.first += c.first as u64;
-        sums.overlap_all += c.overlap;
-        if c.first {
-            sums.overlap_first += c.overlap;
-        }
-        sums.overlap_max = sums.overlap_max.max(c.overlap);
-        sums.impact_speed += gk;
+        sums.record(c, [rx * px, rx * py, ry * px, ry * py], gk);
     }
 }
 

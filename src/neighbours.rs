@@ -90,10 +90,6 @@ impl NeighbourList {
         self.rebuilds
     }
 
-    pub fn pairs(&self) -> &[Pair] {
-        &self.pairs
-    }
-
     /// The unwrapped offset; `advance` keeps it in step with the cell's.
     pub fn offset(&self) -> f64 {
         self.offset

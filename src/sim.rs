@@ -141,12 +141,26 @@ impl Simulation<SpringDashpot> {
     /// A soft-disk scene (SPEC section 7): spring-dashpot contacts of duration `contact_time`,
     /// integrated with the fixed step `contact_time / steps_per_contact`.
     pub fn new_soft(params: Params, contact_time: f64, steps_per_contact: f64) -> Result<Self> {
+        Self::soft_with_state(params, contact_time, steps_per_contact, None, 0.0)
+    }
+
+    /// As `new_soft`, from a given state (or the seed's when `None`) at offset `offset`.
+    pub fn soft_with_state(
+        params: Params,
+        contact_time: f64,
+        steps_per_contact: f64,
+        state: Option<DiskState>,
+        offset: f64,
+    ) -> Result<Self> {
         let params = params.validate()?;
         SpringDashpot::check(params.restitution, Some(contact_time), steps_per_contact)?;
         equal_sizes(&params, "soft disks")?;
-        let state = initial_state(&params)?;
+        let state = match state {
+            Some(s) => s,
+            None => initial_state(&params)?,
+        };
         let law = SpringDashpot::new(params.restitution, contact_time, steps_per_contact);
-        let mut sim = Self::with_state(params, law, state, 0.0)?;
+        let mut sim = Self::with_state(params, law, state, offset)?;
         sim.controller = DtController::fixed(law.dt);
         Ok(sim)
     }

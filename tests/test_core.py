@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from helpers import from_state, peculiar_velocities
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -12,20 +13,12 @@ import granshear as gs
 from granshear import _core
 
 
-def make(positions, velocities, *, L=10.0, e=0.5, gamma=1.0, offset=0.0, threads=1):
-    positions = np.asarray(positions, dtype=float)
-    velocities = np.asarray(velocities, dtype=float)
-    nu = len(positions) * math.pi / 4 / L**2
-    return _core.Simulation(area_fraction=nu, restitution=e, box_length=L, shear_rate=gamma,
-                            positions=positions, velocities=velocities, offset=offset,
-                            threads=threads)
+def make(positions, velocities, *, L=10.0, threads=1, **kw):
+    return from_state(_core.Simulation, positions, velocities, L=L, threads=threads, **kw)
 
 
 def peculiar(sim, L, gamma):
-    pos, vel = sim.positions(), sim.velocities()
-    c = vel.copy()
-    c[:, 0] -= gamma * (pos[:, 1] - L / 2)
-    return c
+    return peculiar_velocities(sim.positions(), sim.velocities(), L, gamma)
 
 
 @settings(max_examples=25, deadline=None)

@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 import pytest
+from helpers import from_state, peculiar_velocities
 
 import granshear as gs
 from granshear import _core
@@ -22,21 +23,12 @@ MOMENTUM_RTOL = 1e-12
 LONG_MOMENTUM_RTOL = 1e-9
 
 
-def make(positions, velocities, *, L, e=0.5, gamma=1.0, offset=0.0, threads=1):
+def make(positions, velocities, *, L, threads=1, **kw):
     """A stepwise simulation from an explicit state."""
-    positions = np.asarray(positions, dtype=float)
-    velocities = np.asarray(velocities, dtype=float)
-    nu = len(positions) * math.pi / 4 / L**2
-    return _core.Simulation(area_fraction=nu, restitution=e, box_length=L, shear_rate=gamma,
-                            positions=positions, velocities=velocities, offset=offset,
-                            threads=threads)
+    return from_state(_core.Simulation, positions, velocities, L=L, threads=threads, **kw)
 
 
-def peculiar(positions, velocities, L, gamma):
-    """C = c - gamma (y - L/2) e_x."""
-    c = np.array(velocities, dtype=float)
-    c[:, 0] -= gamma * (positions[:, 1] - L / 2)
-    return c
+peculiar = peculiar_velocities
 
 
 def image_separation(ri, rj, ci, cj, *, L, gamma, offset):

@@ -3,13 +3,10 @@
 //! "tc_fired"). It runs on one thread; `threads` is accepted and reported only.
 
 use super::errors::to_pyerr;
-use super::simulation::{batch_dict, pairs, read_pairs};
+use super::simulation::{batch_dict, pairs, read_state, spectrum_config, thread_count};
 use crate::event::EventSimulation;
 use crate::params::Params;
-use crate::spectrum::SpectrumConfig;
-use crate::state::DiskState;
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, ToPyArray};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -54,35 +51,13 @@ impl PyEventSimulation {
         params.shear_rate = shear_rate;
         params.seed = seed;
         params.initial_fluctuation = initial_fluctuation;
-        let threads =
-            threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-        if threads == 0 || threads > 1024 {
-            return Err(PyValueError::new_err(format!(
-                "threads = {threads} is out of range: 1 <= threads <= 1024"
-            )));
-        }
-        let mut inner = match (
-            read_pairs("positions", positions)?,
-            read_pairs("velocities", velocities)?,
-        ) {
-            (None, None) => EventSimulation::new(params, tc),
-            (Some((x, y)), Some((u, v))) => {
-                EventSimulation::with_state(params, tc, DiskState::new(x, y, u, v), offset)
-            }
-            _ => {
-                return Err(PyValueError::new_err(
-                    "positions and velocities must be given together",
-                ))
-            }
+        let threads = thread_count(threads)?;
+        let mut inner = match read_state(positions, velocities)? {
+            None => EventSimulation::new(params, tc),
+            Some(state) => EventSimulation::with_state(params, tc, state, offset),
         }
         .map_err(to_pyerr)?;
-        if let Some(grid) = spectrum_grid {
-            let config = SpectrumConfig {
-                grid,
-                filter_half_width,
-                ic,
-                exact: exact_field,
-            };
+        if let Some(config) = spectrum_config(spectrum_grid, filter_half_width, ic, exact_field) {
             inner.measure_spectrum(config).map_err(to_pyerr)?;
         }
         Ok(Self { inner, threads })

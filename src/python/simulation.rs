@@ -46,7 +46,7 @@ pub struct PySimulation {
     threads: usize,
 }
 
-pub(crate) fn read_pairs(
+fn read_pairs(
     name: &'static str,
     a: Option<PyReadonlyArray2<'_, f64>>,
 ) -> PyResult<Option<(Vec<f64>, Vec<f64>)>> {
@@ -59,6 +59,38 @@ pub(crate) fn read_pairs(
         )));
     }
     Ok(Some((a.column(0).to_vec(), a.column(1).to_vec())))
+}
+
+/// A state given from Python as (n, 2) positions and velocities, or None for the seed's.
+pub(crate) fn read_state(
+    positions: Option<PyReadonlyArray2<'_, f64>>,
+    velocities: Option<PyReadonlyArray2<'_, f64>>,
+) -> PyResult<Option<DiskState>> {
+    match (
+        read_pairs("positions", positions)?,
+        read_pairs("velocities", velocities)?,
+    ) {
+        (None, None) => Ok(None),
+        (Some((x, y)), Some((u, v))) => Ok(Some(DiskState::new(x, y, u, v))),
+        _ => Err(PyValueError::new_err(
+            "positions and velocities must be given together",
+        )),
+    }
+}
+
+/// The spectrum a constructor's keywords ask for (none without a grid).
+pub(crate) fn spectrum_config(
+    grid: Option<usize>,
+    filter_half_width: usize,
+    ic: f64,
+    exact: bool,
+) -> Option<SpectrumConfig> {
+    grid.map(|grid| SpectrumConfig {
+        grid,
+        filter_half_width,
+        ic,
+        exact,
+    })
 }
 
 #[pymethods]
@@ -120,22 +152,10 @@ impl PySimulation {
         params.initial_fluctuation = initial_fluctuation;
         params.sizes = sizes(size_ratio, large_fraction, size_max);
         let (pool, threads) = make_pool(threads)?;
-        let state = match (
-            read_pairs("positions", positions)?,
-            read_pairs("velocities", velocities)?,
-        ) {
-            (None, None) => None,
-            (Some((x, y)), Some((u, v))) => {
-                let mut s = DiskState::new(x, y, u, v);
-                s.d = params.sizes.diameters(s.len());
-                Some(s)
-            }
-            _ => {
-                return Err(PyValueError::new_err(
-                    "positions and velocities must be given together",
-                ))
-            }
-        };
+        let state = read_state(positions, velocities)?.map(|mut s| {
+            s.d = params.sizes.diameters(s.len());
+            s
+        });
         let e = params.restitution;
         let rough = match (friction, tangential_restitution) {
             (None, None) => None,
@@ -169,17 +189,10 @@ impl PySimulation {
                 }
                 .map_err(to_pyerr)?,
             ),
-            ("soft", Some(tc)) => {
-                let mut sim = Simulation::new_soft(params.clone(), tc, steps_per_contact)
-                    .map_err(to_pyerr)?;
-                if let Some(s) = state {
-                    let law = SpringDashpot::new(e, tc, steps_per_contact);
-                    let controller = sim.controller().clone();
-                    sim = Simulation::with_state(params, law, s, offset).map_err(to_pyerr)?;
-                    sim.set_controller(controller);
-                }
-                Engine::Soft(sim)
-            }
+            ("soft", Some(tc)) => Engine::Soft(
+                Simulation::soft_with_state(params, tc, steps_per_contact, state, offset)
+                    .map_err(to_pyerr)?,
+            ),
             ("soft", None) => {
                 return Err(PyValueError::new_err(
                     "strategy 'soft' needs a contact_time",
@@ -191,13 +204,7 @@ impl PySimulation {
                 )))
             }
         };
-        if let Some(grid) = spectrum_grid {
-            let config = SpectrumConfig {
-                grid,
-                filter_half_width,
-                ic,
-                exact: exact_field,
-            };
+        if let Some(config) = spectrum_config(spectrum_grid, filter_half_width, ic, exact_field) {
             on!(&mut inner, s => s.measure_spectrum(config)).map_err(to_pyerr)?;
         }
         if measure_impacts {
@@ -442,8 +449,8 @@ fn sizes(size_ratio: Option<f64>, large_fraction: f64, size_max: Option<f64>) ->
     }
 }
 
-/// A rayon pool of `threads` workers (default: every core).
-fn make_pool(threads: Option<usize>) -> PyResult<(rayon::ThreadPool, usize)> {
+/// The thread count asked for (default: every core), checked.
+pub(crate) fn thread_count(threads: Option<usize>) -> PyResult<usize> {
     let threads =
         threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     if threads == 0 || threads > 1024 {
@@ -451,6 +458,12 @@ fn make_pool(threads: Option<usize>) -> PyResult<(rayon::ThreadPool, usize)> {
             "threads = {threads} is out of range: 1 <= threads <= 1024"
         )));
     }
+    Ok(threads)
+}
+
+/// A rayon pool of `threads` workers (default: every core).
+fn make_pool(threads: Option<usize>) -> PyResult<(rayon::ThreadPool, usize)> {
+    let threads = thread_count(threads)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
