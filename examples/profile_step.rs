@@ -1,5 +1,21 @@
 //! Step a scene for profiling: `cargo run --release --example profile_step -- NU L STEPS`.
+//! Prints disk-steps per second of wall time and of process CPU time (the latter is steadier
+//! on a shared machine: time spent descheduled does not count).
 use granshear::{Params, Simulation};
+
+/// User + system CPU time of this process, in seconds (Linux; 0 elsewhere).
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // Fields after the parenthesised command name; utime and stime are the 14th and 15th.
+    let rest = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<f64> = rest
+        .split_whitespace()
+        .skip(11)
+        .take(2)
+        .filter_map(|s| s.parse().ok())
+        .collect();
+    f.iter().sum::<f64>() / 100.0
+}
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
@@ -8,13 +24,15 @@ fn main() {
     let steps = a.get(3).and_then(|s| s.parse().ok()).unwrap_or(2000);
     let mut sim = Simulation::new(Params::new(nu, 0.5, l)).expect("valid scene");
     sim.run_steps(steps).expect("finite state");
-    let t = std::time::Instant::now();
+    let (t, c) = (std::time::Instant::now(), cpu_seconds());
     sim.run_steps(steps).expect("finite state");
-    let w = t.elapsed().as_secs_f64();
+    let (w, cpu) = (t.elapsed().as_secs_f64(), cpu_seconds() - c);
+    let work = (steps * sim.state.len() as u64) as f64 / 1e6;
     println!(
-        "J = {}, {:.1} M disk-steps/s, {} rebuilds in {} steps",
+        "J = {}, {:.1} M disk-steps/s wall, {:.1} M per CPU second, {} rebuilds in {} steps",
         sim.state.len(),
-        (steps * sim.state.len() as u64) as f64 / w / 1e6,
+        work / w,
+        work / cpu,
         sim.rebuilds(),
         sim.steps()
     );

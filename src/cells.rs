@@ -14,6 +14,29 @@ pub struct Pair {
     pub sy: i8,
 }
 
+/// The pairs found from one row of cells: most need no image (`direct`, r_ij = r_i - r_j),
+/// the rest, at the cell's edges, carry theirs.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RowPairs {
+    pub direct: Vec<[u32; 2]>,
+    pub imaged: Vec<Pair>,
+}
+
+impl RowPairs {
+    pub fn clear(&mut self) {
+        self.direct.clear();
+        self.imaged.clear();
+    }
+
+    pub fn len(&self) -> usize {
+        self.direct.len() + self.imaged.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
 /// Fewer disks than this are searched on the calling thread only.
 const PARALLEL_MIN_DISKS: usize = 4096;
 
@@ -25,7 +48,6 @@ pub struct CellGrid {
     start: Vec<u32>,
     order: Vec<u32>,
     cell_of: Vec<u32>,
-    rows: Vec<Vec<Pair>>,
 }
 
 impl CellGrid {
@@ -38,7 +60,6 @@ impl CellGrid {
             nx,
             width: box_length / nx as f64,
             start: vec![0; nx * nx + 1],
-            rows: vec![Vec::new(); nx],
             ..Self::default()
         }
     }
@@ -60,12 +81,18 @@ impl CellGrid {
         self.cell_of.resize(n, 0);
         self.start.iter_mut().for_each(|s| *s = 0);
         let (nx, w) = (self.nx, self.width);
-        for k in 0..n {
-            let cx = ((x[k] / w) as usize).min(nx - 1);
-            let cy = ((y[k] / w) as usize).min(nx - 1);
-            let c = cy * nx + cx;
-            self.cell_of[k] = c as u32;
-            self.start[c + 1] += 1;
+        let cell = |((c, x), y): ((&mut u32, &f64), &f64)| {
+            let cx = ((x / w) as usize).min(nx - 1);
+            let cy = ((y / w) as usize).min(nx - 1);
+            *c = (cy * nx + cx) as u32;
+        };
+        if n >= PARALLEL_MIN_DISKS {
+            self.cell_of.par_iter_mut().zip(x).zip(y).for_each(cell);
+        } else {
+            self.cell_of.iter_mut().zip(x).zip(y).for_each(cell);
+        }
+        for &c in &self.cell_of {
+            self.start[c as usize + 1] += 1;
         }
         for c in 0..nx * nx {
             self.start[c + 1] += self.start[c];
@@ -89,42 +116,35 @@ impl CellGrid {
         }
     }
 
-    #[inline]
-    fn disks_in(&self, cx: usize, cy: usize) -> &[u32] {
-        let c = cy * self.nx + cx;
-        &self.order[self.start[c] as usize..self.start[c + 1] as usize]
-    }
-
-    /// Every pair closer than `cutoff` (positions in [0, L), offset in [0, L)), appended to
-    /// `out` in a fixed order (by cell) whatever the thread count.
+    /// Every pair closer than `cutoff` (positions in [0, L), offset in [0, L)), one list per
+    /// row of cells, in a fixed order whatever the thread count. The disks must be in cell
+    /// order (`sort`, then permuted by `order`): each cell is then a run of slots, and so are
+    /// a cell with its east neighbour and three neighbouring cells of a row.
     pub fn pairs_within(
-        &mut self,
+        &self,
         x: &[f64],
         y: &[f64],
         le: &LeesEdwards,
         cutoff: f64,
-        out: &mut Vec<Pair>,
+        rows: &mut Vec<RowPairs>,
     ) {
         debug_assert!(self.usable());
-        let mut rows = std::mem::take(&mut self.rows);
-        let search = |(row, buf): (usize, &mut Vec<Pair>)| {
-            buf.clear();
-            self.search_row(row, x, y, le, cutoff, buf);
+        debug_assert!(self.order.iter().enumerate().all(|(k, &o)| o as usize == k));
+        rows.resize_with(self.nx, RowPairs::default);
+        let search = |(row, out): (usize, &mut RowPairs)| {
+            out.clear();
+            self.search_row(row, x, y, le, cutoff, out);
         };
         if x.len() >= PARALLEL_MIN_DISKS {
             rows.par_iter_mut().enumerate().for_each(search);
         } else {
             rows.iter_mut().enumerate().for_each(search);
         }
-        out.clear();
-        for r in &rows {
-            out.extend_from_slice(r);
-        }
-        self.rows = rows;
     }
 
     /// Half stencil from the cells of one row: the cell itself, east, and the three cells above;
     /// the top row looks into row 0 through the sliding image, four columns shifted by D.
+    /// Away from the cell's edges no image is involved and the runs are scanned directly.
     fn search_row(
         &self,
         row: usize,
@@ -132,39 +152,101 @@ impl CellGrid {
         y: &[f64],
         le: &LeesEdwards,
         cutoff: f64,
-        out: &mut Vec<Pair>,
+        out: &mut RowPairs,
     ) {
-        let nx = self.nx;
+        let (nx, st) = (self.nx, &self.start);
+        let slots = |c: usize| st[c] as usize..st[c + 1] as usize;
         let top = row + 1 == nx;
-        let up = if top { 0 } else { row + 1 };
+        let base = row * nx;
+        let up = if top { 0 } else { base + nx };
         let shift = le.offset / self.width;
         for cx in 0..nx {
-            let here = self.disks_in(cx, row);
+            let here = slots(base + cx);
             if here.is_empty() {
                 continue;
             }
-            for (a, &i) in here.iter().enumerate() {
-                for &j in &here[a + 1..] {
-                    push_if_near(i, j, x, y, le, cutoff, out);
-                }
-            }
-            let east = self.disks_in((cx + 1) % nx, row);
-            let first_col = if top {
-                (cx as f64 - 1.0 - shift).floor().rem_euclid(nx as f64) as usize
+            // The cell itself and its east neighbour (one run unless east wraps).
+            let east_inside = cx + 1 < nx;
+            let run_end = if east_inside {
+                st[base + cx + 2] as usize
             } else {
-                (cx + nx - 1) % nx
+                here.end
             };
-            let n_up = if top { 4 } else { 3 };
-            for &i in here {
-                for &j in east {
-                    push_if_near(i, j, x, y, le, cutoff, out);
+            for a in here.clone() {
+                near_in_run(a, a + 1..run_end, x, y, cutoff, &mut out.direct);
+            }
+            if !east_inside {
+                for_pairs(here.clone(), slots(base), x, y, le, cutoff, &mut out.imaged);
+            }
+            // The row above.
+            if !top && cx >= 1 && east_inside {
+                let run = st[up + cx - 1] as usize..st[up + cx + 2] as usize;
+                for a in here.clone() {
+                    near_in_run(a, run.clone(), x, y, cutoff, &mut out.direct);
                 }
+            } else {
+                let (first_col, n_up) = if top {
+                    let c = (cx as f64 - 1.0 - shift).floor().rem_euclid(nx as f64) as usize;
+                    (c, 4)
+                } else {
+                    ((cx + nx - 1) % nx, 3)
+                };
                 for k in 0..n_up {
-                    for &j in self.disks_in((first_col + k) % nx, up) {
-                        push_if_near(i, j, x, y, le, cutoff, out);
-                    }
+                    let col = (first_col + k) % nx;
+                    for_pairs(
+                        here.clone(),
+                        slots(up + col),
+                        x,
+                        y,
+                        le,
+                        cutoff,
+                        &mut out.imaged,
+                    );
                 }
             }
+        }
+    }
+}
+
+/// Pairs (a, b) for b in `run` closer than `cutoff` directly (no image between them). Branch
+/// free: each candidate is written past the end of `out`, and kept by advancing the count.
+#[inline(always)]
+fn near_in_run(
+    a: usize,
+    run: std::ops::Range<usize>,
+    x: &[f64],
+    y: &[f64],
+    cutoff: f64,
+    out: &mut Vec<[u32; 2]>,
+) {
+    let (xa, ya, c2) = (x[a], y[a], cutoff * cutoff);
+    let start = run.start;
+    out.reserve(run.len());
+    let spare = out.spare_capacity_mut();
+    let mut n = 0;
+    for (k, (xb, yb)) in x[run.clone()].iter().zip(&y[run]).enumerate() {
+        let (dx, dy) = (xa - xb, ya - yb);
+        spare[n].write([a as u32, (start + k) as u32]);
+        n += (dx * dx + dy * dy < c2) as usize;
+    }
+    // SAFETY: n <= run.len() <= spare.len(), and spare[..n] was written above.
+    unsafe { out.set_len(out.len() + n) };
+}
+
+/// Pairs between the slots `here` and `there` through the nearest image.
+#[inline]
+fn for_pairs(
+    here: std::ops::Range<usize>,
+    there: std::ops::Range<usize>,
+    x: &[f64],
+    y: &[f64],
+    le: &LeesEdwards,
+    cutoff: f64,
+    out: &mut Vec<Pair>,
+) {
+    for a in here {
+        for b in there.clone() {
+            push_if_near(a as u32, b as u32, x, y, le, cutoff, out);
         }
     }
 }
@@ -240,6 +322,7 @@ mod tests {
             (10.3, 150, 1.0),
             (17.0, 400, 1.6),
             (30.0, 700, 2.5),
+            (80.0, 5000, 1.6),
         ] {
             for trial in 0..20 {
                 let mut le = LeesEdwards::new(l, 1.0);
@@ -259,12 +342,31 @@ mod tests {
                 let mut grid = CellGrid::new(l, cutoff, n);
                 assert!(grid.usable());
                 grid.sort(&x, &y);
-                let (mut a, mut b) = (Vec::new(), Vec::new());
-                grid.pairs_within(&x, &y, &le, cutoff, &mut a);
+                // The search wants the disks in cell order: permute copies, then map back.
+                let order = grid.order().to_vec();
+                let xs: Vec<f64> = order.iter().map(|&k| x[k as usize]).collect();
+                let ys: Vec<f64> = order.iter().map(|&k| y[k as usize]).collect();
+                grid.relabel_in_order();
+                let (mut rows, mut b) = (Vec::new(), Vec::new());
+                grid.pairs_within(&xs, &ys, &le, cutoff, &mut rows);
                 pairs_within_brute_force(&x, &y, &le, cutoff, &mut b);
-                let key = |p: &Pair| (p.i.min(p.j), p.i.max(p.j));
-                let mut ka: Vec<_> = a.iter().map(key).collect();
-                let mut kb: Vec<_> = b.iter().map(key).collect();
+                // (i < j, image of j seen from i): the same pair found from j flips the image.
+                let key = |i: u32, j: u32, sx: i8, sy: i8| {
+                    if i < j {
+                        (i, j, sx, sy)
+                    } else {
+                        (j, i, -sx, -sy)
+                    }
+                };
+                let direct = rows.iter().flat_map(|r| &r.direct);
+                let imaged = rows.iter().flat_map(|r| &r.imaged);
+                let mut ka: Vec<_> = direct
+                    .map(|&[i, j]| key(order[i as usize], order[j as usize], 0, 0))
+                    .chain(
+                        imaged.map(|p| key(order[p.i as usize], order[p.j as usize], p.sx, p.sy)),
+                    )
+                    .collect();
+                let mut kb: Vec<_> = b.iter().map(|p| key(p.i, p.j, p.sx, p.sy)).collect();
                 ka.sort_unstable();
                 kb.sort_unstable();
                 let n_found = ka.len();

@@ -2,11 +2,11 @@
 //! have come into contact from outside it, and the per-step contact detection over it.
 //!
 //! Between rebuilds the disks are not wrapped and the offset is not wrapped either, so each
-//! pair's image stays fixed. Rebuilding wraps both, sorts the disks into cell order now and
-//! then (memory locality), and finds the pairs again on a cell grid.
+//! pair's image stays fixed. Rebuilding wraps both, sorts the disks into cell order (so that a
+//! cell's disks are neighbours in memory) and finds the pairs again on a cell grid.
 
 use crate::boundary::LeesEdwards;
-use crate::cells::{pairs_within_brute_force, CellGrid, Pair};
+use crate::cells::{pairs_within_brute_force, CellGrid, RowPairs};
 use crate::state::DiskState;
 use rayon::prelude::*;
 
@@ -28,18 +28,15 @@ pub struct Contact {
     pub first: bool,
 }
 
-/// Pairs per chunk of the contact detection (chunks are concatenated in order).
-const PAIR_CHUNK: usize = 4096;
-/// Fewer pairs than this are checked on the calling thread only.
-const PARALLEL_MIN_PAIRS: usize = 2 * PAIR_CHUNK;
-/// Disks are re-sorted into cell order every this many rebuilds.
-const SORT_EVERY: u64 = 16;
+/// Fewer disks than this are checked on the calling thread only.
+const PARALLEL_MIN_DISKS: usize = 4096;
 
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct NeighbourList {
     skin: f64,
     contact: f64,
-    pairs: Vec<Pair>,
+    /// The pairs found from each row of cells (one row, without a grid).
+    rows: Vec<RowPairs>,
     /// The offset D without wrapping since the last rebuild.
     offset: f64,
     /// Peculiar displacement of each disk since the last rebuild.
@@ -66,7 +63,7 @@ impl NeighbourList {
         Self {
             skin,
             contact,
-            pairs: Vec::new(),
+            rows: Vec::new(),
             offset,
             dx: vec![0.0; n_disks],
             dy: vec![0.0; n_disks],
@@ -124,27 +121,25 @@ impl NeighbourList {
         self.stale
     }
 
-    /// Wrap disks and offset into the cell, now and then sort the disks into cell order
-    /// (permuting `ids` along), and find every pair within contact + skin.
+    /// Wrap disks and offset into the cell, sort the disks into cell order (permuting `ids`
+    /// along), and find every pair within contact + skin.
     pub fn rebuild(&mut self, state: &mut DiskState, ids: &mut Vec<u32>, le: &mut LeesEdwards) {
         le.offset = crate::boundary::wrap_coordinate(self.offset, le.box_length);
         self.offset = le.offset;
-        for k in 0..state.len() {
-            le.wrap(&mut state.x[k], &mut state.y[k], &mut state.u[k]);
-        }
+        wrap_all(state, le);
         let cutoff = self.contact + self.skin;
         let grid = self
             .grid
             .get_or_insert_with(|| CellGrid::new(le.box_length, cutoff, state.len()));
         if grid.usable() {
             grid.sort(&state.x, &state.y);
-            if self.rebuilds % SORT_EVERY == 0 {
-                permute(state, ids, grid.order(), &mut self.scratch);
-                grid.relabel_in_order();
-            }
-            grid.pairs_within(&state.x, &state.y, le, cutoff, &mut self.pairs);
+            permute(state, ids, grid.order(), &mut self.scratch);
+            grid.relabel_in_order();
+            grid.pairs_within(&state.x, &state.y, le, cutoff, &mut self.rows);
         } else {
-            pairs_within_brute_force(&state.x, &state.y, le, cutoff, &mut self.pairs);
+            self.rows.resize_with(1, RowPairs::default);
+            self.rows[0].direct.clear();
+            pairs_within_brute_force(&state.x, &state.y, le, cutoff, &mut self.rows[0].imaged);
         }
         self.dx.iter_mut().for_each(|d| *d = 0.0);
         self.dy.iter_mut().for_each(|d| *d = 0.0);
@@ -152,8 +147,6 @@ impl NeighbourList {
         self.max_run = 0.0;
         self.stale = false;
         self.rebuilds += 1;
-        let n_chunks = self.pairs.len().div_ceil(PAIR_CHUNK);
-        self.chunks.resize_with(n_chunks, Vec::new);
     }
 
     /// Find the listed pairs that overlap (and, when `APPROACHING`, approach). `dt` is the step
@@ -172,31 +165,24 @@ impl NeighbourList {
             dt,
         };
         let chunks = &mut self.chunks;
-        chunks.resize_with(self.pairs.len().div_ceil(PAIR_CHUNK), Vec::new);
+        chunks.resize_with(self.rows.len(), Vec::new);
         // Equal disks and disks of several sizes each get their own loop.
         let sized = !state.d.is_empty();
-        let check = |(pairs, out): (&[Pair], &mut Vec<Contact>)| {
+        let check = |(pairs, out): (&RowPairs, &mut Vec<Contact>)| {
             out.clear();
             if sized {
-                for p in pairs {
-                    geo.check::<APPROACHING, true>(p, state, out);
-                }
+                geo.check_row::<APPROACHING, true>(pairs, state, out);
             } else {
-                for p in pairs {
-                    geo.check::<APPROACHING, false>(p, state, out);
-                }
+                geo.check_row::<APPROACHING, false>(pairs, state, out);
             }
         };
-        if self.pairs.len() >= PARALLEL_MIN_PAIRS {
-            self.pairs
-                .par_chunks(PAIR_CHUNK)
+        if state.len() >= PARALLEL_MIN_DISKS {
+            self.rows
+                .par_iter()
                 .zip(chunks.par_iter_mut())
                 .for_each(check);
         } else {
-            self.pairs
-                .chunks(PAIR_CHUNK)
-                .zip(chunks.iter_mut())
-                .for_each(check);
+            self.rows.iter().zip(chunks.iter_mut()).for_each(check);
         }
     }
 
@@ -216,37 +202,64 @@ struct Geometry {
 }
 
 impl Geometry {
+    /// The contacts among one row's pairs: the direct ones, then those through an image.
     #[inline(always)]
-    fn check<const APPROACHING: bool, const SIZED: bool>(
+    fn check_row<const APPROACHING: bool, const SIZED: bool>(
         &self,
-        p: &Pair,
+        pairs: &RowPairs,
         s: &DiskState,
         out: &mut Vec<Contact>,
     ) {
-        let (i, j) = (p.i as usize, p.j as usize);
-        let (sx, sy) = (p.sx as f64, p.sy as f64);
-        let dx = s.x[i] - s.x[j] - sy * self.offset - sx * self.l;
-        let dy = s.y[i] - s.y[j] - sy * self.l;
+        for &[i, j] in &pairs.direct {
+            self.check::<APPROACHING, SIZED, false>(i, j, 0.0, 0.0, s, out);
+        }
+        for p in &pairs.imaged {
+            self.check::<APPROACHING, SIZED, true>(p.i, p.j, p.sx as f64, p.sy as f64, s, out);
+        }
+    }
+
+    /// One pair, through the image (sx, sy) of j when `IMAGED` (else r_ij = r_i - r_j).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn check<const APPROACHING: bool, const SIZED: bool, const IMAGED: bool>(
+        &self,
+        i: u32,
+        j: u32,
+        sx: f64,
+        sy: f64,
+        s: &DiskState,
+        out: &mut Vec<Contact>,
+    ) {
+        let (iu, ju) = (i as usize, j as usize);
+        let (mut dx, mut dy) = (s.x[iu] - s.x[ju], s.y[iu] - s.y[ju]);
+        if IMAGED {
+            dx = dx - sy * self.offset - sx * self.l;
+            dy -= sy * self.l;
+        }
         let r2 = dx * dx + dy * dy;
         let sigma = if SIZED {
-            0.5 * (s.d[i] + s.d[j])
+            0.5 * (s.d[iu] + s.d[ju])
         } else {
             self.contact
         };
         if r2 >= sigma * sigma {
             return;
         }
-        let du = -sy * self.image_velocity;
-        let gx = s.u[i] - s.u[j] + du;
-        let gy = s.v[i] - s.v[j];
+        let du = if IMAGED {
+            -sy * self.image_velocity
+        } else {
+            0.0
+        };
+        let gx = s.u[iu] - s.u[ju] + du;
+        let gy = s.v[iu] - s.v[ju];
         // Approaching: g . k > 0 with k = -r_ij / |r_ij|.
         if APPROACHING && gx * dx + gy * dy >= 0.0 {
             return;
         }
         let (px, py) = (dx - self.dt * gx, dy - self.dt * gy);
         out.push(Contact {
-            i: p.i,
-            j: p.j,
+            i,
+            j,
             dx,
             dy,
             du,
@@ -257,15 +270,39 @@ impl Geometry {
     }
 }
 
+/// Wrap every disk into the cell (positions in [0, L), velocities shifted through the boundary).
+fn wrap_all(state: &mut DiskState, le: &LeesEdwards) {
+    let wrap = |((x, y), u): ((&mut f64, &mut f64), &mut f64)| le.wrap(x, y, u);
+    let s = state;
+    if s.len() >= PARALLEL_MIN_DISKS {
+        s.x.par_iter_mut()
+            .zip(s.y.par_iter_mut())
+            .zip(s.u.par_iter_mut())
+            .for_each(wrap);
+    } else {
+        s.x.iter_mut()
+            .zip(s.y.iter_mut())
+            .zip(s.u.iter_mut())
+            .for_each(wrap);
+    }
+}
+
 /// Reorder the disks as `order` lists them, through scratch arrays that are swapped in (so
 /// nothing is allocated once the scratch has grown to the number of disks).
 fn permute(state: &mut DiskState, ids: &mut Vec<u32>, order: &[u32], scratch: &mut Scratch) {
+    let parallel = order.len() >= PARALLEL_MIN_DISKS;
     let mut gather = |v: &mut Vec<f64>| {
         if v.is_empty() {
             return;
         }
         scratch.f.clear();
-        scratch.f.extend(order.iter().map(|&k| v[k as usize]));
+        if parallel {
+            scratch
+                .f
+                .par_extend(order.par_iter().map(|&k| v[k as usize]));
+        } else {
+            scratch.f.extend(order.iter().map(|&k| v[k as usize]));
+        }
         std::mem::swap(v, &mut scratch.f);
     };
     for v in [

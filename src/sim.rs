@@ -657,8 +657,9 @@ fn second_largest(dx: &[f64], dy: &[f64]) -> f64 {
     b.sqrt()
 }
 
-/// Free flight of one chunk: see `Simulation::free_flight`. The maxima are taken by comparison
-/// (no branches) so that the loop stays tight.
+/// Free flight of one chunk: see `Simulation::free_flight`. The sums run in `LANES`
+/// interleaved lanes (disk k in lane k % LANES) added up at the end, and the maxima are taken
+/// by comparison, so the loop vectorises; the order of additions is fixed by the chunk alone.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn fly_chunk(
@@ -672,21 +673,34 @@ fn fly_chunk(
     gamma: f64,
     half_l: f64,
 ) -> FlightSums {
-    let mut acc = [0.0; 6];
-    for k in 0..x.len() {
+    const LANES: usize = 4;
+    let n = x.len();
+    assert!(y.len() == n && u.len() == n && v.len() == n && dx.len() == n && dy.len() == n);
+    let mut acc = [[0.0; LANES]; 5];
+    for k in 0..n {
+        let lane = k % LANES;
         let cx = u[k] - gamma * (y[k] + 0.5 * dt * v[k] - half_l);
         let cy = v[k];
-        acc[0] += cx * cx;
-        acc[1] += cx * cy;
-        acc[2] += cy * cy;
+        acc[0][lane] += cx * cx;
+        acc[1][lane] += cx * cy;
+        acc[2][lane] += cy * cy;
         let c2 = cx * cx + cy * cy;
-        acc[3] = if c2 > acc[3] { c2 } else { acc[3] };
+        acc[3][lane] = if c2 > acc[3][lane] { c2 } else { acc[3][lane] };
         x[k] += dt * u[k];
         y[k] += dt * v[k];
         dx[k] += dt * cx;
         dy[k] += dt * cy;
         let d2 = dx[k] * dx[k] + dy[k] * dy[k];
-        acc[4] = if d2 > acc[4] { d2 } else { acc[4] };
+        acc[4][lane] = if d2 > acc[4][lane] { d2 } else { acc[4][lane] };
     }
-    acc
+    let sum = |a: [f64; LANES]| (a[0] + a[1]) + (a[2] + a[3]);
+    let max = |a: [f64; LANES]| a[0].max(a[1]).max(a[2].max(a[3]));
+    [
+        sum(acc[0]),
+        sum(acc[1]),
+        sum(acc[2]),
+        max(acc[3]),
+        max(acc[4]),
+        0.0,
+    ]
 }
