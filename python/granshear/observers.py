@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from .bands import MODES, fourier_amplitudes
+
 __all__ = ["SnapshotsMeasure", "PairCorrelationMeasure", "VelocityDistributionMeasure",
            "CollisionsMeasure", "ProfileMeasure", "PairCorrelation", "VelocityDistribution",
            "Snapshots", "CollisionStatistics", "Profile"]
@@ -228,8 +230,14 @@ class Profile:
     (SPEC section 4: a large-scale mode raises the latter).
 
     ``y`` strip centres in d; ``u`` measured mean velocity and ``u_imposed`` = gamma (y - L/2),
-    both in gamma d; ``nu`` the strip's area fraction; ``kinetic_stress`` and
-    ``kinetic_stress_imposed`` (2, 2) in rho d^2 gamma^2."""
+    both in gamma d; ``v`` the measured mean y-velocity (gamma d); ``nu`` the strip's area
+    fraction; ``kinetic_stress`` and ``kinetic_stress_imposed`` (2, 2) in rho d^2 gamma^2. Their
+    difference is the ``mean_flow_stress``, the strips' mean-flow energy (a band's): with
+    du = u - u_imposed, ``(1/n) sum_j nu_j [[du du, du v], [v du, v v]]_j``.
+
+    ``velocity_noise`` and ``concentration_noise`` are the root-mean-square Fourier amplitudes
+    of strip means of independent disks, 2 sqrt(<C_x^2>/J)/gamma and 2 nu/sqrt(J) (see
+    :mod:`granshear.bands`): a mode amplitude well above them is structure, not noise."""
 
     y: np.ndarray
     u: np.ndarray
@@ -237,12 +245,32 @@ class Profile:
     nu: np.ndarray
     kinetic_stress: np.ndarray
     kinetic_stress_imposed: np.ndarray
+    v: np.ndarray
+    velocity_noise: float
+    concentration_noise: float
+
+    @property
+    def mean_flow_stress(self) -> np.ndarray:
+        """(2, 2) the strips' mean-flow stress, kinetic_stress_imposed - kinetic_stress."""
+        du = self.u - self.u_imposed
+        return _frozen([[np.mean(self.nu * du * du), np.mean(self.nu * du * self.v)],
+                        [np.mean(self.nu * self.v * du), np.mean(self.nu * self.v * self.v)]])
+
+    def u_modes(self, modes=MODES) -> np.ndarray:
+        """Amplitudes A_k of u - u_imposed (gamma d) at k = ``modes``."""
+        return fourier_amplitudes(self.u - self.u_imposed, modes)
+
+    def nu_modes(self, modes=MODES) -> np.ndarray:
+        """Amplitudes A_k of nu(y) at k = ``modes``."""
+        return fourier_amplitudes(self.nu, modes)
 
 
 @dataclass(frozen=True)
 class ProfileMeasure:
     """Strip sums of the peculiar velocity in the core (``strips`` strips across y; default one
-    strip per 2 d)."""
+    strip per 2 d). Besides the measured period's :class:`Profile`, the run keeps each period's
+    and the band amplitudes and kinetic stresses of each batch
+    (:class:`~granshear.bands.ProfileHistory`), and judges whether the flow drifts."""
 
     strips: int | None = None
     name: str = field(default="profile", init=False)
@@ -266,7 +294,12 @@ class ProfileMeasure:
         measured = tensor(cxx - mean_cx * cx, cxy - mean_cx * cy, cyy - mean_cy * cy)
         imposed = tensor(cxx, cxy, cyy)
         imposed_u = gamma * (y - L / 2)
+        disks = count.sum() / duration  # J: every disk is in one strip at every instant
+        c2 = (cxx - mean_cx * cx).sum() / count.sum() if count.sum() > 0 else 0.0
+        nu = count / duration * (math.pi / 4) / (L * L / n)
         return Profile(y=_frozen(y), u=_frozen((imposed_u + mean_cx) / gamma),
-                       u_imposed=_frozen(imposed_u / gamma),
-                       nu=_frozen(count / duration * (math.pi / 4) / (L * L / n)),
-                       kinetic_stress=_frozen(measured), kinetic_stress_imposed=imposed)
+                       u_imposed=_frozen(imposed_u / gamma), nu=_frozen(nu),
+                       kinetic_stress=_frozen(measured), kinetic_stress_imposed=imposed,
+                       v=_frozen(mean_cy / gamma),
+                       velocity_noise=2.0 * math.sqrt(max(c2, 0.0) / disks) / gamma,
+                       concentration_noise=2.0 * float(nu.mean()) / math.sqrt(disks))

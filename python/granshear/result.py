@@ -160,6 +160,20 @@ class Result:
         return self.measurements.get("profile")
 
     @property
+    def profile_history(self):
+        """Each period's profile, and per period and per batch the band amplitudes and both
+        kinetic stresses, with the drift test (``"profile"``; a
+        :class:`~granshear.bands.ProfileHistory`), or None."""
+        return self.measurements.get("profile_history")
+
+    @property
+    def drift(self):
+        """The drift test over the last periods (``"profile"``; a
+        :class:`~granshear.bands.Drift`), or None. A drifting run is not ``steady``."""
+        history = self.profile_history
+        return history.drift if history is not None else None
+
+    @property
     def collision_statistics(self):
         """Collision rate and impact speeds (``"collisions"``), or None."""
         return self.measurements.get("collisions")
@@ -235,6 +249,8 @@ class Result:
         if self.spectrum is not None:
             d.update({f"spectrum_{k}": v for k, v in self.spectrum.metrics.items()})
             d["spectrum_n_snapshots"] = self.spectrum.n_snapshots
+        if self.profile_history is not None:
+            d.update(self.profile_history.to_dict())
         return d
 
     def plot_snapshot(self, *, path=None, title=None):

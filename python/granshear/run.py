@@ -5,6 +5,12 @@ Each period is split into ``BATCHES`` batches of equal collision count; the stre
 are its ratio of sums, their errors the standard error of the batch means. Two successive
 periods that agree (within 5% or 3 combined standard errors, for T11, T22 and -T21 of the total)
 mark the steady state; the next period is the measured one.
+
+With the profile measured (``measure=(..., "profile")``) the strip sums are taken at every batch,
+and a run must also not drift (:mod:`granshear.bands`: no significant trend of the kinetic T11
+against the imposed profile or of a band amplitude over its last periods). A drift seen in the
+measured period sends the run on while periods are left; a run that ends drifting is not steady,
+and its ``steady_reason`` says what drifted.
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .bands import Drift, ProfileHistory, assess_drift
 from .checkpoint import read_checkpoint, write_checkpoint
 from .contact import Bidisperse, Rough, Smooth, UniformSizes
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError
@@ -121,7 +128,9 @@ def simulate(
     measure : sequence
         What to measure besides the stresses (always on): ``"spectrum"`` (or a
         :class:`~granshear.SpectrumMeasure` with its options) for the concentration spectrum
-        of the measured period. What is not asked for is not computed.
+        of the measured period; ``"profile"`` (or a :class:`~granshear.ProfileMeasure`) for the
+        strip profiles, band amplitudes and the drift test (``Result.profile_history``); and
+        the observers of :mod:`granshear.observers`. What is not asked for is not computed.
     checkpoint : path, optional
         Write the run's state here every ``checkpoint_every`` seconds of wall time, at the end
         of every period and on Ctrl-C; :func:`resume` finishes it, bit for bit as if it had
@@ -260,6 +269,11 @@ class _RunState:
     #: The last finished period's impact-speed histogram and strip sums from the core.
     impacts: list | None = None
     profile: list | None = None
+    #: The profile (``measure=(..., "profile")``): every finished period's strip sums, the open
+    #: period's, and a record per batch (band amplitudes, both kinetic stresses).
+    profile_periods: list = field(default_factory=list)
+    profile_open: list | None = None
+    profile_batches: list = field(default_factory=list)
 
 
 class _Run:
@@ -327,6 +341,8 @@ class _Run:
                 if time.perf_counter() - self.last_save >= self.every:
                     self.save()
             st.current.append(sim.take_batch())
+            if self.profile is not None:
+                self._profile_batch(st.current[-1])
             st.dt_history.extend(sim.take_dt_history().tolist())
             if bar is not None:
                 bar.update(1)
@@ -340,7 +356,9 @@ class _Run:
             if spec is not None:
                 st.spectrum = [spec[0].tolist(), spec[1], spec[2]]
             if self.profile is not None:
-                st.profile = sim.take_profile().tolist()
+                st.profile = st.profile_open
+                st.profile_periods.append(st.profile_open)
+                st.profile_open = None
             impacts = sim.take_impacts() if self.collisions is not None else None
             if impacts is not None:
                 st.impacts = [impacts[0], impacts[1], impacts[2], impacts[3].tolist(), impacts[4]]
@@ -349,13 +367,50 @@ class _Run:
             st.period_walls.append(time.perf_counter() - tp)
             tp = time.perf_counter()
             p = len(st.periods)
-            if st.steady_at is not None:
+            drifting = self.profile is not None and self._drift().drifting
+            if st.steady_at is not None and not drifting:
                 st.done = True  # this was the measured period
             else:
-                if self.scene.steady_possible and p >= 2 and _agree(*self._last_two()):
+                # A drift seen in the measured period sends the run on, if periods are left.
+                st.steady_at = None
+                if (self.scene.steady_possible and p >= 2 and not drifting
+                        and _agree(*self._last_two())):
                     st.steady_at = p
                 st.done = p == st.max_periods
             self.save()
+
+    def _profile_batch(self, batch: dict) -> None:
+        """Take the strip sums of the batch just finished: add them to the open period's and
+        keep the batch's band amplitudes and kinetic stresses."""
+        st, sc = self.state, self.scene
+        sums = self.sim.take_profile()
+        st.profile_open = (sums if st.profile_open is None
+                           else np.asarray(st.profile_open) + sums).tolist()
+        p = self.profile.from_core(sums, sc.L, sc.gamma, batch["duration"])
+        k, ki = p.kinetic_stress, p.kinetic_stress_imposed
+        st.profile_batches.append(dict(
+            period=len(st.periods) + 1, time=float(self.sim.time * sc.gamma),
+            u_modes=p.u_modes().tolist(), nu_modes=p.nu_modes().tolist(),
+            velocity_noise=p.velocity_noise, concentration_noise=p.concentration_noise,
+            kinetic=[k[0, 0], k[0, 1], k[1, 1]], kinetic_imposed=[ki[0, 0], ki[0, 1], ki[1, 1]]))
+
+    def _profile_periods(self) -> list:
+        st, sc = self.state, self.scene
+        return [self.profile.from_core(sums, sc.L, sc.gamma, sum(b["duration"] for b in batches))
+                for sums, batches in zip(st.profile_periods, st.periods, strict=False)]
+
+    def _drift(self) -> Drift:
+        """The drift test (granshear.bands) over the per-batch records of the last periods."""
+        st = self.state
+        recs = st.profile_batches
+        series = {"kinetic_T11_imposed": [r["kinetic_imposed"][0] for r in recs],
+                  "band_u": _nanmax_rows([r["u_modes"] for r in recs]),
+                  "band_nu": _nanmax_rows([r["nu_modes"] for r in recs])}
+        floors = {"band_u": float(np.mean([r["velocity_noise"] for r in recs])) if recs else 0.0,
+                  "band_nu": (float(np.mean([r["concentration_noise"] for r in recs]))
+                              if recs else 0.0)}
+        return assess_drift([r["period"] for r in recs], [r["time"] for r in recs], series,
+                            floors)
 
     def _sample(self) -> None:
         """Feed the zero-offset observers the present state (D = 0: plainly periodic)."""
@@ -372,6 +427,9 @@ class _Run:
         if self.profile is not None and st.profile is not None:
             out["profile"] = self.profile.from_core(
                 st.profile, sc.L, sc.gamma, sum(b["duration"] for b in st.periods[-1]))
+            if st.profile_periods:
+                out["profile_history"] = ProfileHistory.from_records(
+                    self._profile_periods(), st.profile_batches, self._drift())
         if self.collisions is not None and st.impacts is not None:
             out["collisions"] = self.collisions.from_core(st.periods[-1], st.impacts,
                                                           self.sim.n_disks, sc.gamma)
@@ -419,6 +477,12 @@ class _Run:
             steady, reason = False, f"no two successive periods agreed in {st.max_periods} periods"
         else:
             steady, reason = True, f"periods {st.steady_at - 1} and {st.steady_at} agree"
+        if self.profile is not None and st.profile_batches:
+            drift = self._drift()
+            if steady and drift.drifting:
+                steady, reason = False, drift.reason
+            elif steady:
+                reason = f"{reason}; {drift.reason}"
         if not steady:
             warnings.warn(f"{scene}: {reason}", NoSteadyStateWarning, stacklevel=3)
         batches = st.periods[-1]
@@ -486,3 +550,13 @@ def _period(index: int, batches: list[dict], scale: float, n: int, gamma: float,
         dt_mean=tot["duration"] / max(tot["steps"], 1),
         wall_time=wall,
     )
+
+
+def _nanmax_rows(rows: list) -> list[float]:
+    """The largest finite value of each row (NaN for a row with none)."""
+    out = []
+    for r in rows:
+        a = np.asarray(r, dtype=float)
+        a = a[np.isfinite(a)]
+        out.append(float(a.max()) if len(a) else math.nan)
+    return out

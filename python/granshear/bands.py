@@ -1,0 +1,296 @@
+"""Large-scale structure: shear bands in the strip profile, and drift of a run from period to
+period.
+
+Shear bands are layers parallel to the flow, so they show in the strip-averaged (in x) profiles
+of the mean velocity u(y) and of the concentration nu(y). Their strength is the amplitude of the
+first Fourier modes in y of u(y) - u_imposed(y) (in gamma d) and of nu(y):
+
+    A_k = (2/n) | sum_j x_j exp(-2 pi i k y_j / L) |,   y_j = (j + 1/2) L / n,  k = 1, 2, 3,
+
+so that x_j = A sin(2 pi k y_j / L + phi) has A_k = A (for 2k < n). Strip means of independent
+disks already have random Fourier amplitudes, of root-mean-square
+
+    velocity:       2 sqrt(<C_x^2> / J) / gamma     (C_x against the measured profile),
+    concentration:  2 nu / sqrt(J)                  (Poisson counts in the strips),
+
+whatever the number n of strips (the strip means scatter like 1/sqrt(J / n) and the n strips
+average that down by 1/sqrt(n)). These are the levels of *instantaneous* strip means; a time
+average lowers the random part further, so comparing a time-averaged amplitude with them is on
+the safe side. A run has a **band** when the largest amplitude of either profile exceeds
+``BAND_THRESHOLD`` times its random level.
+
+A run **drifts** when a quantity has a trend over its last periods: a straight line fitted to the
+per-batch values over the last ``DRIFT_PERIODS`` periods (the first period, the transient from the
+initial state, excepted) changes across the window by more than ``DRIFT_RTOL`` of the mean *and*
+``DRIFT_NSIGMA`` standard errors of that change (the rule of the steady-state test of two
+periods, applied to a trend), and, for a band amplitude, by more than its random level. The
+quantities are the kinetic T11 against the imposed profile (it takes in the mean-flow energy of a
+growing band) and the largest velocity and concentration band amplitudes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = ["MODES", "BAND_THRESHOLD", "DRIFT_PERIODS", "DRIFT_RTOL", "DRIFT_NSIGMA",
+           "fourier_amplitudes", "Trend", "trend", "Drift", "assess_drift", "ProfileHistory"]
+
+#: The Fourier modes k (in y, wavelength L/k) whose amplitudes are measured.
+MODES = (1, 2, 3)
+#: A band: the largest mode amplitude over this many times its random (independent-disk) level.
+BAND_THRESHOLD = 5.0
+#: Drift is judged over this many last periods (the first period excepted).
+DRIFT_PERIODS = 3
+#: A trend counts when its change across the window exceeds this fraction of the mean ...
+DRIFT_RTOL = 0.05
+#: ... and this many standard errors of the change.
+DRIFT_NSIGMA = 3.0
+
+
+def _frozen(a: Any, dtype: Any = np.float64) -> np.ndarray:
+    arr = np.array(a, dtype=dtype)
+    arr.flags.writeable = False
+    return arr
+
+
+def fourier_amplitudes(values: Any, modes: Any = MODES) -> np.ndarray:
+    """Amplitudes A_k of the Fourier modes ``modes`` of strip values ``values`` (n,) sampled at
+    the strip centres (j + 1/2) L / n: ``A sin(2 pi k y / L + phi)`` gives A_k = A. A mode with
+    2k >= n is not resolved by n strips: its amplitude is NaN."""
+    x = np.asarray(values, dtype=np.float64)
+    if x.ndim != 1 or len(x) == 0:
+        raise ValueError(f"values must be a non-empty 1-D array, got shape {x.shape}")
+    n = len(x)
+    k = np.asarray(modes, dtype=np.float64)
+    phase = np.exp(-2j * np.pi * np.outer(k, np.arange(n) + 0.5) / n)
+    amp = 2.0 * np.abs(phase @ x) / n
+    return np.where(2 * k < n, amp, np.nan)
+
+
+@dataclass(frozen=True)
+class Trend:
+    """A straight line fitted to a series: its ``change`` across the series' span, that change's
+    standard error ``err``, the ``threshold`` a change must pass, and whether it did."""
+
+    change: float
+    err: float
+    threshold: float
+    mean: float
+    drifting: bool
+
+    @property
+    def relative_change(self) -> float:
+        return self.change / abs(self.mean) if self.mean else math.nan
+
+
+def trend(t: Any, values: Any, *, rtol: float = DRIFT_RTOL, nsigma: float = DRIFT_NSIGMA,
+          floor: float = 0.0) -> Trend:
+    """Least-squares line through ``values`` against ``t``: drifting when its change across
+    the span of ``t`` exceeds ``rtol |mean|``, ``nsigma`` standard errors and ``floor``.
+    Fewer than three finite points never drift."""
+    t = np.asarray(t, dtype=np.float64)
+    v = np.asarray(values, dtype=np.float64)
+    ok = np.isfinite(t) & np.isfinite(v)
+    t, v = t[ok], v[ok]
+    mean = float(v.mean()) if len(v) else math.nan
+    if len(v) < 3 or np.ptp(t) == 0.0:
+        return Trend(change=math.nan, err=math.nan, threshold=math.nan, mean=mean,
+                     drifting=False)
+    tc = t - t.mean()
+    sxx = float(tc @ tc)
+    slope = float(tc @ (v - mean)) / sxx
+    resid = v - mean - slope * tc
+    se = math.sqrt(float(resid @ resid) / (len(v) - 2) / sxx)
+    span = float(np.ptp(t))
+    change, err = slope * span, se * span
+    threshold = max(rtol * abs(mean), nsigma * err, floor)
+    return Trend(change=change, err=err, threshold=threshold, mean=mean,
+                 drifting=bool(abs(change) > threshold))
+
+
+@dataclass(frozen=True)
+class Drift:
+    """The drift test over the last periods (see the module's docstring): ``drifting``, a
+    sentence saying why (or why not), the ``window`` of periods (first, last) and the trend of
+    each quantity by name (``kinetic_T11_imposed``, ``band_u``, ``band_nu``)."""
+
+    drifting: bool
+    reason: str
+    window: tuple[int, int] | None
+    trends: dict[str, Trend] = field(default_factory=dict)
+
+
+_LABELS = {"kinetic_T11_imposed": "kinetic T11 (against the imposed profile)",
+           "band_u": "the velocity band amplitude", "band_nu": "the concentration band amplitude"}
+
+
+def assess_drift(batch_period: Any, batch_time: Any, series: dict[str, Any],
+                 floors: dict[str, float] | None = None, *, periods: int = DRIFT_PERIODS,
+                 rtol: float = DRIFT_RTOL, nsigma: float = DRIFT_NSIGMA) -> Drift:
+    """The drift test of per-batch ``series`` (name -> (B,) values) over the last ``periods``
+    periods of ``batch_period`` (B,), the first period excepted, against ``batch_time`` (B,)."""
+    floors = floors or {}
+    bp = np.asarray(batch_period, dtype=int)
+    if len(bp) == 0 or bp.max() < 2:
+        return Drift(drifting=False, reason="too few periods to judge a drift", window=None)
+    last = int(bp.max())
+    first = max(2, last - periods + 1)
+    sel = bp >= first
+    t = np.asarray(batch_time, dtype=np.float64)[sel]
+    trends = {name: trend(t, np.asarray(v, dtype=np.float64)[sel], rtol=rtol, nsigma=nsigma,
+                          floor=floors.get(name, 0.0))
+              for name, v in series.items()}
+    bad = [name for name, tr in trends.items() if tr.drifting]
+    where = f"periods {first}-{last}" if first < last else f"period {last}"
+    if bad:
+        name = bad[0]
+        tr = trends[name]
+        reason = (f"drifting: {_LABELS.get(name, name)} "
+                  f"{'rose' if tr.change > 0 else 'fell'} by {tr.change:.3g} "
+                  f"({100 * tr.relative_change:+.1f}%) over {where}, beyond "
+                  f"{100 * rtol:g}% and {nsigma:g} standard errors ({nsigma * tr.err:.3g})")
+    else:
+        reason = f"no drift over {where}"
+    return Drift(drifting=bool(bad), reason=reason, window=(first, last), trends=trends)
+
+
+@dataclass(frozen=True)
+class ProfileHistory:
+    """The strip profile over time (``measure=(..., "profile")``): each period's
+    :class:`~granshear.observers.Profile` and, per period and per batch (a tenth of a period),
+    the band amplitudes and both kinetic stresses.
+
+    Per period (first axis: periods 1..P): ``u_modes``, ``nu_modes`` (P, K) the amplitudes A_k
+    of u - u_imposed (gamma d) and of nu at k = ``modes``; ``velocity_noise``,
+    ``concentration_noise`` (P,) their random levels; ``kinetic_stress`` (against each period's
+    measured profile) and ``kinetic_stress_imposed`` (P, 2, 2) in rho d^2 gamma^2, whose
+    difference is the mean-flow stress of the band.
+
+    Per batch (first axis: batches in order): ``batch_period`` (B,) the period of each batch,
+    ``batch_time`` (B,) the strain gamma t at its end, and ``batch_u_modes``,
+    ``batch_nu_modes``, ``batch_velocity_noise``, ``batch_concentration_noise``,
+    ``batch_kinetic_stress`` (against the batch's own measured profile) and
+    ``batch_kinetic_stress_imposed`` as above.
+
+    ``drift`` is the drift test over the last periods (:func:`assess_drift`).
+    """
+
+    modes: tuple[int, ...]
+    periods: tuple[Any, ...]
+    u_modes: np.ndarray
+    nu_modes: np.ndarray
+    velocity_noise: np.ndarray
+    concentration_noise: np.ndarray
+    kinetic_stress: np.ndarray
+    kinetic_stress_imposed: np.ndarray
+    batch_period: np.ndarray
+    batch_time: np.ndarray
+    batch_u_modes: np.ndarray
+    batch_nu_modes: np.ndarray
+    batch_velocity_noise: np.ndarray
+    batch_concentration_noise: np.ndarray
+    batch_kinetic_stress: np.ndarray
+    batch_kinetic_stress_imposed: np.ndarray
+    drift: Drift
+
+    @property
+    def band_u(self) -> np.ndarray:
+        """(P,) the largest velocity mode amplitude of each period, in gamma d."""
+        return _frozen(_nanmax(self.u_modes))
+
+    @property
+    def band_nu(self) -> np.ndarray:
+        """(P,) the largest concentration mode amplitude of each period."""
+        return _frozen(_nanmax(self.nu_modes))
+
+    @property
+    def band_ratio(self) -> np.ndarray:
+        """(P,) the larger of band_u / velocity_noise and band_nu / concentration_noise."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            r = np.fmax(self.band_u / self.velocity_noise,
+                        self.band_nu / self.concentration_noise)
+        return _frozen(r)
+
+    @property
+    def band(self) -> bool:
+        """Whether the last period has a band: band_ratio > BAND_THRESHOLD."""
+        return bool(self.band_ratio[-1] > BAND_THRESHOLD) if len(self.band_ratio) else False
+
+    @classmethod
+    def from_records(cls, periods: list, batches: list[dict], drift: Drift,
+                     modes: tuple[int, ...] = MODES) -> ProfileHistory:
+        """From each period's Profile and the per-batch records of the run protocol."""
+        k = len(modes)
+
+        def stack(profiles: Any, attr: str, shape: tuple[int, ...]) -> np.ndarray:
+            vals = [getattr(p, attr) if not isinstance(p, dict) else p[attr] for p in profiles]
+            return _frozen(np.array(vals, dtype=np.float64).reshape((len(vals),) + shape))
+
+        def tensors(rows: list, key: str) -> np.ndarray:
+            a = np.array([r[key] for r in rows], dtype=np.float64).reshape(-1, 3)
+            return _frozen(np.stack([a[:, [0, 1]], a[:, [1, 2]]], axis=1))
+
+        return cls(
+            modes=tuple(modes), periods=tuple(periods),
+            u_modes=_frozen(np.array([fourier_amplitudes(p.u - p.u_imposed, modes)
+                                      for p in periods]).reshape(-1, k)),
+            nu_modes=_frozen(np.array([fourier_amplitudes(p.nu, modes)
+                                       for p in periods]).reshape(-1, k)),
+            velocity_noise=stack(periods, "velocity_noise", ()),
+            concentration_noise=stack(periods, "concentration_noise", ()),
+            kinetic_stress=stack(periods, "kinetic_stress", (2, 2)),
+            kinetic_stress_imposed=stack(periods, "kinetic_stress_imposed", (2, 2)),
+            batch_period=_frozen([b["period"] for b in batches], dtype=np.int64),
+            batch_time=_frozen([b["time"] for b in batches]),
+            batch_u_modes=stack(batches, "u_modes", (k,)),
+            batch_nu_modes=stack(batches, "nu_modes", (k,)),
+            batch_velocity_noise=stack(batches, "velocity_noise", ()),
+            batch_concentration_noise=stack(batches, "concentration_noise", ()),
+            batch_kinetic_stress=tensors(batches, "kinetic"),
+            batch_kinetic_stress_imposed=tensors(batches, "kinetic_imposed"),
+            drift=drift,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """Flat columns for a sweep's row: the last period's band amplitudes and both kinetic
+        stresses, the drift test, and per-period series ``period<i>_...``."""
+        d: dict[str, Any] = {}
+        if not self.periods:
+            return d
+        last = self.periods[-1]
+        for name, i, j in (("T11", 0, 0), ("T22", 1, 1), ("T21", 1, 0)):
+            d[f"profile_kinetic_{name}"] = float(last.kinetic_stress[i, j])
+            d[f"profile_kinetic_{name}_imposed"] = float(last.kinetic_stress_imposed[i, j])
+            d[f"profile_mean_flow_{name}"] = float(last.mean_flow_stress[i, j])
+        for n, k in enumerate(self.modes):
+            d[f"band_u_A{k}"] = float(self.u_modes[-1, n])
+            d[f"band_nu_A{k}"] = float(self.nu_modes[-1, n])
+        d.update(band_u=float(self.band_u[-1]), band_nu=float(self.band_nu[-1]),
+                 band_u_noise=float(self.velocity_noise[-1]),
+                 band_nu_noise=float(self.concentration_noise[-1]),
+                 band_ratio=float(self.band_ratio[-1]), band=self.band,
+                 drifting=self.drift.drifting, drift_reason=self.drift.reason)
+        for name, tr in self.drift.trends.items():
+            d[f"drift_{name}_change"] = tr.change
+            d[f"drift_{name}_relative"] = tr.relative_change
+        for p in range(len(self.periods)):
+            d[f"period{p + 1}_kinetic_T11_imposed"] = float(self.kinetic_stress_imposed[p, 0, 0])
+            d[f"period{p + 1}_kinetic_T11"] = float(self.kinetic_stress[p, 0, 0])
+            d[f"period{p + 1}_band_u"] = float(self.band_u[p])
+            d[f"period{p + 1}_band_nu"] = float(self.band_nu[p])
+            d[f"period{p + 1}_band_ratio"] = float(self.band_ratio[p])
+        return d
+
+
+def _nanmax(a: np.ndarray) -> np.ndarray:
+    a = np.asarray(a, dtype=np.float64)
+    if a.size == 0:
+        return np.zeros(a.shape[:1])
+    out = np.full(a.shape[0], np.nan)
+    ok = np.isfinite(a).any(axis=1)
+    out[ok] = np.nanmax(a[ok], axis=1)
+    return out
