@@ -171,7 +171,8 @@ class ProfileHistory:
     difference is the mean-flow stress of the band.
 
     Per batch (first axis: batches in order): ``batch_period`` (B,) the period of each batch,
-    ``batch_time`` (B,) the strain gamma t at its end, and ``batch_u_modes``,
+    ``batch_time`` (B,) the strain gamma t at its end, ``batch_duration`` (B,) its length
+    (in 1/gamma, as ``Period.duration``), and ``batch_u_modes``,
     ``batch_nu_modes``, ``batch_velocity_noise``, ``batch_concentration_noise``,
     ``batch_kinetic_stress`` (against the batch's own measured profile) and
     ``batch_kinetic_stress_imposed`` as above.
@@ -189,6 +190,7 @@ class ProfileHistory:
     kinetic_stress_imposed: np.ndarray
     batch_period: np.ndarray
     batch_time: np.ndarray
+    batch_duration: np.ndarray
     batch_u_modes: np.ndarray
     batch_nu_modes: np.ndarray
     batch_velocity_noise: np.ndarray
@@ -246,6 +248,7 @@ class ProfileHistory:
             kinetic_stress_imposed=stack(periods, "kinetic_stress_imposed", (2, 2)),
             batch_period=_frozen([b["period"] for b in batches], dtype=np.int64),
             batch_time=_frozen([b["time"] for b in batches]),
+            batch_duration=_frozen([b["duration"] for b in batches]),
             batch_u_modes=stack(batches, "u_modes", (k,)),
             batch_nu_modes=stack(batches, "nu_modes", (k,)),
             batch_velocity_noise=stack(batches, "velocity_noise", ()),

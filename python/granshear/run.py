@@ -390,6 +390,7 @@ class _Run:
         k, ki = p.kinetic_stress, p.kinetic_stress_imposed
         st.profile_batches.append(dict(
             period=len(st.periods) + 1, time=float(self.sim.time * sc.gamma),
+            duration=batch["duration"],
             u_modes=p.u_modes().tolist(), nu_modes=p.nu_modes().tolist(),
             velocity_noise=p.velocity_noise, concentration_noise=p.concentration_noise,
             kinetic=[k[0, 0], k[0, 1], k[1, 1]], kinetic_imposed=[ki[0, 0], ki[0, 1], ki[1, 1]]))
