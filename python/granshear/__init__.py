@@ -9,6 +9,7 @@ The quick path is one call::
 
 from ._core import __version__
 from .accuracy import AccuracyCost, accuracy_cost
+from .bands import Drift, ProfileHistory, fourier_amplitudes
 from .contact import Bidisperse, Rough, Smooth, UniformSizes
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError, SimulationError
 from .measure import SpectrumMeasure
@@ -23,6 +24,7 @@ from .result import Period, Result, Stress
 from .run import resume, simulate
 from .scene import CLASSIC_L, Scene
 from .spectrum import Spectrum, power_spectrum
+from .study import SizeStudy, size_study
 from .sweep import sweep
 
 __all__ = [
@@ -31,7 +33,9 @@ __all__ = [
     "CLASSIC_L",
     "CheckpointError",
     "CollisionsMeasure",
+    "Drift",
     "PairCorrelationMeasure",
+    "ProfileHistory",
     "ProfileMeasure",
     "SnapshotsMeasure",
     "VelocityDistributionMeasure",
@@ -42,6 +46,7 @@ __all__ = [
     "Rough",
     "Scene",
     "SimulationError",
+    "SizeStudy",
     "Smooth",
     "Spectrum",
     "SpectrumMeasure",
@@ -49,8 +54,10 @@ __all__ = [
     "Stress",
     "__version__",
     "accuracy_cost",
+    "fourier_amplitudes",
     "power_spectrum",
     "resume",
     "simulate",
+    "size_study",
     "sweep",
 ]

@@ -7,7 +7,7 @@ import multiprocessing
 import numbers
 import os
 import sys
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
 
@@ -50,7 +50,7 @@ def run_point(task: dict[str, Any]) -> dict[str, Any]:
     ----------
     task : dict
         Keyword arguments of :func:`granshear.simulate` (``nu``, ``e``, ``L``, ``seed`` and
-        any others).
+        any others), and optionally ``keep_state = True`` to return the final state too.
 
     Returns
     -------
@@ -58,12 +58,19 @@ def run_point(task: dict[str, Any]) -> dict[str, Any]:
         ``Result.to_dict()`` with ``error = None``, or the point's ``nu_requested, e, L, seed``
         with ``error`` the exception's type and message. A run that reaches no steady state is
         not an error: its row has ``steady = False`` and the reason in ``steady_reason``.
+        With ``keep_state``, also ``final_positions`` and ``final_velocities``, (J, 2) arrays.
     """
+    task = dict(task)
+    keep = bool(task.pop("keep_state", False))
     try:
-        row = simulate(**task).to_dict()
+        result = simulate(**task)
+        row = result.to_dict()
     except Exception as err:  # a failed point is reported in its row
         return _failed(task, err)
     row["error"] = None
+    if keep:
+        row["final_positions"] = result.positions
+        row["final_velocities"] = result.velocities
     return row
 
 
@@ -89,6 +96,7 @@ def _dask(client: Any) -> tuple[Any, Any, bool]:
 
 def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
           client: Any = None, max_workers: int | None = None, progress: bool | None = None,
+          keep_state: bool | Callable[[float, float, float, int], bool] = False,
           **simulate_kwargs: Any):
     """Run :func:`granshear.simulate` over the grid nu x e x L x seeds.
 
@@ -107,6 +115,12 @@ def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
         Processes of the local pool (default: one per core). Not used with a Dask client.
     progress : bool, optional
         A tqdm bar of finished points; by default only when stderr is a terminal.
+    keep_state : bool or callable
+        Also return the final positions and velocities of every run (``True``) or of the runs
+        ``keep_state(nu, e, L, seed)`` picks (it is called here, not on the workers), in the
+        columns ``final_positions`` and ``final_velocities`` ((J, 2) arrays; None in the
+        other rows). Keep it to a few runs: the states travel back with the rows. Drop these
+        columns before writing a CSV.
     **simulate_kwargs
         Passed to every `simulate` call: scene fields (``tolerance``, ``gamma``,
         ``overlap_rule``, ...) and run options (``collisions_per_disk``, ``max_periods``).
@@ -140,6 +154,10 @@ def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
     common = {"threads": 1, **simulate_kwargs, "progress": False}
     tasks = [dict(common, nu=a, e=b, L=c, seed=s) for a, b, c, s in itertools.product(
         _values("nu", nu), _values("e", e), _values("L", L), _seeds(seeds))]
+    for t in tasks:
+        if keep_state is True or (callable(keep_state)
+                                  and keep_state(t["nu"], t["e"], t["L"], t["seed"])):
+            t["keep_state"] = True
     if progress is None:
         progress = sys.stderr.isatty()
     bar = None
@@ -155,8 +173,12 @@ def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
     finally:
         if bar is not None:
             bar.close()
-    df = pd.DataFrame(rows)
+    states = ("final_positions", "final_velocities")
+    df = pd.DataFrame([{k: v for k, v in r.items() if k not in states} for r in rows])
     df["error"] = pd.Series([r["error"] for r in rows], dtype=object)  # None, not NaN
+    if any("final_positions" in r for r in rows):
+        for col in states:
+            df[col] = pd.Series([r.get(col) for r in rows], dtype=object)
     first = [c for c in LEADING if c in df.columns]
     return df[first + [c for c in df.columns if c not in first]]
 
