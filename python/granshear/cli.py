@@ -1,4 +1,5 @@
-"""The ``granshear`` command: run one flow, reproduce the paper's Table I, or sweep a grid.
+"""The ``granshear`` command: run one flow, reproduce the paper's Table I, sweep a grid, or
+study the cell size.
 
 ``granshear --help`` lists the commands and ``granshear COMMAND --help`` explains each one.
 """
@@ -56,6 +57,19 @@ examples:
         8 runs in local processes, one row each, saved as CSV
   granshear sweep --nu 0.3 --e 0.2,0.5,0.8 --L 41.63 --scheduler tcp://scheduler-host:8786
         the same on a Dask cluster (pip install "granshear[dask]"; granshear on every worker)
+"""
+
+
+_STUDY_EXAMPLES = """\
+examples:
+  granshear study size --nu 0.1 0.3 --e 0.2 0.5 0.9 --L 20.82 41.63 83.27 --seeds 2 \\
+      --collisions-per-disk 500 --max-periods 3 --out study
+        18 cells x 2 seeds in local processes; study/report.md, CSV tables and figures
+  granshear study size --nu 0.1 --e 0.2 --L 20.82 41.63 83.27 166.53 333 666 1000 2000 \\
+      --seeds 4 --seeds-large 1 --large-from 300 --scheduler tcp://scheduler-host:8786
+        the whole ladder on a Dask cluster, one seed for the cells of 300 d and more
+  granshear study size --nu 0.1 --e 0.2 --L 2000 --seeds 1 --threads 2 --workers 1
+        one big run on both cores of this machine
 """
 
 
@@ -190,6 +204,52 @@ def build_parser() -> argparse.ArgumentParser:
     acc.add_argument("--out", type=Path, default=None, metavar="DIR",
                      help="write DIR/accuracy.csv and DIR/accuracy.png")
     acc.set_defaults(func=_cmd_accuracy)
+
+    study = sub.add_parser(
+        "study", formatter_class=fmt, help="studies over many runs: 'study size'",
+        description="Studies that run many flows and report on them as a whole.")
+    studies = study.add_subparsers(dest="study", metavar="STUDY", required=True)
+    size = studies.add_parser(
+        "size", formatter_class=fmt, epilog=_STUDY_EXAMPLES,
+        help="stresses, microstructure and shear bands over a ladder of cell sizes",
+        description="Run every nu, e and cell size L/d with several seeds (through the sweep:\n"
+                    "local processes or a Dask cluster), measuring the stresses, the\n"
+                    "concentration spectrum and the strip profile, and report the stresses\n"
+                    "(kinetic T11 against the imposed and the measured profile), lambda/d,\n"
+                    "<F^2>max and the band amplitude against L/d and per period, and the L/d at\n"
+                    "which uniform shear stops being steady (the criterion is in the report).\n"
+                    "Lists take spaces or commas: --L 20.82 41.63 or --L 20.82,41.63.")
+    size.add_argument("--nu", type=_floats, nargs="+", required=True, metavar="NU",
+                      help="area fractions")
+    size.add_argument("--e", type=_floats, nargs="+", required=True, metavar="E",
+                      help="coefficients of restitution")
+    size.add_argument("--L", type=_floats, nargs="+", default=None, dest="L", metavar="L",
+                      help="cell sides in d (default the ladder 20.82 41.63 83.27 166.53 333 "
+                           "666 1000 2000)")
+    size.add_argument("--seeds", type=_seeds, default=2, metavar="N|LIST",
+                      help="seeds of each size: n for 1..n, or a comma-separated list "
+                           "(default 2)")
+    size.add_argument("--seeds-large", type=_seeds, default=None, metavar="N|LIST",
+                      help="seeds of the large cells, L >= --large-from (default: --seeds)")
+    size.add_argument("--large-from", type=float, default=300.0, metavar="L",
+                      help="cells of this side and more are large (default 300 d)")
+    _add_run_options(size)
+    size.add_argument("--threads", type=int, default=1, metavar="N",
+                      help="threads per run (default 1; --threads 2 --workers 1 for one big "
+                           "run on two cores)")
+    size.add_argument("--workers", type=int, default=None, metavar="N",
+                      help="local processes (default: one per core)")
+    size.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                      help="run on the Dask cluster of this scheduler (tcp://host:8786)")
+    size.add_argument("--no-spectrum", action="store_true",
+                      help="do not measure the concentration spectrum (no lambda/d, F2max)")
+    size.add_argument("--no-snapshot", action="store_true",
+                      help="do not keep the final state of the largest cell")
+    size.add_argument("--out", type=Path, default=None, metavar="DIR",
+                      help="write DIR/report.md, runs.csv, table.csv, history.csv, onset.csv "
+                           "and the figures")
+    size.add_argument("--no-progress", action="store_true", help="no progress bar")
+    size.set_defaults(func=_cmd_study_size)
     return parser
 
 
@@ -289,6 +349,36 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
             cost.plot(path=args.out / "accuracy.png")
         except ImportError:
             print('granshear: no figure without matplotlib: pip install "granshear[plot]"')
+    return 0
+
+
+def _flat(lists: list[list[float]] | None) -> list[float] | None:
+    return None if lists is None else [x for part in lists for x in part]
+
+
+def _cmd_study_size(args: argparse.Namespace) -> int:
+    from .study import LADDER, size_study
+
+    study = size_study(
+        nu=_flat(args.nu), e=_flat(args.e), L=_flat(args.L) or list(LADDER), seeds=args.seeds,
+        seeds_large=args.seeds_large, large_from=args.large_from, client=args.scheduler,
+        max_workers=args.workers, threads=args.threads,
+        collisions_per_disk=args.collisions_per_disk, max_periods=args.max_periods,
+        spectrum=not args.no_spectrum, snapshot=not args.no_snapshot,
+        progress=False if args.no_progress else None)
+    print(study.report())
+    failed = int(study.runs["error"].notna().sum())
+    if failed:
+        print(f"granshear: note: {failed} of {len(study.runs)} runs failed (see the error "
+              f"column of runs.csv)", file=sys.stderr)
+    if args.out is not None:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            print('granshear: note: no figures without matplotlib: pip install '
+                  '"granshear[plot]"', file=sys.stderr)
+        written = study.save(args.out)
+        print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
 
