@@ -187,3 +187,18 @@ def test_cli_study_help_has_examples(capsys):
     for word in ("--seeds-large", "--large-from", "--scheduler", "--threads 2 --workers 1",
                  "examples:"):
         assert word in out
+
+
+def test_size_study_on_a_dask_cluster_brings_back_the_snapshot():
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        s = gs.size_study(nu=0.3, e=0.5, L=[10.41], seeds=1, client=cluster.scheduler_address,
+                          collisions_per_disk=20, max_periods=2, spectrum=False,
+                          progress=False)
+    assert s.runs["error"].isna().all() and len(s.runs) == 1
+    snap = s.snapshots[(0.3, 0.5, 10.41, 1)]
+    local = gs.simulate(nu=0.3, e=0.5, L=10.41, seed=1, threads=1, collisions_per_disk=20,
+                        max_periods=2, measure=("stress", "profile"), progress=False)
+    np.testing.assert_array_equal(snap["positions"], local.positions)
+    assert s.runs.loc[0, "band_ratio"] == local.to_dict()["band_ratio"]
