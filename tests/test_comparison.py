@@ -29,10 +29,14 @@ def test_dilute_run_compares_with_dilute_and_full_theory(dilute_run):
 
 
 def test_dense_run_uses_the_dense_limit():
-    r = gs.simulate(nu=0.6, e=0.9, L=20.82, seed=1, collisions_per_disk=200)
-    cmp = r.theory()
-    dense = [x for x in cmp.rows if x["theory"] == "dense"]
-    assert len(dense) == 3 and not any(x["theory"] == "dilute" for x in cmp.rows)
-    # At e = 0.9 the dense theory is within ~25% of the collisional stresses (HL91, Table I).
-    assert all(abs(x["rel_diff"]) < 0.3 for x in dense), cmp.table()
-    assert np.isfinite([x["predicted"] for x in cmp.rows]).all()
+    runs = [gs.simulate(nu=0.6, e=0.9, L=20.82, seed=s, collisions_per_disk=200)
+            for s in (1, 2, 3)]
+    cmps = [r.theory() for r in runs]
+    dense = [[x for x in c.rows if x["theory"] == "dense"] for c in cmps]
+    assert all(len(d) == 3 for d in dense)
+    assert not any(x["theory"] == "dilute" for c in cmps for x in c.rows)
+    # At e = 0.9 the dense theory is within ~25% of the collisional stresses (HL91, Table I:
+    # +23% for -T21); one 300-disk cell scatters by ~5%, so the mean over three seeds is taken.
+    mean_diff = np.mean([[x["rel_diff"] for x in d] for d in dense], axis=0)
+    assert (np.abs(mean_diff) < 0.3).all(), [c.table() for c in cmps]
+    assert np.isfinite([x["predicted"] for c in cmps for x in c.rows]).all()
