@@ -23,9 +23,14 @@ fn main() {
     let l = a.get(2).and_then(|s| s.parse().ok()).unwrap_or(166.53);
     let steps = a.get(3).and_then(|s| s.parse().ok()).unwrap_or(2000);
     let mut sim = Simulation::new(Params::new(nu, 0.5, l)).expect("valid scene");
-    sim.run_steps(steps).expect("finite state");
+    // As the Python binding runs: the whole loop on a worker of the pool
+    // (RAYON_NUM_THREADS threads).
+    let pool = rayon::ThreadPoolBuilder::new()
+        .build()
+        .expect("a thread pool");
+    pool.install(|| sim.run_steps(steps)).expect("finite state");
     let (t, c) = (std::time::Instant::now(), cpu_seconds());
-    sim.run_steps(steps).expect("finite state");
+    pool.install(|| sim.run_steps(steps)).expect("finite state");
     let (w, cpu) = (t.elapsed().as_secs_f64(), cpu_seconds() - c);
     let work = (steps * sim.state.len() as u64) as f64 / 1e6;
     println!(

@@ -109,6 +109,16 @@ impl CellGrid {
         self.start[0] = 0;
     }
 
+    /// Rows (and columns) of cells.
+    pub fn rows(&self) -> usize {
+        self.nx
+    }
+
+    /// The first slot of row `row` (0..=nx) once the disks are in cell order.
+    pub fn row_start(&self, row: usize) -> usize {
+        self.start[row * self.nx] as usize
+    }
+
     /// After the disks were permuted into cell order, cell c holds slots start[c]..start[c+1].
     pub fn relabel_in_order(&mut self) {
         for (k, o) in self.order.iter_mut().enumerate() {

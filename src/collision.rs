@@ -52,6 +52,77 @@ impl CollisionSums {
     }
 }
 
+/// What a contact law reads and changes: the velocities (and spins, for rough disks) of the run
+/// of disk slots that starts at `base`, and every disk's diameter. The impulse pass gives each
+/// block of cell rows the run of its own disks, so blocks that share no disk work side by side.
+#[derive(Debug)]
+pub struct Velocities<'a> {
+    pub base: usize,
+    pub u: &'a mut [f64],
+    pub v: &'a mut [f64],
+    /// Empty unless the disks spin.
+    pub w: &'a mut [f64],
+    /// Diameters of all disks (empty: all 1).
+    pub d: &'a [f64],
+}
+
+impl<'a> Velocities<'a> {
+    /// All disks of a state.
+    pub fn of(s: &'a mut DiskState) -> Self {
+        Self {
+            base: 0,
+            u: &mut s.u,
+            v: &mut s.v,
+            w: &mut s.w,
+            d: &s.d,
+        }
+    }
+
+    /// The slots before `at` (relative to `base`) and those from `at` on.
+    pub fn split_at(self, at: usize) -> (Velocities<'a>, Velocities<'a>) {
+        let (u0, u1) = self.u.split_at_mut(at);
+        let (v0, v1) = self.v.split_at_mut(at);
+        let (w0, w1) = if self.w.is_empty() {
+            (Default::default(), Default::default())
+        } else {
+            self.w.split_at_mut(at)
+        };
+        let (base, d) = (self.base, self.d);
+        (
+            Velocities {
+                base,
+                u: u0,
+                v: v0,
+                w: w0,
+                d,
+            },
+            Velocities {
+                base: base + at,
+                u: u1,
+                v: v1,
+                w: w1,
+                d,
+            },
+        )
+    }
+
+    /// Mass of disk `k` (a disk number, not relative to `base`): d_k^2, 1 for equal disks.
+    #[inline]
+    pub fn mass(&self, k: usize) -> f64 {
+        if self.d.is_empty() {
+            1.0
+        } else {
+            self.d[k] * self.d[k]
+        }
+    }
+
+    /// The slots of a contact's disks in this run.
+    #[inline]
+    pub fn slots(&self, c: &Contact) -> (usize, usize) {
+        (c.i as usize - self.base, c.j as usize - self.base)
+    }
+}
+
 /// A collision rule for a pair found in contact.
 pub trait ContactLaw: Send + Sync {
     /// Impulsive laws act on approaching pairs only; force laws on every overlapping pair.
@@ -61,7 +132,7 @@ pub trait ContactLaw: Send + Sync {
 
     /// Apply the impulse to the pair (impulsive laws: if it still approaches with the present
     /// velocities) and add its contribution to `sums`; `dt` is the step just taken.
-    fn collide(&self, c: &Contact, dt: f64, s: &mut DiskState, sums: &mut CollisionSums);
+    fn collide(&self, c: &Contact, dt: f64, s: &mut Velocities, sums: &mut CollisionSums);
 }
 
 /// |r_ij| and the unit vector k from i to j (r_ij = r_i - r_j = -|r_ij| k) of a contact.
@@ -84,8 +155,8 @@ pub struct Smooth {
 
 impl ContactLaw for Smooth {
     #[inline]
-    fn collide(&self, c: &Contact, _dt: f64, s: &mut DiskState, sums: &mut CollisionSums) {
-        let (i, j) = (c.i as usize, c.j as usize);
+    fn collide(&self, c: &Contact, _dt: f64, s: &mut Velocities, sums: &mut CollisionSums) {
+        let (i, j) = s.slots(c);
         let (_, kx, ky) = normal(c);
         let gx = s.u[i] - s.u[j] + c.du;
         let gy = s.v[i] - s.v[j];
@@ -95,7 +166,7 @@ impl ContactLaw for Smooth {
         }
         // P on i = -mu_ij (1 + e)(g . k) k with the reduced mass mu_ij = m_i m_j / (m_i + m_j)
         // (1/2 for equal disks of mass 1; masses d^2 otherwise).
-        let (mi, mj) = (s.mass(i), s.mass(j));
+        let (mi, mj) = (s.mass(c.i as usize), s.mass(c.j as usize));
         let p = mi * mj / (mi + mj) * (1.0 + self.restitution) * gk;
         s.u[i] -= p / mi * kx;
         s.v[i] -= p / mi * ky;
@@ -169,8 +240,8 @@ impl ContactLaw for SpringDashpot {
     const IMPULSIVE: bool = false;
 
     #[inline]
-    fn collide(&self, c: &Contact, dt: f64, s: &mut DiskState, sums: &mut CollisionSums) {
-        let (i, j) = (c.i as usize, c.j as usize);
+    fn collide(&self, c: &Contact, dt: f64, s: &mut Velocities, sums: &mut CollisionSums) {
+        let (i, j) = s.slots(c);
         let r = (c.dx * c.dx + c.dy * c.dy).sqrt();
         if r == 0.0 {
             return;
@@ -256,8 +327,8 @@ impl ContactLaw for Rough {
     const SPINS: bool = true;
 
     #[inline]
-    fn collide(&self, c: &Contact, _dt: f64, s: &mut DiskState, sums: &mut CollisionSums) {
-        let (i, j) = (c.i as usize, c.j as usize);
+    fn collide(&self, c: &Contact, _dt: f64, s: &mut Velocities, sums: &mut CollisionSums) {
+        let (i, j) = s.slots(c);
         let (r, kx, ky) = normal(c);
         let (tx, ty) = (-ky, kx);
         let gx = s.u[i] - s.u[j] + c.du;
@@ -334,7 +405,7 @@ mod tests {
             let (gx, gy) = (a - c, b - d);
             let gk = gx * kx + gy * ky;
             let mut sums = CollisionSums::default();
-            Smooth { restitution: e }.collide(&con, 0.0, &mut s, &mut sums);
+            Smooth { restitution: e }.collide(&con, 0.0, &mut Velocities::of(&mut s), &mut sums);
             if gk > 0.0 {
                 // Exact outcome: c_i' = c_i - (1+e)/2 (g.k) k, c_j' = c_j + (1+e)/2 (g.k) k.
                 let p = 0.5 * (1.0 + e) * gk;

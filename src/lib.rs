@@ -13,6 +13,7 @@ pub mod init;
 pub mod measure;
 pub mod neighbours;
 pub mod params;
+pub mod resolve;
 pub mod sim;
 pub mod spectrum;
 pub mod state;

@@ -58,6 +58,16 @@ impl LogHistogram {
         }
     }
 
+    /// Add the counts of another histogram of the same bins.
+    pub fn merge(&mut self, o: &LogHistogram) {
+        debug_assert!(self.lo == o.lo && self.counts.len() == o.counts.len());
+        self.under += o.under;
+        self.over += o.over;
+        for (c, a) in self.counts.iter_mut().zip(&o.counts) {
+            *c += a;
+        }
+    }
+
     #[inline]
     pub fn add(&mut self, value: f64) {
         if value.is_nan() || value < self.lo {

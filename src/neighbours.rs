@@ -37,14 +37,16 @@ pub struct NeighbourList {
     contact: f64,
     /// The pairs found from each row of cells (one row, without a grid).
     rows: Vec<RowPairs>,
+    /// The first disk slot of each row of cells, and the number of disks (disks are in cell
+    /// order from the rebuild on).
+    row_starts: Vec<u32>,
     /// The offset D without wrapping since the last rebuild.
     offset: f64,
-    /// Peculiar displacement of each disk since the last rebuild.
-    pub(crate) dx: Vec<f64>,
-    pub(crate) dy: Vec<f64>,
-    /// Time since the last rebuild, and the largest |displacement| seen since then.
+    n_disks: usize,
+    /// Time since the last rebuild, and a bound on how far any disk has moved against the
+    /// imposed profile since then: the time integral of the fastest peculiar speed.
     age: f64,
-    max_run: f64,
+    reach: f64,
     /// True when the list must be rebuilt before the next detection.
     stale: bool,
     rebuilds: u64,
@@ -64,11 +66,11 @@ impl NeighbourList {
             skin,
             contact,
             rows: Vec::new(),
+            row_starts: Vec::new(),
             offset,
-            dx: vec![0.0; n_disks],
-            dy: vec![0.0; n_disks],
+            n_disks,
             age: 0.0,
-            max_run: 0.0,
+            reach: 0.0,
             stale: true,
             rebuilds: 0,
             grid: None,
@@ -101,16 +103,21 @@ impl NeighbourList {
         self.age += dt;
     }
 
-    /// Take in the two largest |peculiar displacement| after a flight; the list goes stale
-    /// when some pair could have closed the skin: for pairs i, j,
-    /// |r_ij(t) - r_ij(0)| <= |D_i| + |D_j| + gamma t (cutoff bound on |dy|), with
-    /// |dy| <= 1 + 4 max|D| over the time since the rebuild.
-    pub fn note_displacements(&mut self, largest: f64, second: f64, shear_rate: f64) {
-        self.max_run = self.max_run.max(largest);
-        let drift = shear_rate * self.age * (self.contact + 4.0 * self.max_run);
-        if largest + second + drift >= self.skin * (1.0 - 1e-9) {
+    /// Take in a flight of `dt` whose fastest peculiar speed was `max_speed`. The list goes
+    /// stale when some pair could have closed the skin: every disk has moved at most `reach`
+    /// against the imposed profile, so for pairs i, j |r_ij(t) - r_ij(0)| <= 2 reach + gamma t
+    /// |dy|, with |dy| <= 1 + 4 reach for a pair that touches at some time since the rebuild.
+    pub fn note_flight(&mut self, max_speed: f64, dt: f64, shear_rate: f64) {
+        self.reach += max_speed * dt;
+        let drift = shear_rate * self.age * (self.contact + 4.0 * self.reach);
+        if 2.0 * self.reach + drift >= self.skin * (1.0 - 1e-9) {
             self.stale = true;
         }
+    }
+
+    /// Number of disks the list is for.
+    pub fn n_disks(&self) -> usize {
+        self.n_disks
     }
 
     pub fn skin(&self) -> f64 {
@@ -136,15 +143,18 @@ impl NeighbourList {
             permute(state, ids, grid.order(), &mut self.scratch);
             grid.relabel_in_order();
             grid.pairs_within(&state.x, &state.y, le, cutoff, &mut self.rows);
+            self.row_starts.clear();
+            self.row_starts
+                .extend((0..=grid.rows()).map(|r| grid.row_start(r) as u32));
         } else {
+            self.row_starts.clear();
+            self.row_starts.extend([0, state.len() as u32]);
             self.rows.resize_with(1, RowPairs::default);
             self.rows[0].direct.clear();
             pairs_within_brute_force(&state.x, &state.y, le, cutoff, &mut self.rows[0].imaged);
         }
-        self.dx.iter_mut().for_each(|d| *d = 0.0);
-        self.dy.iter_mut().for_each(|d| *d = 0.0);
         self.age = 0.0;
-        self.max_run = 0.0;
+        self.reach = 0.0;
         self.stale = false;
         self.rebuilds += 1;
     }
@@ -189,6 +199,18 @@ impl NeighbourList {
     /// The contacts of the last detection, in their fixed order.
     pub fn contacts(&self) -> impl Iterator<Item = &Contact> {
         self.chunks.iter().flatten()
+    }
+
+    /// The contacts of the last detection by the row of cells of their first disk (one row
+    /// without a grid). A contact of row r has both disks in rows r and r + 1 (the top row's
+    /// reach row 0), as the disks stood at the last rebuild.
+    pub fn contact_rows(&self) -> &[Vec<Contact>] {
+        &self.chunks
+    }
+
+    /// The first slot of row `row` of cells (0..=rows); the disks are in cell order.
+    pub fn row_start(&self, row: usize) -> usize {
+        self.row_starts[row] as usize
     }
 }
 
@@ -382,20 +404,17 @@ mod tests {
             let mut nl = NeighbourList::new(n, 1.0, 0.5, 0.0);
             let dt = 0.01;
             for step in 0..400 {
-                // Free flight without wrapping, displacements tracked as the stepper does.
+                // Free flight without wrapping, as the stepper flies.
+                let mut fastest = 0.0f64;
                 for k in 0..n {
                     let c = s.u[k] - le.stream_velocity(s.y[k] + 0.5 * dt * s.v[k]);
-                    nl.dx[k] += dt * c;
-                    nl.dy[k] += dt * s.v[k];
+                    fastest = fastest.max(c.hypot(s.v[k]));
                     s.x[k] += dt * s.u[k];
                     s.y[k] += dt * s.v[k];
                 }
                 le.advance(dt);
                 nl.advance(&le, dt, false);
-                let d: Vec<f64> = (0..n).map(|k| nl.dx[k].hypot(nl.dy[k])).collect();
-                let mut sorted = d.clone();
-                sorted.sort_by(|a, b| b.partial_cmp(a).unwrap());
-                nl.note_displacements(sorted[0], sorted[1], le.shear_rate);
+                nl.note_flight(fastest, dt, le.shear_rate);
                 if nl.is_stale() {
                     nl.rebuild(&mut s, &mut ids, &mut le);
                 }

@@ -2,7 +2,7 @@
 //! `step` runs the stages in order.
 
 use crate::boundary::LeesEdwards;
-use crate::collision::{CollisionSums, ContactLaw, Rough, Smooth, SpringDashpot};
+use crate::collision::{ContactLaw, Rough, Smooth, SpringDashpot};
 use crate::controller::DtController;
 use crate::error::{Error, Result};
 use crate::init::initial_state;
@@ -22,16 +22,13 @@ const PARALLEL_MIN_DISKS: usize = 8192;
 /// Verlet skin of the neighbour list, in d.
 pub const SKIN: f64 = 0.6;
 
-/// Per-chunk sums of the free flight: sum C_x^2, C_x C_y, C_y^2, the largest |C|^2 and the
-/// largest |peculiar displacement|^2 since the last rebuild (slot 5 unused).
-type FlightSums = [f64; 6];
-/// One chunk of the free-flight pass: ((x, y), (u, v)), ((Dx, Dy), partial sums).
+/// Per-chunk sums of the free flight: sum C_x^2, C_x C_y, C_y^2 and the largest |C|^2, with C
+/// the peculiar velocity at mid-flight.
+type FlightSums = [f64; 4];
+/// One chunk of the free-flight pass: ((x, y), (u, v)), partial sums.
 type FlightChunk<'a> = (
-    (
-        (&'a mut [f64], &'a mut [f64]),
-        (&'a mut [f64], &'a mut [f64]),
-    ),
-    ((&'a mut [f64], &'a mut [f64]), &'a mut FlightSums),
+    ((&'a mut [f64], &'a mut [f64]), (&'a [f64], &'a [f64])),
+    &'a mut FlightSums,
 );
 
 /// Everything a run needs to go on bit for bit: the state, the clock, the controller and the
@@ -197,7 +194,7 @@ impl<L: ContactLaw> Simulation<L> {
         Ok(Self {
             ids: (0..n as u32).collect(),
             neighbours: NeighbourList::new(n, params.sizes.max_diameter(), SKIN, offset),
-            partials: vec![[0.0; 6]; n.div_ceil(CHUNK)],
+            partials: vec![[0.0; 4]; n.div_ceil(CHUNK)],
             controller: DtController::new(&params, n),
             params,
             law,
@@ -240,7 +237,7 @@ impl<L: ContactLaw> Simulation<L> {
     pub fn from_checkpoint(cp: Checkpoint<L>) -> Result<Self> {
         let law = cp.law;
         let n = cp.state.len();
-        let fits = cp.ids.len() == n && cp.neighbours.dx.len() == n && cp.neighbours.dy.len() == n;
+        let fits = cp.ids.len() == n && cp.neighbours.n_disks() == n;
         let mut sorted = cp.ids.clone();
         sorted.sort_unstable();
         if !fits || sorted.iter().enumerate().any(|(k, &id)| id as usize != k) {
@@ -468,15 +465,7 @@ impl<L: ContactLaw> Simulation<L> {
         }
 
         let shear = self.params.shear_rate;
-        let largest = flight[4].sqrt();
-        // The second largest displacement is needed only when the largest alone could close
-        // the skin: one more pass then, rarely.
-        let second = if 2.0 * largest >= self.neighbours.skin() {
-            second_largest(&self.neighbours.dx, &self.neighbours.dy)
-        } else {
-            largest
-        };
-        self.neighbours.note_displacements(largest, second, shear);
+        self.neighbours.note_flight(flight[3].sqrt(), dt, shear);
         if self.neighbours.is_stale() {
             self.neighbours
                 .rebuild(&mut self.state, &mut self.ids, &mut self.cell);
@@ -487,13 +476,18 @@ impl<L: ContactLaw> Simulation<L> {
         } else {
             (self.neighbours).find_contacts::<false>(&self.state, &self.cell, dt);
         }
-        let mut sums = CollisionSums::default();
-        for c in self.neighbours.contacts() {
-            if let Some(h) = self.impacts.as_mut() {
-                h.add(approach_speed(c, &self.state));
-            }
-            self.law.collide(c, dt, &mut self.state, &mut sums);
+        let pass = crate::resolve::resolve(
+            &self.law,
+            &self.neighbours,
+            &mut self.state,
+            &self.cell,
+            dt,
+            self.impacts.is_some(),
+        );
+        if let (Some(h), Some(seen)) = (self.impacts.as_mut(), &pass.impacts) {
+            h.merge(seen);
         }
+        let sums = pass.sums;
 
         self.time += dt;
         self.steps += 1;
@@ -515,13 +509,7 @@ impl<L: ContactLaw> Simulation<L> {
             }
         }
         // The fastest disk after the collisions: the flight's, or one that just collided.
-        let mut speed2 = flight[3];
-        for c in self.neighbours.contacts() {
-            for k in [c.i as usize, c.j as usize] {
-                let cx = self.state.u[k] - self.cell.stream_velocity(self.state.y[k]);
-                speed2 = speed2.max(cx * cx + self.state.v[k] * self.state.v[k]);
-            }
-        }
+        let speed2 = flight[3].max(pass.speed2);
         self.controller
             .after_step(&sums, speed2.sqrt(), shear, self.time);
         if lands {
@@ -533,47 +521,35 @@ impl<L: ContactLaw> Simulation<L> {
         Ok(())
     }
 
-    /// Move every disk by dt (not wrapped: the neighbour list wraps at its rebuilds), add to
-    /// its peculiar displacement, and return the sums of its peculiar velocity at mid-flight;
-    /// a non-finite state is an error naming the disk.
+    /// Move every disk by dt (not wrapped: the neighbour list wraps at its rebuilds) and return
+    /// the sums of its peculiar velocity at mid-flight; a non-finite state is an error naming
+    /// the disk.
     fn free_flight(&mut self, dt: f64) -> Result<FlightSums> {
         let le = &self.cell;
         let s = &mut self.state;
-        let nl = &mut self.neighbours;
         let (gamma, half_l) = (le.shear_rate, 0.5 * le.box_length);
-        let fly = |(((x, y), (u, v)), ((dx, dy), part)): FlightChunk<'_>| {
-            *part = fly_chunk(x, y, u, v, dx, dy, dt, gamma, half_l);
+        let fly = |(((x, y), (u, v)), part): FlightChunk<'_>| {
+            *part = fly_chunk(x, y, u, v, dt, gamma, half_l);
         };
         if s.len() >= PARALLEL_MIN_DISKS {
             s.x.par_chunks_mut(CHUNK)
                 .zip(s.y.par_chunks_mut(CHUNK))
-                .zip(s.u.par_chunks_mut(CHUNK).zip(s.v.par_chunks_mut(CHUNK)))
-                .zip(
-                    nl.dx
-                        .par_chunks_mut(CHUNK)
-                        .zip(nl.dy.par_chunks_mut(CHUNK))
-                        .zip(self.partials.par_iter_mut()),
-                )
+                .zip(s.u.par_chunks(CHUNK).zip(s.v.par_chunks(CHUNK)))
+                .zip(self.partials.par_iter_mut())
                 .for_each(fly);
         } else {
             s.x.chunks_mut(CHUNK)
                 .zip(s.y.chunks_mut(CHUNK))
-                .zip(s.u.chunks_mut(CHUNK).zip(s.v.chunks_mut(CHUNK)))
-                .zip(
-                    nl.dx
-                        .chunks_mut(CHUNK)
-                        .zip(nl.dy.chunks_mut(CHUNK))
-                        .zip(self.partials.iter_mut()),
-                )
+                .zip(s.u.chunks(CHUNK).zip(s.v.chunks(CHUNK)))
+                .zip(self.partials.iter_mut())
                 .for_each(fly);
         }
-        let mut total = [0.0; 6];
+        let mut total = [0.0; 4];
         for p in &self.partials {
             total[0] += p[0];
             total[1] += p[1];
             total[2] += p[2];
             total[3] = total[3].max(p[3]);
-            total[4] = total[4].max(p[4]);
         }
         if !(total[0] + total[2]).is_finite() {
             let disk = (0..s.len())
@@ -618,16 +594,6 @@ fn weighted_kinetic(s: &DiskState, le: &LeesEdwards, dt: f64) -> [f64; 3] {
     acc
 }
 
-/// g . k of a detected contact with the present velocities (positive: approaching).
-#[inline]
-fn approach_speed(c: &crate::neighbours::Contact, s: &DiskState) -> f64 {
-    let (i, j) = (c.i as usize, c.j as usize);
-    let r = (c.dx * c.dx + c.dy * c.dy).sqrt();
-    let gx = s.u[i] - s.u[j] + c.du;
-    let gy = s.v[i] - s.v[j];
-    -(gx * c.dx + gy * c.dy) / r
-}
-
 /// Sums over disks of w, w^2, C_x w, C_y w (rough disks), after the step's collisions.
 fn spin_sums(s: &DiskState, le: &LeesEdwards) -> [f64; 4] {
     let mut acc = [0.0; 4];
@@ -642,41 +608,23 @@ fn spin_sums(s: &DiskState, le: &LeesEdwards) -> [f64; 4] {
     acc
 }
 
-/// The second largest |(dx, dy)| over all disks.
-fn second_largest(dx: &[f64], dy: &[f64]) -> f64 {
-    let (mut a, mut b) = (0.0f64, 0.0f64);
-    for (x, y) in dx.iter().zip(dy) {
-        let d2 = x * x + y * y;
-        if d2 > a {
-            b = a;
-            a = d2;
-        } else if d2 > b {
-            b = d2;
-        }
-    }
-    b.sqrt()
-}
-
 /// Free flight of one chunk: see `Simulation::free_flight`. The sums run in `LANES`
-/// interleaved lanes (disk k in lane k % LANES) added up at the end, and the maxima are taken
+/// interleaved lanes (disk k in lane k % LANES) added up at the end, and the maximum is taken
 /// by comparison, so the loop vectorises; the order of additions is fixed by the chunk alone.
-#[allow(clippy::too_many_arguments)]
 #[inline]
 fn fly_chunk(
     x: &mut [f64],
     y: &mut [f64],
     u: &[f64],
     v: &[f64],
-    dx: &mut [f64],
-    dy: &mut [f64],
     dt: f64,
     gamma: f64,
     half_l: f64,
 ) -> FlightSums {
     const LANES: usize = 4;
     let n = x.len();
-    assert!(y.len() == n && u.len() == n && v.len() == n && dx.len() == n && dy.len() == n);
-    let mut acc = [[0.0; LANES]; 5];
+    assert!(y.len() == n && u.len() == n && v.len() == n);
+    let mut acc = [[0.0; LANES]; 4];
     for k in 0..n {
         let lane = k % LANES;
         let cx = u[k] - gamma * (y[k] + 0.5 * dt * v[k] - half_l);
@@ -688,19 +636,8 @@ fn fly_chunk(
         acc[3][lane] = if c2 > acc[3][lane] { c2 } else { acc[3][lane] };
         x[k] += dt * u[k];
         y[k] += dt * v[k];
-        dx[k] += dt * cx;
-        dy[k] += dt * cy;
-        let d2 = dx[k] * dx[k] + dy[k] * dy[k];
-        acc[4][lane] = if d2 > acc[4][lane] { d2 } else { acc[4][lane] };
     }
     let sum = |a: [f64; LANES]| (a[0] + a[1]) + (a[2] + a[3]);
     let max = |a: [f64; LANES]| a[0].max(a[1]).max(a[2].max(a[3]));
-    [
-        sum(acc[0]),
-        sum(acc[1]),
-        sum(acc[2]),
-        max(acc[3]),
-        max(acc[4]),
-        0.0,
-    ]
+    [sum(acc[0]), sum(acc[1]), sum(acc[2]), max(acc[3])]
 }

@@ -1,27 +1,56 @@
 //! The determinism contract: the same scene and seed give bitwise-identical states for any
 //! rayon pool size (large enough to take the parallel paths).
 
+use granshear::collision::ContactLaw;
 use granshear::{Params, Simulation};
 
-fn run(threads: usize, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, u64) {
+type Outcome = (
+    Vec<f64>,
+    Vec<f64>,
+    Vec<f64>,
+    Vec<f64>,
+    Vec<f64>,
+    u64,
+    Option<Vec<u64>>,
+);
+
+fn run<L: ContactLaw>(threads: usize, mut sim: Simulation<L>, steps: u64) -> Outcome {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
+    sim.measure_impacts();
+    pool.install(|| sim.run_steps(steps)).unwrap();
+    let impacts = sim.take_impacts().map(|h| h.counts);
+    let s = sim.state.clone();
+    (s.x, s.y, s.u, s.v, s.w, sim.total_collisions(), impacts)
+}
+
+fn scene(seed: u64) -> Params {
     let mut p = Params::new(0.3, 0.5, 180.0);
     p.seed = seed;
-    let mut sim = Simulation::new(p).unwrap();
-    pool.install(|| sim.run_steps(100)).unwrap();
-    let s = sim.state.clone();
-    (s.x, s.y, s.u, s.v, sim.total_collisions())
+    p
 }
 
 #[test]
-fn one_and_two_threads_give_the_same_bits() {
-    let a = run(1, 9);
-    let b = run(2, 9);
-    assert!(a.4 > 0);
-    assert_eq!(a, b);
+fn one_two_and_three_threads_give_the_same_bits() {
+    let a = run(1, Simulation::new(scene(9)).unwrap(), 150);
+    assert!(a.5 > 0);
+    for threads in [2, 3] {
+        assert!(a == run(threads, Simulation::new(scene(9)).unwrap(), 150));
+    }
+}
+
+#[test]
+fn rough_and_soft_disks_give_the_same_bits_on_two_threads() {
+    let rough = |t| run(t, Simulation::new_rough(scene(4), 0.5, 0.3).unwrap(), 100);
+    let a = rough(1);
+    assert!(a.5 > 0 && a.4.iter().any(|&w| w != 0.0));
+    assert!(a == rough(2));
+    let soft = |t| run(t, Simulation::new_soft(scene(5), 0.05, 50.0).unwrap(), 100);
+    let b = soft(1);
+    assert!(b.5 > 0);
+    assert!(b == soft(2));
 }
 
 #[test]

@@ -1,6 +1,6 @@
 //! Rough disks: conservation in a collision, the closed-form energy loss, and the smooth limit.
 
-use granshear::collision::{CollisionSums, ContactLaw, Rough, Smooth, DISK_INERTIA};
+use granshear::collision::{CollisionSums, ContactLaw, Rough, Smooth, Velocities, DISK_INERTIA};
 use granshear::neighbours::Contact;
 use granshear::state::DiskState;
 use granshear::{Params, Simulation};
@@ -56,7 +56,7 @@ proptest! {
         let a = 0.5 * (1.0 - gap);
         let gt = -(s.u[0] - s.u[1]) * ky + (s.v[0] - s.v[1]) * kx + a * (s.w[0] + s.w[1]);
         let mut sums = CollisionSums::default();
-        law.collide(&con, 0.0, &mut s, &mut sums);
+        law.collide(&con, 0.0, &mut Velocities::of(&mut s), &mut sums);
         prop_assert!((s.u[0] + s.u[1] - p0.0).abs() < 1e-12 && (s.v[0] + s.v[1] - p0.1).abs() < 1e-12);
         prop_assert!((angular_momentum(&s) - l0).abs() < 1e-11);
         if gk > 0.0 {

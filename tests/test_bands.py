@@ -204,6 +204,7 @@ def test_a_drift_in_the_measured_period_sends_the_run_on(monkeypatch, small):
                                   small.stress.total)
 
 
+@pytest.mark.filterwarnings("ignore::granshear.NoSteadyStateWarning")
 def test_profile_history_survives_checkpoint_and_resume(tmp_path):
     kw = dict(nu=0.3, e=0.5, L=20.82, seed=2, collisions_per_disk=30, max_periods=3,
               measure=("stress", "profile"), progress=False)

@@ -63,8 +63,10 @@ def test_ctrl_c_writes_a_checkpoint_and_resume_finishes_identically(tmp_path, un
 
 def test_killed_process_resumes_identically(tmp_path, uninterrupted):
     path = tmp_path / "run.gsc"
-    code = (f"import granshear as gs; gs.simulate(**{SCENE!r}, **{RUN!r}, "
-            f"checkpoint={str(path)!r}, checkpoint_every=0.05)")
+    # A longer run than the others (more periods), so that it is still going when killed.
+    run = dict(RUN, collisions_per_disk=400, max_periods=5)
+    code = (f"import granshear as gs; gs.simulate(**{SCENE!r}, **{run!r}, "
+            f"checkpoint={str(path)!r}, checkpoint_every=0.05, threads=1)")
     proc = subprocess.Popen([sys.executable, "-c", code])
     deadline = time.time() + 30
     while not path.exists() and time.time() < deadline:
@@ -74,7 +76,7 @@ def test_killed_process_resumes_identically(tmp_path, uninterrupted):
     proc.kill()
     proc.wait()
     assert interrupted_mid_run(path)
-    same(gs.resume(path), uninterrupted)
+    same(gs.resume(path), gs.simulate(**SCENE, **run))
 
 
 @pytest.fixture

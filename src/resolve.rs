@@ -1,0 +1,175 @@
+//! The impulse pass of a step: the contacts applied one after another in a fixed order, with
+//! blocks of cell rows that share no disk resolved side by side.
+//!
+//! Contacts are listed by the row of cells of their first disk, and a contact of row r has its
+//! disks in rows r and r + 1 (as they stood at the last rebuild, when the disks were put in cell
+//! order, so a run of rows is a run of disk slots). The rows below the top one are cut into an
+//! even number of blocks: no two even blocks share a disk, nor two odd ones. The even blocks go
+//! first, then the odd ones, then the top row, whose pairs reach row 0 through the sliding
+//! boundary. The order depends on the grid alone, so any number of threads gives the same bits.
+
+use crate::boundary::LeesEdwards;
+use crate::collision::{CollisionSums, ContactLaw, Velocities};
+use crate::measure::LogHistogram;
+use crate::neighbours::{Contact, NeighbourList};
+use crate::state::DiskState;
+
+/// Fewer disks than this are resolved on the calling thread only (in the same order).
+const PARALLEL_MIN_DISKS: usize = 4096;
+/// Rows of cells per block, at least (fewer rows: one block of each parity).
+const ROWS_PER_BLOCK: usize = 8;
+/// Blocks of each parity, at most.
+const MAX_BLOCKS: usize = 32;
+
+/// What the impulse pass of a step adds up to.
+#[derive(Debug, Clone, Default)]
+pub struct Outcome {
+    pub sums: CollisionSums,
+    /// The largest |C|^2 of a disk that took part in a contact, after the pass.
+    pub speed2: f64,
+    /// Normal approach speeds of the executed contacts, if asked for.
+    pub impacts: Option<LogHistogram>,
+}
+
+impl Outcome {
+    fn merge(mut self, o: Outcome) -> Outcome {
+        self.sums.add(&o.sums);
+        self.speed2 = self.speed2.max(o.speed2);
+        match (&mut self.impacts, &o.impacts) {
+            (Some(a), Some(b)) => a.merge(b),
+            (None, Some(_)) => self.impacts = o.impacts,
+            _ => {}
+        }
+        self
+    }
+}
+
+/// What every block reads.
+struct Pass<'a, L> {
+    law: &'a L,
+    rows: &'a [Vec<Contact>],
+    list: &'a NeighbourList,
+    y: &'a [f64],
+    le: &'a LeesEdwards,
+    dt: f64,
+    impacts: bool,
+    parallel: bool,
+    /// Rows below the top one, and blocks (of both parities) they are cut into.
+    lower: usize,
+    blocks: usize,
+}
+
+/// Apply the contacts of the last detection to `state`.
+pub fn resolve<L: ContactLaw>(
+    law: &L,
+    list: &NeighbourList,
+    state: &mut DiskState,
+    le: &LeesEdwards,
+    dt: f64,
+    impacts: bool,
+) -> Outcome {
+    let rows = list.contact_rows();
+    let n = state.len();
+    let DiskState { y, u, v, w, d, .. } = state;
+    let all = Velocities {
+        base: 0,
+        u,
+        v,
+        w,
+        d,
+    };
+    let lower = rows.len().saturating_sub(1);
+    let pass = Pass {
+        law,
+        rows,
+        list,
+        y,
+        le,
+        dt,
+        impacts,
+        parallel: n >= PARALLEL_MIN_DISKS,
+        lower,
+        blocks: 2 * (lower / ROWS_PER_BLOCK).clamp(1, MAX_BLOCKS),
+    };
+    if rows.len() < 4 {
+        let mut all = all;
+        return pass.rows_in_order(0..rows.len(), &mut all);
+    }
+    let mut all = all;
+    let mut out = Outcome::default();
+    for parity in 0..2 {
+        let view = Velocities {
+            base: 0,
+            u: &mut *all.u,
+            v: &mut *all.v,
+            w: &mut *all.w,
+            d: all.d,
+        };
+        out = out.merge(pass.phase(parity, 0..pass.blocks / 2, view));
+    }
+    out.merge(pass.rows_in_order(lower..rows.len(), &mut all))
+}
+
+impl<L: ContactLaw> Pass<'_, L> {
+    /// Rows of block `k`: [k lower / blocks, (k + 1) lower / blocks).
+    fn block_rows(&self, k: usize) -> std::ops::Range<usize> {
+        k * self.lower / self.blocks..(k + 1) * self.lower / self.blocks
+    }
+
+    /// Blocks parity + 2 m for m in `m`, within `view`; halves are split at the first slot of
+    /// their middle block (the block before it stops a whole block of the other parity short).
+    fn phase(&self, parity: usize, m: std::ops::Range<usize>, view: Velocities) -> Outcome {
+        if m.len() == 1 {
+            let mut view = view;
+            return self.rows_in_order(self.block_rows(parity + 2 * m.start), &mut view);
+        }
+        let mid = m.start + m.len() / 2;
+        let at = self.list.row_start(self.block_rows(parity + 2 * mid).start) - view.base;
+        let (left, right) = view.split_at(at);
+        let (a, b) = if self.parallel {
+            rayon::join(
+                || self.phase(parity, m.start..mid, left),
+                || self.phase(parity, mid..m.end, right),
+            )
+        } else {
+            (
+                self.phase(parity, m.start..mid, left),
+                self.phase(parity, mid..m.end, right),
+            )
+        };
+        a.merge(b)
+    }
+
+    /// The contacts of `rows`, in order, on the disks of `view`.
+    fn rows_in_order(&self, rows: std::ops::Range<usize>, view: &mut Velocities) -> Outcome {
+        let mut out = Outcome {
+            impacts: self.impacts.then(LogHistogram::impact_speeds),
+            ..Outcome::default()
+        };
+        for c in self.rows[rows.clone()].iter().flatten() {
+            if let Some(h) = out.impacts.as_mut() {
+                h.add(approach_speed(c, view));
+            }
+            self.law.collide(c, self.dt, view, &mut out.sums);
+        }
+        // The fastest disk that took part (the controller's speed cap).
+        for c in self.rows[rows].iter().flatten() {
+            let (i, j) = view.slots(c);
+            for (k, slot) in [(c.i as usize, i), (c.j as usize, j)] {
+                let cx = view.u[slot] - self.le.stream_velocity(self.y[k]);
+                out.speed2 = out.speed2.max(cx * cx + view.v[slot] * view.v[slot]);
+            }
+        }
+        out
+    }
+}
+
+/// g . k of a detected contact with the present velocities (positive: approaching).
+#[inline]
+fn approach_speed(c: &Contact, s: &Velocities) -> f64 {
+    let (i, j) = s.slots(c);
+    let r = (c.dx * c.dx + c.dy * c.dy).sqrt();
+    let gx = s.u[i] - s.u[j] + c.du;
+    let gy = s.v[i] - s.v[j];
+    -(gx * c.dx + gy * c.dy) / r
+}
