@@ -2,6 +2,7 @@
 //! pair of disks closer than a cut-off across the sliding boundary. Knows nothing of time.
 
 use crate::boundary::LeesEdwards;
+use crate::PARALLEL_MIN_DISKS;
 use rayon::prelude::*;
 
 /// A pair of disks within the cut-off, with the image of j it was found through:
@@ -36,9 +37,6 @@ impl RowPairs {
         self.len() == 0
     }
 }
-
-/// Fewer disks than this are searched on the calling thread only.
-const PARALLEL_MIN_DISKS: usize = 4096;
 
 #[derive(Debug, Clone, Default)]
 pub struct CellGrid {

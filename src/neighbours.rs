@@ -8,6 +8,7 @@
 use crate::boundary::LeesEdwards;
 use crate::cells::{pairs_within_brute_force, CellGrid, RowPairs};
 use crate::state::DiskState;
+use crate::PARALLEL_MIN_DISKS;
 use rayon::prelude::*;
 
 /// A pair that overlaps and approaches, with the geometry found at detection.
@@ -27,9 +28,6 @@ pub struct Contact {
     /// The pair did not overlap one step earlier (a first contact, not a repeat).
     pub first: bool,
 }
-
-/// Fewer disks than this are checked on the calling thread only.
-const PARALLEL_MIN_DISKS: usize = 4096;
 
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct NeighbourList {
@@ -380,11 +378,12 @@ mod tests {
     #[test]
     fn verlet_contacts_equal_brute_force_while_disks_move() {
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(11);
-        for &(l, n, speed) in &[
-            (5.0, 14usize, 1.0),
-            (12.0, 120, 1.0),
-            (25.0, 500, 1.0),
-            (25.0, 200, 12.0),
+        for &(l, n, speed, skin) in &[
+            (5.0, 14usize, 1.0, 0.5),
+            (12.0, 120, 1.0, 0.5),
+            (25.0, 500, 1.0, 0.5),
+            (25.0, 200, 12.0, 0.5),
+            (40.0, 200, 6.0, 2.9),
         ] {
             let mut le = LeesEdwards::new(l, 1.0);
             let mut s = DiskState::new(
@@ -401,7 +400,7 @@ mod tests {
                 s.u[k] += le.stream_velocity(s.y[k]);
             }
             let mut ids: Vec<u32> = (0..n as u32).collect();
-            let mut nl = NeighbourList::new(n, 1.0, 0.5, 0.0);
+            let mut nl = NeighbourList::new(n, 1.0, skin, 0.0);
             let dt = 0.01;
             for step in 0..400 {
                 // Free flight without wrapping, as the stepper flies.

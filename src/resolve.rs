@@ -13,9 +13,8 @@ use crate::collision::{CollisionSums, ContactLaw, Velocities};
 use crate::measure::LogHistogram;
 use crate::neighbours::{Contact, NeighbourList};
 use crate::state::DiskState;
+use crate::PARALLEL_MIN_DISKS;
 
-/// Fewer disks than this are resolved on the calling thread only (in the same order).
-const PARALLEL_MIN_DISKS: usize = 4096;
 /// Rows of cells per block, at least (fewer rows: one block of each parity).
 const ROWS_PER_BLOCK: usize = 8;
 /// Blocks of each parity, at most.

@@ -11,16 +11,22 @@ use crate::neighbours::NeighbourList;
 use crate::params::Params;
 use crate::spectrum::{ConcentrationSpectrum, SpectrumConfig, SpectrumSums};
 use crate::state::DiskState;
+use crate::PARALLEL_MIN_DISKS;
 use rayon::prelude::*;
 
 /// Disks per chunk of the free-flight pass; partial sums are added in chunk order, so the
 /// result does not depend on the thread count.
 const CHUNK: usize = 2048;
-/// Fewer disks than this fly on the calling thread only.
-const PARALLEL_MIN_DISKS: usize = 8192;
 
-/// Verlet skin of the neighbour list, in d.
-pub const SKIN: f64 = 0.6;
+/// Verlet skin of the neighbour list at area fraction `nu`, in (largest) diameters: about
+/// three listed pairs per disk, (1 + skin)^2 = 1.5 / nu, within [0.5, 3]. Dilute scenes get a
+/// wide skin (their fast disks would force a rebuild every other step), dense ones a narrow one
+/// (their lists would grow long). Measured with `examples/profile_step.rs` (docs/performance.md).
+/// In small cells contact + skin stays below 0.45 L, so that a pair has one image in reach.
+pub fn skin(nu: f64, box_length: f64, contact: f64) -> f64 {
+    let wanted = ((1.5 / nu).sqrt() - 1.0).clamp(0.5, 3.0);
+    wanted.min(0.45 * box_length - contact).max(0.05)
+}
 
 /// Per-chunk sums of the free flight: sum C_x^2, C_x C_y, C_y^2 and the largest |C|^2, with C
 /// the peculiar velocity at mid-flight.
@@ -193,7 +199,16 @@ impl<L: ContactLaw> Simulation<L> {
         crate::boundary::wrap_state(&cell, &mut state)?;
         Ok(Self {
             ids: (0..n as u32).collect(),
-            neighbours: NeighbourList::new(n, params.sizes.max_diameter(), SKIN, offset),
+            neighbours: NeighbourList::new(
+                n,
+                params.sizes.max_diameter(),
+                skin(
+                    params.area_fraction,
+                    params.box_length,
+                    params.sizes.max_diameter(),
+                ),
+                offset,
+            ),
             partials: vec![[0.0; 4]; n.div_ceil(CHUNK)],
             controller: DtController::new(&params, n),
             params,

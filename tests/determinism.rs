@@ -1,5 +1,5 @@
 //! The determinism contract: the same scene and seed give bitwise-identical states for any
-//! rayon pool size (large enough to take the parallel paths).
+//! rayon pool size (24,000 disks: large enough to take the parallel paths).
 
 use granshear::collision::ContactLaw;
 use granshear::{Params, Simulation};
@@ -27,7 +27,7 @@ fn run<L: ContactLaw>(threads: usize, mut sim: Simulation<L>, steps: u64) -> Out
 }
 
 fn scene(seed: u64) -> Params {
-    let mut p = Params::new(0.3, 0.5, 180.0);
+    let mut p = Params::new(0.3, 0.5, 250.0);
     p.seed = seed;
     p
 }

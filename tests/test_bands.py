@@ -182,6 +182,7 @@ def test_an_elastic_flow_heats_up_and_is_reported_drifting():
     assert "rose" in r.drift.reason
 
 
+@pytest.mark.filterwarnings("ignore::granshear.NoSteadyStateWarning")
 def test_a_drift_in_the_measured_period_sends_the_run_on(monkeypatch, small):
     # Make the drift test fire once, at the period that would have been the measured one.
     from granshear import bands, run

@@ -13,7 +13,7 @@ import pytest
 import granshear as gs
 
 SCENE = dict(nu=0.3, e=0.5, L=120.0, seed=3)
-RUN = dict(collisions_per_disk=200, max_periods=4, progress=False)
+RUN = dict(collisions_per_disk=400, max_periods=4, progress=False)
 
 
 @pytest.fixture(scope="module")

@@ -35,6 +35,7 @@ def test_version_and_module_entry_point():
     assert out.strip() == f"granshear {gs.__version__}"
 
 
+@pytest.mark.filterwarnings("ignore::granshear.NoSteadyStateWarning")
 def test_run_prints_the_summary_and_writes_result_json(capsys, tmp_path):
     assert cli.main(RUN + ["--out", str(tmp_path / "a")]) == 0
     out = capsys.readouterr().out

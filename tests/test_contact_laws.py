@@ -19,7 +19,8 @@ def test_frictionless_rough_disks_reproduce_the_smooth_run(mu, beta0):
     smooth = gs.simulate(e=0.8, **kw)
     rough = gs.simulate(contact=gs.Rough(0.8, mu, beta0), **kw)
     assert np.array_equal(smooth.positions, rough.positions)
-    assert np.array_equal(smooth.stress.total, rough.stress.total)
+    # The same impulses; the stress sums are formed in another order (rounding only).
+    np.testing.assert_allclose(smooth.stress.total, rough.stress.total, rtol=1e-12)
 
 
 def test_rough_disks_spin_with_the_flow_and_share_energy():

@@ -124,10 +124,11 @@ def test_pair_across_sliding_boundary_collides_as_in_interior(offset, angle, e):
 
 
 def test_deterministic_across_thread_counts():
-    """Large enough for the parallel paths (flight and search): 1 and 2 threads bitwise equal."""
+    """24,000 disks, enough for the parallel paths (flight, search, impulse pass): 1 and 2
+    threads bitwise equal."""
     runs = []
     for threads in (1, 2, 2):
-        sim = _core.Simulation(area_fraction=0.3, restitution=0.5, box_length=180.0, seed=5,
+        sim = _core.Simulation(area_fraction=0.3, restitution=0.5, box_length=250.0, seed=5,
                                threads=threads)
         sim.run_steps(150)
         runs.append((sim.positions(), sim.velocities(), sim.take_batch()))

@@ -95,6 +95,24 @@ class SizeStudy:
     def __str__(self) -> str:
         return self.report()
 
+    @classmethod
+    def combine(cls, *studies: SizeStudy) -> SizeStudy:
+        """One study from several (for example small cells on many seeds and the largest cells
+        on two threads, each with its own protocol): their runs together, tables, onset and
+        report made anew; ``settings["parts"]`` lists each part's settings."""
+        import pandas as pd
+
+        if not studies:
+            raise ValueError("combine() needs at least one SizeStudy")
+        runs = pd.concat([s.runs for s in studies], ignore_index=True)
+        runs = runs.sort_values(["nu_requested", "e", "L", "seed"], kind="stable",
+                                ignore_index=True)
+        snapshots = {k: v for s in studies for k, v in s.snapshots.items()}
+        settings = dict(studies[0].settings, parts=[s.settings for s in studies])
+        return cls(runs=runs, table=_aggregate(runs), history=_history(runs),
+                   onset=_onset(runs), snapshots=snapshots, criterion=_criterion(),
+                   settings=settings)
+
     def report(self) -> str:
         """The study as Markdown: the criterion, where uniform shear stops, and per (nu, e) the
         stresses, microstructure and bands against L/d and the band amplitude per period."""
@@ -364,19 +382,28 @@ def _size(L: Any) -> str:
 
 def _report(study: SizeStudy) -> str:
     st, table, onset, hist = study.settings, study.table, study.onset, study.history
-    seeds = f"{len(st['seeds'])} seed(s)"
-    if st["seeds_large"] != st["seeds"] and any(x >= st["large_from"] for x in st["L"]):
-        seeds += f" ({len(st['seeds_large'])} for L/d >= {st['large_from']:g})"
+
+    def part(p: dict) -> str:
+        seeds = f"{len(p['seeds'])} seed(s)"
+        if p["seeds_large"] != p["seeds"] and any(x >= p["large_from"] for x in p["L"]):
+            seeds += f" ({len(p['seeds_large'])} for L/d >= {p['large_from']:g})"
+        return (f"nu = {', '.join(f'{x:g}' for x in p['nu'])}; e = "
+                f"{', '.join(f'{x:g}' for x in p['e'])}; L/d = "
+                f"{', '.join(f'{x:g}' for x in p['L'])}; {seeds}; periods of "
+                f"{p['collisions_per_disk']} collisions per disk, at most {p['max_periods']} "
+                f"periods, {p['threads']} thread(s) a run")
+
+    parts = st.get("parts", [st])
+    protocol = (part(parts[0]) + "." if len(parts) == 1 else
+                "Runs in parts: " + "; ".join(f"({k + 1}) {part(p)}"
+                                              for k, p in enumerate(parts)) + ".")
     out = [
         "# Size study: stresses, microstructure and shear bands against L/d",
         "",
-        f"nu = {', '.join(f'{x:g}' for x in st['nu'])}; e = "
-        f"{', '.join(f'{x:g}' for x in st['e'])}; L/d = {', '.join(f'{x:g}' for x in st['L'])}; "
-        f"{seeds}. Protocol: periods of {st['collisions_per_disk']} collisions per disk, at most "
-        f"{st['max_periods']} periods; values of the measured (last) period, mean ± standard "
-        f"error over the seeds. Stresses in rho d^2 gamma^2; the kinetic T11 *imposed* is "
-        f"measured against the imposed profile gamma (y - L/2) (it takes in a band's mean-flow "
-        f"energy), *measured* against the strip-averaged profile u(y).",
+        f"{protocol} Values of the measured (last) period, mean ± standard error over the "
+        f"seeds. Stresses in rho d^2 gamma^2; the kinetic T11 *imposed* is measured against "
+        f"the imposed profile gamma (y - L/2) (it takes in a band's mean-flow energy), "
+        f"*measured* against the strip-averaged profile u(y).",
         "",
         "## Criterion",
         "",

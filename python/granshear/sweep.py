@@ -7,11 +7,12 @@ import multiprocessing
 import numbers
 import os
 import sys
+import warnings
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
 
-from .errors import ParameterError
+from .errors import NoSteadyStateWarning, ParameterError
 from .run import simulate
 
 __all__ = ["sweep", "run_point"]
@@ -63,7 +64,11 @@ def run_point(task: dict[str, Any]) -> dict[str, Any]:
     task = dict(task)
     keep = bool(task.pop("keep_state", False))
     try:
-        result = simulate(**task)
+        # Not reaching a steady state is in the row (steady, steady_reason), not an error,
+        # even where warnings are made errors (python -W error passes to spawned workers).
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", NoSteadyStateWarning)
+            result = simulate(**task)
         row = result.to_dict()
     except Exception as err:  # a failed point is reported in its row
         return _failed(task, err)
