@@ -16,6 +16,7 @@ use granshear::neighbours::NeighbourList;
 use granshear::resolve::resolve;
 use granshear::sim::skin;
 use granshear::spectrum::{ConcentrationSpectrum, SpectrumConfig};
+use granshear::state::DiskState;
 use granshear::{Params, Simulation};
 use std::time::{Duration, Instant};
 
@@ -40,6 +41,14 @@ fn warmed(nu: f64, j: u64, pool: &rayon::ThreadPool) -> Simulation {
     pool.install(|| sim.run_steps(steps))
         .expect("a finite state");
     sim
+}
+
+/// A copy of a scene's disks and cell with a new (stale) neighbour list for them.
+fn fresh_list(sim: &Simulation) -> (DiskState, LeesEdwards, Vec<u32>, NeighbourList) {
+    let (state, le) = (sim.state.clone(), sim.cell.clone());
+    let n = state.len();
+    let list = NeighbourList::new(n, 1.0, skin(0.3, le.box_length, 1.0), le.offset);
+    (state, le, (0..n as u32).collect(), list)
 }
 
 fn bench_step(c: &mut Criterion) {
@@ -72,12 +81,8 @@ fn bench_search(c: &mut Criterion) {
     let mut group = c.benchmark_group("contact_search");
     let pool = pool(1);
     for j in DISKS {
-        let sim = warmed(0.3, j, &pool);
-        let n = sim.state.len();
-        let (mut state, mut le) = (sim.state.clone(), sim.cell.clone());
-        let mut ids: Vec<u32> = (0..n as u32).collect();
-        let mut list = NeighbourList::new(n, 1.0, skin(0.3, le.box_length, 1.0), le.offset);
-        group.throughput(Throughput::Elements(n as u64));
+        let (mut state, mut le, mut ids, mut list) = fresh_list(&warmed(0.3, j, &pool));
+        group.throughput(Throughput::Elements(state.len() as u64));
         group.bench_function(BenchmarkId::new("nu0.3/1t", j), |b| {
             b.iter(|| list.rebuild(&mut state, &mut ids, &mut le))
         });
@@ -90,10 +95,8 @@ fn bench_impulses(c: &mut Criterion) {
     let pool = pool(1);
     for j in DISKS {
         let sim = warmed(0.3, j, &pool);
-        let n = sim.state.len();
-        let (mut state, mut le) = (sim.state.clone(), sim.cell.clone());
-        let mut ids: Vec<u32> = (0..n as u32).collect();
-        let mut list = NeighbourList::new(n, 1.0, skin(0.3, le.box_length, 1.0), le.offset);
+        let (mut state, mut le, mut ids, mut list) = fresh_list(&sim);
+        let n = state.len();
         list.rebuild(&mut state, &mut ids, &mut le);
         // One step's flight, then the contacts it makes.
         let dt = sim.dt();

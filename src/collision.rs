@@ -109,11 +109,7 @@ impl<'a> Velocities<'a> {
     /// Mass of disk `k` (a disk number, not relative to `base`): d_k^2, 1 for equal disks.
     #[inline]
     pub fn mass(&self, k: usize) -> f64 {
-        if self.d.is_empty() {
-            1.0
-        } else {
-            self.d[k] * self.d[k]
-        }
+        crate::state::mass(self.d, k)
     }
 
     /// The slots of a contact's disks in this run.

@@ -34,14 +34,20 @@ impl DiskState {
     /// Mass of disk k (d_k^2; 1 for equal disks).
     #[inline]
     pub fn mass(&self, k: usize) -> f64 {
-        if self.d.is_empty() {
-            1.0
-        } else {
-            self.d[k] * self.d[k]
-        }
+        mass(&self.d, k)
     }
 
     pub fn is_empty(&self) -> bool {
         self.x.is_empty()
+    }
+}
+
+/// Mass of disk k given the diameters `d` (d_k^2; 1 for all when `d` is empty: equal disks).
+#[inline]
+pub fn mass(d: &[f64], k: usize) -> f64 {
+    if d.is_empty() {
+        1.0
+    } else {
+        d[k] * d[k]
     }
 }

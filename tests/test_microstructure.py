@@ -104,3 +104,25 @@ def test_measuring_the_spectrum_does_not_change_the_flow():
     b = gs.simulate(**kw, measure=("stress", "spectrum"))
     assert np.array_equal(a.stress.total, b.stress.total)
     assert np.array_equal(a.positions, b.positions)
+
+
+def test_default_grids_are_fft_friendly_and_nearest():
+    from granshear.measure import fft_friendly
+
+    def factors_at_most_5(m):
+        for p in (2, 3, 5):
+            while m % p == 0:
+                m //= p
+        return m == 1
+
+    smooth = [m for m in range(1, 9000) if factors_at_most_5(m)]
+    for n in range(1, 4200):
+        m = fft_friendly(n)
+        assert factors_at_most_5(m)
+        assert abs(m - n) == min(abs(s - n) for s in smooth), n
+    # The paper's grids stay as they were, and no cell is more than 2% off a = 0.65 d.
+    sizes = (20.82, 41.63, 83.27, 166.53, 333.0, 666.0, 1000.0, 2000.0)
+    grids = [gs.SpectrumMeasure().resolved_grid(L) for L in sizes]
+    assert grids[:4] == [32, 64, 128, 256] and grids[-1] == 3072
+    for L, g in zip(sizes, grids, strict=True):
+        assert abs(L / g / (0.92 / 2**0.5) - 1) < 0.02

@@ -260,7 +260,8 @@ class _RunState:
     wall_before: float = 0.0
     done: bool = False
     measure: dict[str, Any] = field(default_factory=lambda: {"stress": None})
-    #: The last finished period's spectrum sums: (power_sum as nested lists, sigma2, count).
+    #: The last finished period's spectrum sums: (power_sum, sigma2, count); the power sum is
+    #: an array in memory (a 2000 d cell's is 9 million values) and nested lists in a checkpoint.
     spectrum: list | None = None
     #: Zero-offset observers: the open period's states, and the last finished period's.
     observing: dict[str, Any] = field(default_factory=dict)
@@ -354,7 +355,7 @@ class _Run:
             st.current = []
             spec = sim.take_spectrum()
             if spec is not None:
-                st.spectrum = [spec[0].tolist(), spec[1], spec[2]]
+                st.spectrum = [spec[0], spec[1], spec[2]]
             if self.profile is not None:
                 st.profile = st.profile_open
                 st.profile_periods.append(st.profile_open)
@@ -498,7 +499,7 @@ class _Run:
         if st.spectrum is not None and st.spectrum[2] > 0:
             from .spectrum import spectrum_from_sums
 
-            spectrum = spectrum_from_sums(np.array(st.spectrum[0]), st.spectrum[1],
+            spectrum = spectrum_from_sums(np.asarray(st.spectrum[0]), st.spectrum[1],
                                           st.spectrum[2], scene.L)
         return Result(
             scene=scene,
