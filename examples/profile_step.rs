@@ -17,6 +17,16 @@ fn cpu_seconds() -> f64 {
     f.iter().sum::<f64>() / 100.0
 }
 
+/// Resident memory of this process now, in bytes (Linux; 0 elsewhere).
+fn resident_bytes() -> f64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+        .map_or(0.0, |kb| kb * 1024.0)
+}
+
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let nu = a.get(1).and_then(|s| s.parse().ok()).unwrap_or(0.3);
@@ -34,11 +44,15 @@ fn main() {
     let (w, cpu) = (t.elapsed().as_secs_f64(), cpu_seconds() - c);
     let work = (steps * sim.state.len() as u64) as f64 / 1e6;
     println!(
-        "J = {}, {:.1} M disk-steps/s wall, {:.1} M per CPU second, {} rebuilds in {} steps",
+        "J = {}, {:.1} M disk-steps/s wall, {:.1} M per CPU second, {} rebuilds in {} steps, \
+         resident {:.1} MB, heap {:.1} B per disk + grid {:.1} B per disk",
         sim.state.len(),
         work / w,
         work / cpu,
         sim.rebuilds(),
-        sim.steps()
+        sim.steps(),
+        resident_bytes() / 1e6,
+        sim.heap_bytes().0 as f64 / sim.state.len() as f64,
+        sim.heap_bytes().1 as f64 / sim.state.len() as f64,
     );
 }

@@ -24,6 +24,11 @@ pub struct RowPairs {
 }
 
 impl RowPairs {
+    pub fn heap_bytes(&self) -> usize {
+        std::mem::size_of::<[u32; 2]>() * self.direct.capacity()
+            + std::mem::size_of::<Pair>() * self.imaged.capacity()
+    }
+
     pub fn clear(&mut self) {
         self.direct.clear();
         self.imaged.clear();
@@ -105,6 +110,14 @@ impl CellGrid {
             self.start[c] = self.start[c - 1];
         }
         self.start[0] = 0;
+    }
+
+    /// Heap bytes: (those per disk, those of the grid's cells).
+    pub fn heap_bytes(&self) -> (usize, usize) {
+        (
+            4 * (self.order.capacity() + self.cell_of.capacity()),
+            4 * self.start.capacity(),
+        )
     }
 
     /// Rows (and columns) of cells.
@@ -229,7 +242,10 @@ fn near_in_run(
 ) {
     let (xa, ya, c2) = (x[a], y[a], cutoff * cutoff);
     let start = run.start;
-    out.reserve(run.len());
+    if out.capacity() - out.len() < run.len() {
+        // Grow by an eighth, not twice over: the lists are most of the memory per disk.
+        out.reserve_exact(run.len() + out.len() / 8 + 16);
+    }
     let spare = out.spare_capacity_mut();
     let mut n = 0;
     for (k, (xb, yb)) in x[run.clone()].iter().zip(&y[run]).enumerate() {

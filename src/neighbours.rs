@@ -113,6 +113,18 @@ impl NeighbourList {
         }
     }
 
+    /// Heap bytes: (those that grow with the disks, those of the cell grid's cells).
+    pub fn heap_bytes(&self) -> (usize, usize) {
+        let (disks, cells) = self.grid.as_ref().map_or((0, 0), CellGrid::heap_bytes);
+        let lists = self.rows.iter().map(RowPairs::heap_bytes).sum::<usize>()
+            + std::mem::size_of::<RowPairs>() * self.rows.capacity()
+            + 4 * self.row_starts.capacity();
+        let contacts =
+            self.chunks.iter().map(Vec::capacity).sum::<usize>() * std::mem::size_of::<Contact>();
+        let scratch = 8 * self.scratch.f.capacity() + 4 * self.scratch.u.capacity();
+        (disks + lists + contacts + scratch, cells)
+    }
+
     /// Number of disks the list is for.
     pub fn n_disks(&self) -> usize {
         self.n_disks

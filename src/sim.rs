@@ -394,6 +394,19 @@ impl<L: ContactLaw> Simulation<L> {
             .map(|h| std::mem::replace(h, LogHistogram::impact_speeds()))
     }
 
+    /// Heap bytes of the stepper: (those that grow with the disks, those of the cell grid's
+    /// cells); observers (spectrum, profile, histograms) are not counted.
+    pub fn heap_bytes(&self) -> (usize, usize) {
+        let s = &self.state;
+        let state = 8 * [&s.x, &s.y, &s.u, &s.v, &s.w, &s.d]
+            .iter()
+            .map(|v| v.capacity())
+            .sum::<usize>();
+        let (list, cells) = self.neighbours.heap_bytes();
+        let partials = std::mem::size_of::<FlightSums>() * self.partials.capacity();
+        (state + 4 * self.ids.capacity() + partials + list, cells)
+    }
+
     /// How often the neighbour list was rebuilt.
     pub fn rebuilds(&self) -> u64 {
         self.neighbours.rebuilds()
