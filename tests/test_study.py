@@ -119,6 +119,20 @@ def test_onset_is_the_smallest_size_where_half_the_runs_are_not_uniform():
     assert study._onset(runs).iloc[0]["L_max"] == 20.0
 
 
+def test_onset_holds_from_there_on_and_a_band_must_matter():
+    # A lone not-uniform size below uniform ones is not the onset.
+    runs = _runs({20.0: [(True, False)], 40.0: [(False, False)], 80.0: [(True, False)],
+                  160.0: [(True, True)], 320.0: [(True, True)]})
+    assert study._onset(runs).iloc[0]["L_onset"] == 160.0
+    # Far above its random level, but carrying 0.5% of the kinetic T11 and 0.3% of nu: no band.
+    rows = [dict(nu_requested=0.3, e=0.9, L=1000.0, seed=1, error=None, steady=True, nu=0.3,
+                 band_ratio=40.0, profile_mean_flow_T11=mf, profile_kinetic_T11_imposed=1.0,
+                 band_nu=0.001) for mf in (0.005, 0.03)]
+    flagged = study._flag(pd.DataFrame(rows))
+    assert list(flagged["band"]) == [False, True]
+    assert flagged["band_share"].tolist() == pytest.approx([0.005, 0.03])
+
+
 def test_arguments_are_checked():
     with pytest.raises(TypeError, match="spectrum=True/False"):
         gs.size_study(nu=0.3, e=0.5, L=[10.41], measure=("stress",))

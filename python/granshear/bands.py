@@ -17,7 +17,10 @@ whatever the number n of strips (the strip means scatter like 1/sqrt(J / n) and 
 average that down by 1/sqrt(n)). These are the levels of *instantaneous* strip means; a time
 average lowers the random part further, so comparing a time-averaged amplitude with them is on
 the safe side. A run has a **band** when the largest amplitude of either profile exceeds
-``BAND_THRESHOLD`` times its random level.
+``BAND_THRESHOLD`` times its random level (it is real) *and* the band matters: its mean flow
+carries at least ``BAND_SHARE`` of the kinetic T11 against the imposed profile, or its
+concentration amplitude is at least ``BAND_SHARE`` of nu. (With enough disks any mode is above
+its random level: in a million-disk cell a velocity mode of 0.05 gamma d is.)
 
 A run **drifts** when a quantity has a trend over its last periods: a straight line fitted to the
 per-batch values over the last ``DRIFT_PERIODS`` periods (the first period, the transient from the
@@ -36,19 +39,30 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["MODES", "BAND_THRESHOLD", "DRIFT_PERIODS", "DRIFT_RTOL", "DRIFT_NSIGMA",
-           "fourier_amplitudes", "Trend", "trend", "Drift", "assess_drift", "ProfileHistory"]
+__all__ = ["MODES", "BAND_THRESHOLD", "BAND_SHARE", "band_share", "DRIFT_PERIODS", "DRIFT_RTOL",
+           "DRIFT_NSIGMA", "fourier_amplitudes", "Trend", "trend", "Drift", "assess_drift",
+           "ProfileHistory"]
 
 #: The Fourier modes k (in y, wavelength L/k) whose amplitudes are measured.
 MODES = (1, 2, 3)
 #: A band: the largest mode amplitude over this many times its random (independent-disk) level.
 BAND_THRESHOLD = 5.0
+#: ... and carries at least this share of the kinetic T11 (or of nu, for concentration).
+BAND_SHARE = 0.02
 #: Drift is judged over this many last periods (the first period excepted).
 DRIFT_PERIODS = 3
 #: A trend counts when its change across the window exceeds this fraction of the mean ...
 DRIFT_RTOL = 0.05
 #: ... and this many standard errors of the change.
 DRIFT_NSIGMA = 3.0
+
+
+def band_share(mean_flow_T11: Any, kinetic_T11_imposed: Any, band_nu: Any, nu: Any) -> Any:
+    """How much a band matters: the larger of its mean flow's share of the kinetic T11 (against
+    the imposed profile) and its concentration amplitude over the mean area fraction."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.fmax(np.asarray(mean_flow_T11) / np.asarray(kinetic_T11_imposed),
+                       np.asarray(band_nu) / np.asarray(nu))
 
 
 def _frozen(a: Any, dtype: Any = np.float64) -> np.ndarray:
@@ -218,9 +232,19 @@ class ProfileHistory:
         return _frozen(r)
 
     @property
+    def band_share(self) -> np.ndarray:
+        """(P,) how much each period's band matters (:func:`band_share`)."""
+        imposed, measured = self.kinetic_stress_imposed[:, 0, 0], self.kinetic_stress[:, 0, 0]
+        nu = np.array([np.mean(p.nu) for p in self.periods])
+        return _frozen(band_share(imposed - measured, imposed, self.band_nu, nu))
+
+    @property
     def band(self) -> bool:
-        """Whether the last period has a band: band_ratio > BAND_THRESHOLD."""
-        return bool(self.band_ratio[-1] > BAND_THRESHOLD) if len(self.band_ratio) else False
+        """Whether the last period has a band: band_ratio > BAND_THRESHOLD and
+        band_share >= BAND_SHARE."""
+        if not len(self.band_ratio):
+            return False
+        return bool(self.band_ratio[-1] > BAND_THRESHOLD and self.band_share[-1] >= BAND_SHARE)
 
     @classmethod
     def from_records(cls, periods: list, batches: list[dict], drift: Drift,
@@ -275,7 +299,8 @@ class ProfileHistory:
         d.update(band_u=float(self.band_u[-1]), band_nu=float(self.band_nu[-1]),
                  band_u_noise=float(self.velocity_noise[-1]),
                  band_nu_noise=float(self.concentration_noise[-1]),
-                 band_ratio=float(self.band_ratio[-1]), band=self.band,
+                 band_ratio=float(self.band_ratio[-1]), band_share=float(self.band_share[-1]),
+                 band=self.band,
                  drifting=self.drift.drifting, drift_reason=self.drift.reason)
         for name, tr in self.drift.trends.items():
             d[f"drift_{name}_change"] = tr.change

@@ -11,8 +11,9 @@ successive periods agreed, or it drifts (:mod:`granshear.bands`: a trend of the 
 against the imposed profile or of a band amplitude over the last periods beyond 5% and three
 standard errors) -- or when it has a **band**: the largest of the first Fourier amplitudes
 (k = 1, 2, 3) of u(y) - u_imposed(y) or of nu(y) over ``BAND_THRESHOLD`` times the random level
-of strip means of independent disks. Uniform shear stops being steady at the smallest L/d at
-which at least half of the runs are not uniform.
+of strip means of independent disks, carrying at least ``BAND_SHARE`` of the kinetic T11 (or of
+nu). Uniform shear stops being steady at the smallest L/d from which on at least half of the
+runs of every size are not uniform.
 """
 
 from __future__ import annotations
@@ -26,7 +27,15 @@ from typing import Any
 
 import numpy as np
 
-from .bands import BAND_THRESHOLD, DRIFT_NSIGMA, DRIFT_PERIODS, DRIFT_RTOL, MODES
+from .bands import (
+    BAND_SHARE,
+    BAND_THRESHOLD,
+    DRIFT_NSIGMA,
+    DRIFT_PERIODS,
+    DRIFT_RTOL,
+    MODES,
+    band_share,
+)
 from .errors import ParameterError
 from .run import BATCHES
 from .sweep import _seeds, _values, sweep
@@ -62,9 +71,11 @@ def _criterion() -> str:
         f"(k = {', '.join(map(str, MODES))}) of the strip profile u(y) - u_imposed(y) or "
         f"nu(y) exceeds {BAND_THRESHOLD:g} times the random level of strip means of "
         f"independent disks, 2 sqrt(<C_x^2>/J)/gamma for u and 2 nu/sqrt(J) for nu (the strip "
-        f"means scatter like 1/sqrt(disks per strip)). Uniform shear stops being steady at "
-        f"the smallest L/d at which at least {100 * ONSET_FRACTION:g}% of the runs are not "
-        f"uniform.")
+        f"means scatter like 1/sqrt(disks per strip)), and the band matters: its mean flow "
+        f"carries at least {100 * BAND_SHARE:g}% of the kinetic T11 against the imposed "
+        f"profile, or its concentration amplitude is at least {100 * BAND_SHARE:g}% of nu. "
+        f"Uniform shear stops being steady at the smallest L/d from which on at least "
+        f"{100 * ONSET_FRACTION:g}% of the runs of every size are not uniform.")
 
 
 @dataclass(frozen=True)
@@ -297,8 +308,16 @@ def _true(df, name: str) -> np.ndarray:
 
 
 def _flag(runs):
+    """``band`` (applied here from the row's columns, so that rows of any granshear version are
+    judged alike), ``band_share`` and ``not_uniform``."""
     ok = runs["error"].isna().to_numpy()
     runs = runs.copy()
+    if "band_ratio" in runs.columns:
+        share = band_share(_col(runs, "profile_mean_flow_T11"),
+                           _col(runs, "profile_kinetic_T11_imposed"), _col(runs, "band_nu"),
+                           _col(runs, "nu"))
+        runs["band_share"] = share
+        runs["band"] = ok & (_col(runs, "band_ratio") > BAND_THRESHOLD) & (share >= BAND_SHARE)
     runs["not_uniform"] = ok & (~_true(runs, "steady") | _true(runs, "band"))
     return runs
 
@@ -348,9 +367,14 @@ def _onset(runs):
     for (nu, e), g in runs.groupby(["nu_requested", "e"], sort=True):
         ok = g[g["error"].isna()]
         onset = first_drift = first_band = math.nan
+        # Onset: the smallest L from which on every larger L is not uniform too.
+        sizes = [(float(L), s["not_uniform"].mean() >= ONSET_FRACTION)
+                 for L, s in ok.groupby("L", sort=True)]
+        for k, (L, _) in enumerate(sizes):
+            if all(flag for _, flag in sizes[k:]):
+                onset = L
+                break
         for L, s in ok.groupby("L", sort=True):
-            if math.isnan(onset) and s["not_uniform"].mean() >= ONSET_FRACTION:
-                onset = float(L)
             if math.isnan(first_drift) and _true(s, "drifting").any():
                 first_drift = float(L)
             if math.isnan(first_band) and _true(s, "band").any():
@@ -367,7 +391,8 @@ def _pm(row, q: str, fmt: str = ".4g", sign: float = 1.0) -> str:
     if m is None or not math.isfinite(m):
         return "–"
     text = format(sign * m, fmt)
-    return f"{text} ± {format(s, '.2g')}" if s is not None and math.isfinite(s) else text
+    spread = s is not None and math.isfinite(s) and s > 0  # none for one seed, or all equal
+    return f"{text} ± {format(s, '.2g')}" if spread else text
 
 
 def _md_table(head: list[str], rows: list[list[str]]) -> str:

@@ -62,7 +62,8 @@ def _finish(fig, axes, path, sizes=()):
     for ax in np.ravel(axes):
         ax.set_xscale("log")
         if len(sizes):
-            ax.set_xticks(sizes, labels=[f"{x:g}" for x in sizes])
+            # The paper's cells by their rounded names (21, 42, 83, 167), the rest as they are.
+            ax.set_xticks(sizes, labels=[f"{x:.0f}" for x in sizes], rotation=45)
             ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_xlabel("L / d")
         ax.grid(True, which="both", alpha=0.3)
