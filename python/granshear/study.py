@@ -116,8 +116,8 @@ class SizeStudy:
         if not studies:
             raise ValueError("combine() needs at least one SizeStudy")
         runs = pd.concat([s.runs for s in studies], ignore_index=True)
-        runs = runs.sort_values(["nu_requested", "e", "L", "seed"], kind="stable",
-                                ignore_index=True)
+        runs = _flag(runs.sort_values(["nu_requested", "e", "L", "seed"], kind="stable",
+                                      ignore_index=True))
         snapshots = {k: v for s in studies for k, v in s.snapshots.items()}
         settings = dict(studies[0].settings, parts=[s.settings for s in studies])
         return cls(runs=runs, table=_aggregate(runs), history=_history(runs),
