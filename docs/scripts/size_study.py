@@ -23,6 +23,7 @@ protocol), in three parts that are combined into one report (`SizeStudy.combine`
 On a Dask cluster add ``--scheduler tcp://scheduler-host:8786``.
 
     python docs/scripts/size_study.py [--out docs/size_study] [--parts 1 2 3 4]
+    python docs/scripts/size_study.py --combine    # one report from the parts in --out
     python docs/scripts/size_study.py --smoke      # two tiny cells, seconds: checks the path
 """
 
@@ -63,13 +64,15 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=None, help="local processes")
     ap.add_argument("--parts", type=int, nargs="+", default=list(PARTS), choices=list(PARTS))
     ap.add_argument("--smoke", action="store_true", help="two tiny cells only")
+    ap.add_argument("--combine", action="store_true",
+                    help="run nothing: combine the parts already in --out into one report")
     args = ap.parse_args()
     if args.smoke:
         study = gs.size_study(**SMOKE, client=args.scheduler, max_workers=args.workers)
         print(study.report())
         study.save(args.out)
         return
-    for k in args.parts:
+    for k in [] if args.combine else args.parts:
         t0 = time.perf_counter()
         study = run_part(k, args.scheduler, args.workers)
         wall = time.perf_counter() - t0
