@@ -374,17 +374,23 @@ def test_dimensionless_results_do_not_depend_on_gamma(gamma_runs, gamma):
 def test_ten_million_steps():
     """10^7 steps of 14 disks in a 6 x 6 cell (nu = 0.3, e = 0.5): 1.4e5 units of strain, so the
     offset wraps (and is landed on at zero) 1.4e5 times, and about as many disks cross the
-    sliding boundary; the peculiar momentum drifts less than 1e-9 of sum |C| (1e-10 measured)
-    and overlaps stay below 0.25 d."""
+    sliding boundary; the y-momentum stays below 1e-12 of sum |C|, the x-momentum drifts less
+    than 1e-9 of it plus what gamma P_y adds over the run, and overlaps stay below 0.25 d."""
     L = 6.0
     sim = _core.Simulation(area_fraction=0.3, restitution=0.5, box_length=L, seed=1, threads=1)
-    zeros = 0
+    zeros, py_seen = 0, 0.0
     for _ in range(10):
         sim.run_steps(1_000_000)
         b = sim.take_batch()
         zeros += b["zero_offset_instants"]
-        check_state(sim, L=L, gamma=1.0, max_overlap=0.25, batch=b,
-                    momentum_rtol=LONG_MOMENTUM_RTOL)
+        c = peculiar(sim.positions(), sim.velocities(), L, 1.0)
+        # The y-momentum stays at rounding level; the x-momentum of the peculiar motion changes
+        # at the rate -gamma P_y (d/dt sum (u - gamma y) = -gamma sum v), so its rounding adds up
+        # over the 1.4e5 units of time: allow that on top of the random walk.
+        py_seen = max(py_seen, abs(c[:, 1].sum()))
+        assert py_seen <= 1e-12 * np.abs(c).sum()
+        rtol = LONG_MOMENTUM_RTOL + 2.0 * sim.time * py_seen / np.abs(c).sum()
+        check_state(sim, L=L, gamma=1.0, max_overlap=0.25, batch=b, momentum_rtol=rtol)
     assert sim.steps == 10_000_000
     assert abs(zeros - sim.time) <= 1.0 and zeros > 100_000
 
