@@ -177,6 +177,22 @@ def test_profile_snapshot_draws_the_strip_profile():
         profile_snapshot(pos, vel[:10], L)
 
 
+def test_large_snapshots_show_the_cell_mean_field():
+    from granshear.plot import size
+
+    rng = np.random.default_rng(1)
+    L, n = 400.0, size.FIELD_FROM_DISKS + 1
+    pos = rng.uniform(0, L, (n, 2))
+    band = 3 * np.sin(2 * np.pi * pos[:, 1] / L)
+    vel = np.column_stack([pos[:, 1] - L / 2 + band, np.zeros(n)])
+    image = size.profile_snapshot(pos, vel, L).axes[0].images[0].get_array()
+    assert image.shape == (size.FIELD_CELLS, size.FIELD_CELLS)
+    # Rows of cells in y carry the band: their means follow 3 sin(2 pi y / L).
+    yc = (np.arange(size.FIELD_CELLS) + 0.5) * L / size.FIELD_CELLS
+    np.testing.assert_allclose(np.nanmean(image, axis=1), 3 * np.sin(2 * np.pi * yc / L),
+                               atol=0.05)
+
+
 def test_cli_study_size_writes_its_files(capsys, tmp_path):
     out = tmp_path / "study"
     argv = ["study", "size", "--nu", "0.3", "--e", "0.5,0.9", "--L", "10.41", "20.82",

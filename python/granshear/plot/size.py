@@ -158,6 +158,11 @@ def band_history(history, *, path=None):
     return fig
 
 
+#: Above this many disks the snapshot shows the mean over FIELD_CELLS^2 square cells.
+FIELD_FROM_DISKS = 50_000
+FIELD_CELLS = 200
+
+
 def profile_snapshot(positions, velocities, L: float, *, gamma: float = 1.0, strips=None,
                      path=None, title: str | None = None):
     """The disks of one state coloured by their velocity deviation from the imposed profile,
@@ -194,11 +199,25 @@ def profile_snapshot(positions, velocities, L: float, *, gamma: float = 1.0, str
 
     fig = Figure(figsize=(9.5, 6.0), layout="constrained")
     ax, side = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 1]}, sharey=True)
-    lim = float(np.percentile(np.abs(du), 99)) or 1.0
-    points = 6.0 * 72 * 0.8 / L  # a disk's diameter in points, about
-    art = ax.scatter(pos[:, 0], pos[:, 1], c=du, s=max(points**2, 0.02), cmap="RdBu_r",
-                     norm=TwoSlopeNorm(0.0, -lim, lim), linewidths=0, rasterized=True)
-    fig.colorbar(art, ax=side, label=r"$u - u_{imposed}$  ($\gamma d$)")
+    if len(pos) <= FIELD_FROM_DISKS:
+        lim = float(np.percentile(np.abs(du), 99)) or 1.0
+        points = 6.0 * 72 * 0.8 / L  # a disk's diameter in points, about
+        art = ax.scatter(pos[:, 0], pos[:, 1], c=du, s=max(points**2, 0.02), cmap="RdBu_r",
+                         norm=TwoSlopeNorm(0.0, -lim, lim), linewidths=0, rasterized=True)
+        label = r"$u - u_{imposed}$  ($\gamma d$)"
+    else:
+        # Too many disks to see one by one: the mean of u - u_imposed over square cells.
+        edges = np.linspace(0.0, L, FIELD_CELLS + 1)
+        total, _, _ = np.histogram2d(pos[:, 0], pos[:, 1], bins=(edges, edges), weights=du)
+        count, _, _ = np.histogram2d(pos[:, 0], pos[:, 1], bins=(edges, edges))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            field = total / count
+        lim = float(np.nanpercentile(np.abs(field), 99)) or 1.0
+        art = ax.imshow(field.T, origin="lower", extent=(0, L, 0, L), cmap="RdBu_r",
+                        norm=TwoSlopeNorm(0.0, -lim, lim), interpolation="nearest")
+        label = (r"$u - u_{imposed}$  ($\gamma d$), mean over cells of "
+                 f"{L / FIELD_CELLS:.3g} d")
+    fig.colorbar(art, ax=side, label=label)
     ax.set_xlim(0, L)
     ax.set_ylim(0, L)
     ax.set_aspect("equal")
