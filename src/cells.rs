@@ -15,25 +15,6 @@ pub struct Pair {
     pub sy: i8,
 }
 
-/// Chunks of disks counted side by side by the parallel sort.
-const SORT_CHUNKS: usize = 2;
-
-/// `order` as written by the chunks of the parallel sort, each to slots no other chunk writes.
-struct SharedSlots(*mut u32, usize);
-
-// SAFETY: the chunks write disjoint slots (their cursors run through disjoint ranges of each
-// cell), and `order` outlives the parallel loop that writes through this view.
-unsafe impl Sync for SharedSlots {}
-
-impl SharedSlots {
-    #[inline]
-    fn write(&self, slot: usize, value: u32) {
-        assert!(slot < self.1, "slot {slot} out of {}", self.1);
-        // SAFETY: in bounds (checked), and no other chunk writes this slot (see above).
-        unsafe { *self.0.add(slot) = value };
-    }
-}
-
 /// The pairs found from one row of cells: most need no image (`direct`, r_ij = r_i - r_j),
 /// the rest, at the cell's edges, carry theirs.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -70,8 +51,6 @@ pub struct CellGrid {
     start: Vec<u32>,
     order: Vec<u32>,
     cell_of: Vec<u32>,
-    /// Per-chunk counts and cursors of the parallel sort.
-    counts: Vec<Vec<u32>>,
 }
 
 impl CellGrid {
@@ -98,94 +77,46 @@ impl CellGrid {
         &self.order
     }
 
-    /// Counting sort of disks with positions in [0, L) by cell (stable: a cell's disks in the
-    /// order of their indices). Large scenes count in `SORT_CHUNKS` chunks of disks side by
-    /// side; the order does not depend on that.
+    /// Counting sort of disks with positions in [0, L) by cell.
     pub fn sort(&mut self, x: &[f64], y: &[f64]) {
         let n = x.len();
         self.order.resize(n, 0);
         self.cell_of.resize(n, 0);
+        self.start.iter_mut().for_each(|s| *s = 0);
         let (nx, w) = (self.nx, self.width);
         let cell = |((c, x), y): ((&mut u32, &f64), &f64)| {
             let cx = ((x / w) as usize).min(nx - 1);
             let cy = ((y / w) as usize).min(nx - 1);
             *c = (cy * nx + cx) as u32;
         };
-        if n < PARALLEL_MIN_DISKS {
+        if n >= PARALLEL_MIN_DISKS {
+            self.cell_of.par_iter_mut().zip(x).zip(y).for_each(cell);
+        } else {
             self.cell_of.iter_mut().zip(x).zip(y).for_each(cell);
-            self.sort_serial();
-            return;
         }
-        self.cell_of.par_iter_mut().zip(x).zip(y).for_each(cell);
-        self.sort_parallel();
-    }
-
-    fn sort_serial(&mut self) {
-        let cells = self.nx * self.nx;
-        self.start.iter_mut().for_each(|s| *s = 0);
         for &c in &self.cell_of {
             self.start[c as usize + 1] += 1;
         }
-        for c in 0..cells {
+        for c in 0..nx * nx {
             self.start[c + 1] += self.start[c];
         }
         // `start[c]` serves as the insertion cursor and is shifted back afterwards.
-        for (k, &c) in self.cell_of.iter().enumerate() {
-            let c = c as usize;
+        for k in 0..n {
+            let c = self.cell_of[k] as usize;
             self.order[self.start[c] as usize] = k as u32;
             self.start[c] += 1;
         }
-        for c in (1..=cells).rev() {
+        for c in (1..=nx * nx).rev() {
             self.start[c] = self.start[c - 1];
         }
         self.start[0] = 0;
     }
 
-    /// The same sort with a count per chunk of disks: counts, then each cell's first slot and
-    /// each chunk's cursor in it (chunk 0's disks of a cell first), then the chunks' scatters.
-    fn sort_parallel(&mut self) {
-        let (n, cells) = (self.cell_of.len(), self.nx * self.nx);
-        let per = n.div_ceil(SORT_CHUNKS);
-        let counts = &mut self.counts;
-        counts.resize_with(SORT_CHUNKS, Vec::new);
-        let cell_of = &self.cell_of;
-        counts.par_iter_mut().enumerate().for_each(|(t, h)| {
-            h.clear();
-            h.resize(cells, 0);
-            for &c in cell_of.iter().skip(t * per).take(per) {
-                h[c as usize] += 1;
-            }
-        });
-        // Cursors: counts[t][c] becomes the first slot of chunk t's disks of cell c.
-        let mut at = 0u32;
-        for c in 0..cells {
-            self.start[c] = at;
-            for h in counts.iter_mut() {
-                let k = h[c];
-                h[c] = at;
-                at += k;
-            }
-        }
-        self.start[cells] = at;
-        // Each chunk writes its own slots: split `order` by nothing but the cursors, so the
-        // writes go through a shared view that the cursors keep disjoint.
-        let order = SharedSlots(self.order.as_mut_ptr(), n);
-        counts.par_iter_mut().enumerate().for_each(|(t, cursor)| {
-            let order = &order;
-            for (k, &c) in cell_of.iter().enumerate().skip(t * per).take(per) {
-                let slot = cursor[c as usize] as usize;
-                cursor[c as usize] += 1;
-                order.write(slot, k as u32);
-            }
-        });
-    }
-
     /// Heap bytes: (those per disk, those of the grid's cells).
     pub fn heap_bytes(&self) -> (usize, usize) {
-        let counts: usize = self.counts.iter().map(Vec::capacity).sum();
         (
             4 * (self.order.capacity() + self.cell_of.capacity()),
-            4 * (self.start.capacity() + counts),
+            4 * self.start.capacity(),
         )
     }
 
@@ -201,11 +132,8 @@ impl CellGrid {
 
     /// After the disks were permuted into cell order, cell c holds slots start[c]..start[c+1].
     pub fn relabel_in_order(&mut self) {
-        let label = |(k, o): (usize, &mut u32)| *o = k as u32;
-        if self.order.len() >= PARALLEL_MIN_DISKS {
-            self.order.par_iter_mut().enumerate().for_each(label);
-        } else {
-            self.order.iter_mut().enumerate().for_each(label);
+        for (k, o) in self.order.iter_mut().enumerate() {
+            *o = k as u32;
         }
     }
 
@@ -409,30 +337,6 @@ fn push_if_near(
 mod tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
-
-    #[test]
-    fn parallel_sort_gives_the_serial_order() {
-        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
-        for &(l, n) in &[(30.0, 5_000usize), (200.0, 40_000), (150.0, 60_000)] {
-            let x: Vec<f64> = (0..n).map(|_| rng.random::<f64>() * l).collect();
-            let y: Vec<f64> = (0..n).map(|_| rng.random::<f64>() * l).collect();
-            let mut a = CellGrid::new(l, 1.6, n);
-            a.sort(&x, &y);
-            let mut b = a.clone();
-            b.sort_serial();
-            a.sort_parallel();
-            assert_eq!(a.order, b.order, "L = {l}, n = {n}");
-            assert_eq!(a.start, b.start);
-            let cells = a.nx * a.nx;
-            assert!(a.start[..=cells].windows(2).all(|w| w[0] <= w[1]));
-            // Stable: within a cell, increasing disk numbers.
-            for c in 0..cells {
-                let run = &a.order[a.start[c] as usize..a.start[c + 1] as usize];
-                assert!(run.windows(2).all(|w| w[0] < w[1]));
-                assert!(run.iter().all(|&k| a.cell_of[k as usize] as usize == c));
-            }
-        }
-    }
 
     #[test]
     fn grid_pairs_equal_brute_force_pairs() {
