@@ -33,14 +33,6 @@ impl RowPairs {
         self.direct.clear();
         self.imaged.clear();
     }
-
-    pub fn len(&self) -> usize {
-        self.direct.len() + self.imaged.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
 }
 
 #[derive(Debug, Clone, Default)]
