@@ -10,12 +10,12 @@
 //! Each scene is first stepped 2e8 / J steps (at least 200) from its initial state.
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
-use granshear::boundary::LeesEdwards;
-use granshear::collision::Smooth;
-use granshear::neighbours::NeighbourList;
-use granshear::resolve::resolve;
-use granshear::sim::skin;
-use granshear::spectrum::{ConcentrationSpectrum, SpectrumConfig};
+use granshear::engine::overlap::neighbours::NeighbourList;
+use granshear::engine::overlap::resolve::resolve;
+use granshear::engine::overlap::skin;
+use granshear::geometry::boundary::LeesEdwards;
+use granshear::observe::spectrum::{ConcentrationSpectrum, SpectrumConfig};
+use granshear::physics::laws::Smooth;
 use granshear::state::DiskState;
 use granshear::{Params, Simulation};
 use std::time::{Duration, Instant};
@@ -131,7 +131,7 @@ fn bench_spectrum(c: &mut Criterion) {
         let (x, y): (Vec<f64>, Vec<f64>) = {
             let le = LeesEdwards::new(l, 1.0);
             let mut s = sim.state.clone();
-            granshear::boundary::wrap_state(&le, &mut s).expect("a finite state");
+            granshear::geometry::boundary::wrap_state(&le, &mut s).expect("a finite state");
             (s.x, s.y)
         };
         let mut spectrum =

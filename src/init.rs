@@ -1,8 +1,8 @@
 //! Initial states (SPEC section 4, "Start"): random insertion up to nu = 0.45, a perturbed
 //! triangular lattice above, and velocities of the imposed shear plus a small fluctuation.
 
-use crate::boundary::LeesEdwards;
 use crate::error::{Error, Result};
+use crate::geometry::boundary::LeesEdwards;
 use crate::params::Params;
 use crate::state::DiskState;
 use rand::{RngExt, SeedableRng};
@@ -162,8 +162,8 @@ fn lattice(n: usize, l: f64, params: &Params, rng: &mut Pcg64Mcg) -> Result<(Vec
         let angle = std::f64::consts::TAU * rng.random::<f64>();
         let px = (c as f64 + 0.25) * ax + shift + radius * angle.cos();
         let py = (r as f64 + 0.5) * ay + radius * angle.sin();
-        x.push(crate::boundary::wrap_coordinate(px, l));
-        y.push(crate::boundary::wrap_coordinate(py, l));
+        x.push(crate::geometry::boundary::wrap_coordinate(px, l));
+        y.push(crate::geometry::boundary::wrap_coordinate(py, l));
     }
     Ok((x, y))
 }

@@ -1,7 +1,7 @@
 //! The determinism contract: the same scene and seed give bitwise-identical states for any
 //! rayon pool size (24,000 disks: large enough to take the parallel paths).
 
-use granshear::collision::ContactLaw;
+use granshear::physics::laws::ContactLaw;
 use granshear::{Params, Simulation};
 
 type Outcome = (

@@ -1,7 +1,8 @@
 //! Rough disks: conservation in a collision, the closed-form energy loss, and the smooth limit.
 
-use granshear::collision::{CollisionSums, ContactLaw, Rough, Smooth, Velocities, DISK_INERTIA};
-use granshear::neighbours::Contact;
+use granshear::engine::overlap::neighbours::Contact;
+use granshear::physics::laws::{ContactLaw, Rough, Smooth, Velocities, DISK_INERTIA};
+use granshear::physics::sums::CollisionSums;
 use granshear::state::DiskState;
 use granshear::{Params, Simulation};
 use proptest::prelude::*;

@@ -1,8 +1,8 @@
 //! Soft disks: a two-disk contact gives the restitution and duration the spring-dashpot was
 //! built for.
 
-use granshear::collision::SpringDashpot;
-use granshear::controller::DtController;
+use granshear::engine::overlap::controller::DtController;
+use granshear::physics::laws::SpringDashpot;
 use granshear::state::DiskState;
 use granshear::{Params, Simulation};
 

@@ -4,7 +4,7 @@
 
 use super::errors::to_pyerr;
 use super::simulation::{batch_dict, pairs, read_state, spectrum_config, thread_count};
-use crate::event::EventSimulation;
+use crate::engine::event::EventSimulation;
 use crate::params::Params;
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, ToPyArray};
 use pyo3::prelude::*;

@@ -2,11 +2,11 @@
 //! attached, detach for the compute, check signals between chunks, hand out owned arrays.
 
 use super::errors::to_pyerr;
-use crate::collision::{Rough, Smooth, SpringDashpot};
-use crate::measure::BatchStats;
+use crate::engine::overlap::{Checkpoint, Simulation};
+use crate::observe::spectrum::SpectrumConfig;
 use crate::params::{OverlapRule, Params, Sizes};
-use crate::sim::{Checkpoint, Simulation};
-use crate::spectrum::SpectrumConfig;
+use crate::physics::laws::{Rough, Smooth, SpringDashpot};
+use crate::physics::sums::BatchStats;
 use crate::state::DiskState;
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, ToPyArray};
 use pyo3::exceptions::PyValueError;
@@ -534,7 +534,7 @@ fn check_scene(
     p.dt_floor = dt_floor;
     let p = p.validate().map_err(to_pyerr)?;
     if strategy == "soft" {
-        crate::collision::SpringDashpot::check(restitution, contact_time, steps_per_contact)
+        crate::physics::laws::SpringDashpot::check(restitution, contact_time, steps_per_contact)
             .map_err(to_pyerr)?;
     }
     if let (Some(mu), Some(beta0)) = (friction, tangential_restitution) {

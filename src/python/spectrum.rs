@@ -5,8 +5,8 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use crate::observe::spectrum::{ConcentrationSpectrum, SpectrumConfig};
 use crate::python::errors::to_pyerr;
-use crate::spectrum::{ConcentrationSpectrum, SpectrumConfig};
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(concentration_spectrum, m)?)?;

@@ -8,10 +8,11 @@
 //! first, then the odd ones, then the top row, whose pairs reach row 0 through the sliding
 //! boundary. The order depends on the grid alone, so any number of threads gives the same bits.
 
-use crate::boundary::LeesEdwards;
-use crate::collision::{CollisionSums, ContactLaw, Velocities};
-use crate::measure::LogHistogram;
-use crate::neighbours::{Contact, NeighbourList};
+use crate::engine::overlap::neighbours::{Contact, NeighbourList};
+use crate::geometry::boundary::LeesEdwards;
+use crate::observe::histogram::LogHistogram;
+use crate::physics::laws::{ContactLaw, Velocities};
+use crate::physics::sums::CollisionSums;
 use crate::state::DiskState;
 use crate::PARALLEL_MIN_DISKS;
 

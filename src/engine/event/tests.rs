@@ -2,7 +2,6 @@
 //! and reproducibility.
 
 use super::*;
-use proptest::prelude::*;
 
 /// A scene of the given disks (lab-frame velocities) in a cell of side l.
 fn scene(
@@ -372,9 +371,9 @@ fn spectrum_snapshots_are_the_overlap_methods_at_the_zeros_of_the_offset() {
     let mut sim = scene(l, 1.0, 0.5, 0.0, &disks);
     let config = SpectrumConfig::new(16);
     sim.measure_spectrum(config).unwrap();
-    let mut overlap = crate::sim::Simulation::with_state(
+    let mut overlap = crate::engine::overlap::Simulation::with_state(
         sim.params().clone(),
-        crate::collision::Smooth { restitution: 0.5 },
+        crate::physics::laws::Smooth { restitution: 0.5 },
         sim.synchronised(),
         0.0,
     )
@@ -427,33 +426,4 @@ fn bad_input_is_an_error_not_a_panic() {
     still.shear_rate = 0.0;
     let mut sim = EventSimulation::with_state(still, None, ok, 0.0).unwrap();
     assert!(!sim.run_collisions(1, u64::MAX).unwrap());
-}
-
-proptest! {
-    /// The impulse of SPEC 3: momentum kept, normal relative velocity reversed and scaled by e,
-    /// tangential relative velocity kept, energy loss (1 - e^2)(g.k)^2 / 4.
-    #[test]
-    fn prop_impulse_is_the_smooth_rule(
-        angle in 0.0f64..std::f64::consts::TAU, r in 0.9f64..1.0, e in 0.0f64..=1.0,
-        a in -2.0f64..2.0, b in -2.0f64..2.0, c in -2.0f64..2.0, d in -2.0f64..2.0,
-    ) {
-        let (kx, ky) = (angle.cos(), angle.sin());
-        let (gx, gy) = (a - c, b - d);
-        let gk = gx * kx + gy * ky;
-        match smooth_impulse(-r * kx, -r * ky, gx, gy, e) {
-            Some(h) => {
-                prop_assert!(gk > 0.0 && (h.gk - gk).abs() < 1e-12);
-                prop_assert!((h.kx - kx).abs() < 1e-12 && (h.ky - ky).abs() < 1e-12);
-                let (ui, vi, uj, vj) = (a - h.p * h.kx, b - h.p * h.ky, c + h.p * h.kx, d + h.p * h.ky);
-                let gk_after = (ui - uj) * kx + (vi - vj) * ky;
-                prop_assert!((gk_after + e * gk).abs() < 1e-12);
-                let gt = |gx: f64, gy: f64| -gx * ky + gy * kx;
-                prop_assert!((gt(ui - uj, vi - vj) - gt(gx, gy)).abs() < 1e-12);
-                let loss = 0.5 * (a * a + b * b + c * c + d * d)
-                    - 0.5 * (ui * ui + vi * vi + uj * uj + vj * vj);
-                prop_assert!((loss - 0.25 * (1.0 - e * e) * gk * gk).abs() < 1e-12);
-            }
-            None => prop_assert!(gk <= 1e-12),
-        }
-    }
 }

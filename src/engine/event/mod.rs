@@ -34,12 +34,13 @@ mod queue;
 use self::flight::{contact_time, kinetic_integral};
 use self::grid::{nearest_integer, Cell, Face, SlidingGrid, NO_DISK};
 use self::queue::{Event, EventQueue, Kind};
-use crate::boundary::{wrap_coordinate, LeesEdwards};
 use crate::error::{check_range, Error, Result};
+use crate::geometry::boundary::{wrap_coordinate, LeesEdwards};
 use crate::init::initial_state;
-use crate::measure::BatchStats;
+use crate::observe::spectrum::{ConcentrationSpectrum, SpectrumConfig, SpectrumSums};
 use crate::params::{Params, MAX_DISKS};
-use crate::spectrum::{ConcentrationSpectrum, SpectrumConfig, SpectrumSums};
+use crate::physics::laws::smooth_impulse;
+use crate::physics::sums::BatchStats;
 use crate::state::DiskState;
 
 /// The TC time when none is given, in units of 1/gamma (without shear: of d over the rms speed
@@ -164,7 +165,7 @@ impl EventSimulation {
         }
         let mut cell = LeesEdwards::new(l, gamma);
         cell.offset = offset;
-        crate::boundary::wrap_state(&cell, &mut state)?;
+        crate::geometry::boundary::wrap_state(&cell, &mut state)?;
         let tc = match tc {
             Some(tc) => check_range("tc", tc, 0.0, f64::MAX, "0 <= tc (0 turns the rule off)")?,
             None => default_tc(gamma, &state),
@@ -397,7 +398,8 @@ impl EventSimulation {
         } else {
             self.params.restitution
         };
-        let Some(hit) = smooth_impulse(s.dx, s.dy, a.u - b.u + s.du, a.v - b.v, e) else {
+        let g = [a.u - b.u + s.du, a.v - b.v];
+        let Some(hit) = smooth_impulse([s.dx, s.dy], g, e, 1.0, 1.0) else {
             return Ok(()); // only grazing, by rounding: nothing changes
         };
         let (kx, ky, p) = (hit.kx, hit.ky, hit.p);
@@ -418,10 +420,9 @@ impl EventSimulation {
 
         // r_ij (x) P_i with r_ij = -d k and P_i = -p k (contact distance d = 1).
         let sums = &mut self.batch.stats.collisions;
-        sums.impulse_moment[0] += p * kx * kx;
-        sums.impulse_moment[1] += p * kx * ky;
-        sums.impulse_moment[2] += p * ky * kx;
-        sums.impulse_moment[3] += p * ky * ky;
+        for (m, add) in sums.impulse_moment.iter_mut().zip(hit.moment(1.0)) {
+            *m += add;
+        }
         sums.count += 1;
         sums.first += 1;
         sums.impact_speed += hit.gk;
@@ -633,38 +634,6 @@ fn default_tc(gamma: f64, state: &DiskState) -> f64 {
     } else {
         DEFAULT_TC
     }
-}
-
-/// The impulse of a smooth collision.
-#[derive(Debug, Clone, Copy)]
-struct Impulse {
-    /// Unit vector from i to j.
-    kx: f64,
-    ky: f64,
-    /// Approach speed g . k > 0.
-    gk: f64,
-    /// The impulse on i is -p k, on j +p k.
-    p: f64,
-}
-
-/// SPEC 3 for r = r_i - r_j and g = c_i - c_j of a pair in contact, computed in the same steps
-/// as `collision::Smooth`: k = -r/|r|, p = (m/2)(1 + e) g . k; None if the pair does not
-/// approach.
-#[inline]
-fn smooth_impulse(dx: f64, dy: f64, gx: f64, gy: f64, e: f64) -> Option<Impulse> {
-    let r = (dx * dx + dy * dy).sqrt();
-    let (kx, ky) = if r > 0.0 {
-        (-dx / r, -dy / r)
-    } else {
-        (1.0, 0.0)
-    };
-    let gk = gx * kx + gy * ky;
-    (gk > 0.0).then_some(Impulse {
-        kx,
-        ky,
-        gk,
-        p: 0.5 * (1.0 + e) * gk,
-    })
 }
 
 #[cfg(test)]

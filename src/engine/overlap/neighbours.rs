@@ -5,29 +5,12 @@
 //! pair's image stays fixed. Rebuilding wraps both, sorts the disks into cell order (so that a
 //! cell's disks are neighbours in memory) and finds the pairs again on a cell grid.
 
-use crate::boundary::LeesEdwards;
-use crate::cells::{pairs_within_brute_force, CellGrid, RowPairs};
+use crate::geometry::boundary::LeesEdwards;
+use crate::geometry::cells::{pairs_within_brute_force, CellGrid, RowPairs};
+pub use crate::geometry::contact::Contact;
 use crate::state::DiskState;
 use crate::PARALLEL_MIN_DISKS;
 use rayon::prelude::*;
-
-/// A pair that overlaps and approaches, with the geometry found at detection.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Contact {
-    pub i: u32,
-    pub j: u32,
-    /// r_i - r_j through j's image.
-    pub dx: f64,
-    pub dy: f64,
-    /// Velocity shift of j's image (0 or -/+ gamma L), added to u_i - u_j.
-    pub du: f64,
-    /// Contact distance (d_i + d_j) / 2.
-    pub sigma: f64,
-    /// Contact distance minus |r_ij| at detection.
-    pub overlap: f64,
-    /// The pair did not overlap one step earlier (a first contact, not a repeat).
-    pub first: bool,
-}
 
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct NeighbourList {
@@ -141,7 +124,7 @@ impl NeighbourList {
     /// Wrap disks and offset into the cell, sort the disks into cell order (permuting `ids`
     /// along), and find every pair within contact + skin.
     pub fn rebuild(&mut self, state: &mut DiskState, ids: &mut Vec<u32>, le: &mut LeesEdwards) {
-        le.offset = crate::boundary::wrap_coordinate(self.offset, le.box_length);
+        le.offset = crate::geometry::boundary::wrap_coordinate(self.offset, le.box_length);
         self.offset = le.offset;
         wrap_all(state, le);
         let cutoff = self.contact + self.skin;

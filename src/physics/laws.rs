@@ -1,56 +1,9 @@
 //! The impulse rule (SPEC section 3). A contact law is a type; the stepper is generic over it,
 //! so each law gets its own inner loop.
 
-use crate::neighbours::Contact;
+use crate::geometry::contact::Contact;
+use crate::physics::sums::CollisionSums;
 use crate::state::DiskState;
-
-/// What the collisions of one step (or of a batch of steps) add up to.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
-pub struct CollisionSums {
-    /// Collisions executed.
-    pub count: u64,
-    /// Of which first contacts.
-    pub first: u64,
-    /// Sum of r_ij (x) P_i over collisions: [11, 12, 21, 22], pressure-like sign.
-    pub impulse_moment: [f64; 4],
-    /// Sum of the overlaps d - |r_ij| at detection, over all and over first contacts.
-    pub overlap_all: f64,
-    pub overlap_first: f64,
-    pub overlap_max: f64,
-    /// Sum of the normal approach speeds g . k (impact velocities).
-    pub impact_speed: f64,
-}
-
-impl CollisionSums {
-    /// Take in one executed impulsive collision: its moment r_ij (x) P_i ([11, 12, 21, 22]) and
-    /// its normal approach speed.
-    #[inline]
-    pub fn record(&mut self, c: &Contact, moment: [f64; 4], approach: f64) {
-        for (m, add) in self.impulse_moment.iter_mut().zip(moment) {
-            *m += add;
-        }
-        self.count += 1;
-        self.first += c.first as u64;
-        self.overlap_all += c.overlap;
-        if c.first {
-            self.overlap_first += c.overlap;
-        }
-        self.overlap_max = self.overlap_max.max(c.overlap);
-        self.impact_speed += approach;
-    }
-
-    pub fn add(&mut self, o: &CollisionSums) {
-        self.count += o.count;
-        self.first += o.first;
-        for k in 0..4 {
-            self.impulse_moment[k] += o.impulse_moment[k];
-        }
-        self.overlap_all += o.overlap_all;
-        self.overlap_first += o.overlap_first;
-        self.overlap_max = self.overlap_max.max(o.overlap_max);
-        self.impact_speed += o.impact_speed;
-    }
-}
 
 /// What a contact law reads and changes: the velocities (and spins, for rough disks) of the run
 /// of disk slots that starts at `base`, and every disk's diameter. The impulse pass gives each
@@ -131,12 +84,12 @@ pub trait ContactLaw: Send + Sync {
     fn collide(&self, c: &Contact, dt: f64, s: &mut Velocities, sums: &mut CollisionSums);
 }
 
-/// |r_ij| and the unit vector k from i to j (r_ij = r_i - r_j = -|r_ij| k) of a contact.
+/// |r| and the unit vector k = -r / |r| from i to j, for r = r_i - r_j ((1, 0) if r = 0).
 #[inline]
-fn normal(c: &Contact) -> (f64, f64, f64) {
-    let r = (c.dx * c.dx + c.dy * c.dy).sqrt();
+fn unit_normal(dx: f64, dy: f64) -> (f64, f64, f64) {
+    let r = (dx * dx + dy * dy).sqrt();
     if r > 0.0 {
-        (r, -c.dx / r, -c.dy / r)
+        (r, -dx / r, -dy / r)
     } else {
         (0.0, 1.0, 0.0)
     }
@@ -153,26 +106,56 @@ impl ContactLaw for Smooth {
     #[inline]
     fn collide(&self, c: &Contact, _dt: f64, s: &mut Velocities, sums: &mut CollisionSums) {
         let (i, j) = s.slots(c);
-        let (_, kx, ky) = normal(c);
-        let gx = s.u[i] - s.u[j] + c.du;
-        let gy = s.v[i] - s.v[j];
-        let gk = gx * kx + gy * ky;
-        if gk <= 0.0 {
-            return; // an earlier impulse of this step already turned the pair apart
-        }
-        // P on i = -mu_ij (1 + e)(g . k) k with the reduced mass mu_ij = m_i m_j / (m_i + m_j)
-        // (1/2 for equal disks of mass 1; masses d^2 otherwise).
         let (mi, mj) = (s.mass(c.i as usize), s.mass(c.j as usize));
-        let p = mi * mj / (mi + mj) * (1.0 + self.restitution) * gk;
+        let g = [s.u[i] - s.u[j] + c.du, s.v[i] - s.v[j]];
+        // None: an earlier impulse of this step already turned the pair apart.
+        let Some(hit) = smooth_impulse([c.dx, c.dy], g, self.restitution, mi, mj) else {
+            return;
+        };
+        let (kx, ky, p) = (hit.kx, hit.ky, hit.p);
         s.u[i] -= p / mi * kx;
         s.v[i] -= p / mi * ky;
         s.u[j] += p / mj * kx;
         s.v[j] += p / mj * ky;
-        // r_ij (x) P_i with r_ij = -sigma k: sigma p k k.
-        let w = c.sigma * p;
-        let moment = [w * kx * kx, w * kx * ky, w * ky * kx, w * ky * ky];
-        sums.record(c, moment, gk);
+        sums.record(c, hit.moment(c.sigma), hit.gk);
     }
+}
+
+/// The impulse of a smooth collision (SPEC section 3): along k, the unit vector from i to j.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Impulse {
+    pub kx: f64,
+    pub ky: f64,
+    /// Normal approach speed g . k > 0.
+    pub gk: f64,
+    /// The impulse on i is -p k, on j +p k.
+    pub p: f64,
+}
+
+impl Impulse {
+    /// r_ij (x) P_i ([11, 12, 21, 22]) for contact distance `sigma` (r_ij = -sigma k).
+    #[inline]
+    pub fn moment(&self, sigma: f64) -> [f64; 4] {
+        let w = sigma * self.p;
+        let (kx, ky) = (self.kx, self.ky);
+        [w * kx * kx, w * kx * ky, w * ky * kx, w * ky * ky]
+    }
+}
+
+/// The one smooth-impulse kernel of both hard-disk strategies. For r = r_i - r_j and the
+/// relative velocity g = c_i - c_j of a pair in contact, masses m_i and m_j:
+/// k = -r / |r|, p = mu_ij (1 + e) g . k with the reduced mass mu_ij = m_i m_j / (m_i + m_j)
+/// (1/2 for equal disks of mass 1). None if the pair does not approach.
+#[inline]
+pub fn smooth_impulse(r: [f64; 2], g: [f64; 2], e: f64, mi: f64, mj: f64) -> Option<Impulse> {
+    let (_, kx, ky) = unit_normal(r[0], r[1]);
+    let gk = g[0] * kx + g[1] * ky;
+    (gk > 0.0).then(|| Impulse {
+        kx,
+        ky,
+        gk,
+        p: mi * mj / (mi + mj) * (1.0 + e) * gk,
+    })
 }
 
 /// Soft disks (SPEC section 7): a linear spring-dashpot normal force k_n delta + gamma_n v_n
@@ -306,16 +289,107 @@ impl Rough {
     }
 
     /// The tangential restitution of a contact with normal approach `gk` and slip `gt`, for
-    /// K = I / (m a^2) with lever arm a: beta0 when sticking, the Coulomb value when sliding
-    /// (SPEC section 3).
+    /// equal disks with K = I / (m a^2) and lever arm a: beta0 when sticking, the Coulomb value
+    /// when sliding (SPEC section 3).
     #[inline]
     pub fn beta(&self, gk: f64, gt: f64, k: f64) -> f64 {
+        self.beta_for(gk, gt, 1.0 + 1.0 / k)
+    }
+
+    /// As `beta`, for the ratio m_n / m_t of the normal and tangential effective masses
+    /// (1 + 1/K for equal disks): a sliding contact has |P_t| = mu |P_n|.
+    #[inline]
+    fn beta_for(&self, gk: f64, gt: f64, mass_ratio: f64) -> f64 {
         if gt == 0.0 {
             return self.tangential_restitution;
         }
-        let coulomb =
-            -1.0 + self.friction * (1.0 + self.restitution) * (1.0 + 1.0 / k) * gk / gt.abs();
+        let coulomb = -1.0 + self.friction * (1.0 + self.restitution) * mass_ratio * gk / gt.abs();
         self.tangential_restitution.min(coulomb)
+    }
+
+    /// The one rough-impulse kernel of both hard-disk strategies (Walton's rule). For
+    /// r = r_i - r_j, the relative velocity g = c_i - c_j of the centres and the spins w_i, w_j
+    /// of a pair in contact, with diameters `sizes` (None: equal disks of diameter 1, mass 1):
+    /// the impulse acts at the contact point, which divides |r| in the ratio of the radii
+    /// (lever arms a_i = |r| d_i / (d_i + d_j), a_j likewise), so angular momentum is conserved
+    /// exactly even for the overlapping pairs of the overlap method. With masses m = d^2 and
+    /// inertias I = m d^2 / 8, 1/m_n = 1/m_i + 1/m_j and 1/m_t = 1/m_n + a_i^2/I_i + a_j^2/I_j,
+    /// the impulse on i is -m_n (1 + e) (g . k) k - m_t (1 + beta) g_t t, with the slip
+    /// g_t = g . t + a_i w_i + a_j w_j, t = (-k_y, k_x). None if the pair does not approach.
+    #[inline]
+    pub fn impulse(
+        &self,
+        r: [f64; 2],
+        g: [f64; 2],
+        w: [f64; 2],
+        sizes: Option<[f64; 2]>,
+    ) -> Option<RoughImpulse> {
+        let (r, kx, ky) = unit_normal(r[0], r[1]);
+        let (tx, ty) = (-ky, kx);
+        let gk = g[0] * kx + g[1] * ky;
+        if gk <= 0.0 {
+            return None;
+        }
+        let e = self.restitution;
+        let Some([di, dj]) = sizes else {
+            // Equal disks: a = |r| / 2 (d/2 at touching), K = I / (m a^2) (1/2 at touching).
+            let a = 0.5 * r;
+            let k = DISK_INERTIA / (a * a);
+            let gt = g[0] * tx + g[1] * ty + a * (w[0] + w[1]);
+            let beta = self.beta(gk, gt, k);
+            let pn = -0.5 * (1.0 + e) * gk;
+            let pt = -0.5 * (1.0 + beta) * k / (1.0 + k) * gt;
+            // Both spins turn the same way: the angular impulse (a k) x P_i = a pt on each.
+            let dw = a * pt / DISK_INERTIA;
+            return Some(RoughImpulse {
+                px: pn * kx + pt * tx,
+                py: pn * ky + pt * ty,
+                dw: [dw, dw],
+                kx,
+                ky,
+                gk,
+            });
+        };
+        let (mi, mj) = (di * di, dj * dj);
+        let (ii, ij) = (mi * di * di / 8.0, mj * dj * dj / 8.0);
+        let (ai, aj) = (r * di / (di + dj), r * dj / (di + dj));
+        let mn = mi * mj / (mi + mj);
+        let mt = 1.0 / (1.0 / mn + ai * ai / ii + aj * aj / ij);
+        let gt = g[0] * tx + g[1] * ty + ai * w[0] + aj * w[1];
+        let beta = self.beta_for(gk, gt, mn / mt);
+        let pn = -mn * (1.0 + e) * gk;
+        let pt = -mt * (1.0 + beta) * gt;
+        Some(RoughImpulse {
+            px: pn * kx + pt * tx,
+            py: pn * ky + pt * ty,
+            dw: [ai * pt / ii, aj * pt / ij],
+            kx,
+            ky,
+            gk,
+        })
+    }
+}
+
+/// The outcome of a rough collision: the impulse P_i on i (j takes -P_i), the spin changes of
+/// both disks (the same sense: no spin passes from one to the other), the unit normal k from i
+/// to j and the approach g . k.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RoughImpulse {
+    pub px: f64,
+    pub py: f64,
+    pub dw: [f64; 2],
+    pub kx: f64,
+    pub ky: f64,
+    pub gk: f64,
+}
+
+impl RoughImpulse {
+    /// r_ij (x) P_i ([11, 12, 21, 22]) for contact distance `sigma` (r_ij = -sigma k): not
+    /// symmetric once P has a tangential part.
+    #[inline]
+    pub fn moment(&self, sigma: f64) -> [f64; 4] {
+        let (rx, ry) = (-sigma * self.kx, -sigma * self.ky);
+        [rx * self.px, rx * self.py, ry * self.px, ry * self.py]
     }
 }
 
@@ -325,45 +399,28 @@ impl ContactLaw for Rough {
     #[inline]
     fn collide(&self, c: &Contact, _dt: f64, s: &mut Velocities, sums: &mut CollisionSums) {
         let (i, j) = s.slots(c);
-        let (r, kx, ky) = normal(c);
-        let (tx, ty) = (-ky, kx);
-        let gx = s.u[i] - s.u[j] + c.du;
-        let gy = s.v[i] - s.v[j];
-        let gk = gx * kx + gy * ky;
-        if gk <= 0.0 {
+        let (a, b) = (c.i as usize, c.j as usize);
+        let g = [s.u[i] - s.u[j] + c.du, s.v[i] - s.v[j]];
+        let sizes = (!s.d.is_empty()).then(|| [s.d[a], s.d[b]]);
+        let Some(hit) = self.impulse([c.dx, c.dy], g, [s.w[i], s.w[j]], sizes) else {
             return;
-        }
-        // The impulse acts at the contact point, half-way between the centres: lever arm
-        // a = |r_ij| / 2 (= d/2 at touching), so angular momentum is conserved exactly even
-        // for the overlapping pairs of the overlap method. K = I / (m a^2) (1/2 at touching).
-        let a = 0.5 * r;
-        let k = DISK_INERTIA / (a * a);
-        let gt = gx * tx + gy * ty + a * (s.w[i] + s.w[j]);
-        let beta = self.beta(gk, gt, k);
-        // Impulse on i: normal -(1/2)(1+e) g.k k, tangential -(1/2)(1+beta) K/(1+K) g_t t.
-        let pn = -0.5 * (1.0 + self.restitution) * gk;
-        let pt = -0.5 * (1.0 + beta) * k / (1.0 + k) * gt;
-        let (px, py) = (pn * kx + pt * tx, pn * ky + pt * ty);
-        s.u[i] += px;
-        s.v[i] += py;
-        s.u[j] -= px;
-        s.v[j] -= py;
-        // Both spins turn the same way: the angular impulse (a k) x P_i = a pt on each, so no
-        // spin passes from one disk to the other (the collisional couple stress is zero).
-        let dw = a * pt / DISK_INERTIA;
-        s.w[i] += dw;
-        s.w[j] += dw;
-        // r_ij (x) P_i with r_ij = -contact k: not symmetric once P has a tangential part.
-        let (rx, ry) = (-c.sigma * kx, -c.sigma * ky);
-        sums.record(c, [rx * px, rx * py, ry * px, ry * py], gk);
+        };
+        let (mi, mj) = (s.mass(a), s.mass(b));
+        s.u[i] += hit.px / mi;
+        s.v[i] += hit.py / mi;
+        s.u[j] -= hit.px / mj;
+        s.v[j] -= hit.py / mj;
+        s.w[i] += hit.dw[0];
+        s.w[j] += hit.dw[1];
+        sums.record(c, hit.moment(c.sigma), hit.gk);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::boundary::LeesEdwards;
-    use crate::neighbours::Contact;
+    use crate::geometry::boundary::LeesEdwards;
+    use crate::geometry::contact::Contact;
     use proptest::prelude::*;
 
     fn pair(angle: f64, gap: f64, ui: [f64; 2], uj: [f64; 2]) -> (DiskState, Contact) {
@@ -425,6 +482,79 @@ mod tests {
             }
             prop_assert!((s.u[0] + s.u[1] - a - c).abs() < 1e-12);
             prop_assert!((s.v[0] + s.v[1] - b - d).abs() < 1e-12);
+        }
+    }
+
+    proptest! {
+        /// The impulse of SPEC 3: momentum kept, normal relative velocity reversed and scaled by e,
+        /// tangential relative velocity kept, energy loss (1 - e^2)(g.k)^2 / 4.
+        #[test]
+        fn prop_smooth_kernel_is_the_smooth_rule(
+            angle in 0.0f64..std::f64::consts::TAU, r in 0.9f64..1.0, e in 0.0f64..=1.0,
+            a in -2.0f64..2.0, b in -2.0f64..2.0, c in -2.0f64..2.0, d in -2.0f64..2.0,
+        ) {
+            let (kx, ky) = (angle.cos(), angle.sin());
+            let (gx, gy) = (a - c, b - d);
+            let gk = gx * kx + gy * ky;
+            match smooth_impulse([-r * kx, -r * ky], [gx, gy], e, 1.0, 1.0) {
+                Some(h) => {
+                    prop_assert!(gk > 0.0 && (h.gk - gk).abs() < 1e-12);
+                    prop_assert!((h.kx - kx).abs() < 1e-12 && (h.ky - ky).abs() < 1e-12);
+                    let (ui, vi, uj, vj) = (a - h.p * h.kx, b - h.p * h.ky, c + h.p * h.kx, d + h.p * h.ky);
+                    let gk_after = (ui - uj) * kx + (vi - vj) * ky;
+                    prop_assert!((gk_after + e * gk).abs() < 1e-12);
+                    let gt = |gx: f64, gy: f64| -gx * ky + gy * kx;
+                    prop_assert!((gt(ui - uj, vi - vj) - gt(gx, gy)).abs() < 1e-12);
+                    let loss = 0.5 * (a * a + b * b + c * c + d * d)
+                        - 0.5 * (ui * ui + vi * vi + uj * uj + vj * vj);
+                    prop_assert!((loss - 0.25 * (1.0 - e * e) * gk * gk).abs() < 1e-12);
+                }
+                None => prop_assert!(gk <= 1e-12),
+            }
+        }
+    }
+
+    proptest! {
+        /// The rough kernel for disks of two sizes: momentum and angular momentum (about the
+        /// origin, with the contact point between the centres) kept, energy never gained, and the
+        /// general path equal to the equal-disk one for diameters (1, 1) up to rounding.
+        #[test]
+        fn prop_rough_kernel_conserves(
+            angle in 0.0f64..std::f64::consts::TAU, e in 0.0f64..=1.0, mu in 0.0f64..2.0,
+            beta0 in -1.0f64..=1.0, di in 1.0f64..3.0, dj in 1.0f64..3.0, squeeze in 0.9f64..1.0,
+            g in proptest::array::uniform4(-2.0f64..2.0), w in proptest::array::uniform2(-3.0f64..3.0),
+        ) {
+            let law = Rough::new(e, mu, beta0).unwrap();
+            let (kx, ky) = (angle.cos(), angle.sin());
+            let r = squeeze * 0.5 * (di + dj);
+            let rij = [-r * kx, -r * ky];
+            let (ui, vi, uj, vj) = (g[0], g[1], g[2], g[3]);
+            let Some(h) = law.impulse(rij, [ui - uj, vi - vj], w, Some([di, dj])) else {
+                prop_assert!((ui - uj) * kx + (vi - vj) * ky <= 0.0);
+                return Ok(());
+            };
+            let (mi, mj) = (di * di, dj * dj);
+            let (ii, ij) = (mi * di * di / 8.0, mj * dj * dj / 8.0);
+            let (ui2, vi2, uj2, vj2) = (ui + h.px / mi, vi + h.py / mi, uj - h.px / mj, vj - h.py / mj);
+            let (wi2, wj2) = (w[0] + h.dw[0], w[1] + h.dw[1]);
+            // Centres at r_i = 0, r_j = -r_ij; angular momentum about the origin.
+            let (xj, yj) = (-rij[0], -rij[1]);
+            let l = |uj: f64, vj: f64, wi: f64, wj: f64| mj * (xj * vj - yj * uj) + ii * wi + ij * wj;
+            prop_assert!((mi * ui2 + mj * uj2 - mi * ui - mj * uj).abs() < 1e-9);
+            prop_assert!((mi * vi2 + mj * vj2 - mi * vi - mj * vj).abs() < 1e-9);
+            prop_assert!((l(uj2, vj2, wi2, wj2) - l(uj, vj, w[0], w[1])).abs() < 1e-9);
+            let energy = |ui: f64, vi: f64, uj: f64, vj: f64, wi: f64, wj: f64| {
+                0.5 * (mi * (ui * ui + vi * vi) + mj * (uj * uj + vj * vj) + ii * wi * wi + ij * wj * wj)
+            };
+            let before = energy(ui, vi, uj, vj, w[0], w[1]);
+            prop_assert!(energy(ui2, vi2, uj2, vj2, wi2, wj2) <= before * (1.0 + 1e-12) + 1e-12);
+            let r1 = [-squeeze * kx, -squeeze * ky];
+            let a = law.impulse(r1, [ui - uj, vi - vj], w, None);
+            let b = law.impulse(r1, [ui - uj, vi - vj], w, Some([1.0, 1.0]));
+            if let (Some(a), Some(b)) = (a, b) {
+                prop_assert!((a.px - b.px).abs() < 1e-9 && (a.py - b.py).abs() < 1e-9);
+                prop_assert!((a.dw[0] - b.dw[0]).abs() < 1e-9 && (a.dw[1] - b.dw[1]).abs() < 1e-9);
+            }
         }
     }
 }

@@ -1,8 +1,8 @@
 //! The damped step controller of the overlap method (SPEC section 4): it holds the mean overlap
 //! of detected collisions at `tolerance * d`, changing dt by at most a factor 2 per retune.
 
-use crate::collision::CollisionSums;
 use crate::params::{OverlapRule, Params};
+use crate::physics::sums::CollisionSums;
 
 /// Fastest relative displacement per step, in d, that the safety cap allows.
 const MAX_STEP_DISPLACEMENT: f64 = 0.5;

@@ -1,7 +1,7 @@
 //! A grid of square cells over the sliding cell, built by counting sort, and the search for every
 //! pair of disks closer than a cut-off across the sliding boundary. Knows nothing of time.
 
-use crate::boundary::LeesEdwards;
+use crate::geometry::boundary::LeesEdwards;
 use crate::PARALLEL_MIN_DISKS;
 use rayon::prelude::*;
 

@@ -1,15 +1,21 @@
 //! The overlap method (SPEC section 4): one `Simulation` owns the state and the scratch, and
 //! `step` runs the stages in order.
 
-use crate::boundary::LeesEdwards;
-use crate::collision::{ContactLaw, Rough, Smooth, SpringDashpot};
-use crate::controller::DtController;
+pub mod controller;
+pub mod neighbours;
+pub mod resolve;
+
+use crate::engine::overlap::controller::DtController;
+use crate::engine::overlap::neighbours::NeighbourList;
 use crate::error::{Error, Result};
+use crate::geometry::boundary::LeesEdwards;
 use crate::init::initial_state;
-use crate::measure::{BatchStats, LogHistogram, StripSums};
-use crate::neighbours::NeighbourList;
+use crate::observe::histogram::LogHistogram;
+use crate::observe::profile::StripSums;
+use crate::observe::spectrum::{ConcentrationSpectrum, SpectrumConfig, SpectrumSums};
 use crate::params::Params;
-use crate::spectrum::{ConcentrationSpectrum, SpectrumConfig, SpectrumSums};
+use crate::physics::laws::{ContactLaw, Rough, Smooth, SpringDashpot};
+use crate::physics::sums::BatchStats;
 use crate::state::DiskState;
 use crate::PARALLEL_MIN_DISKS;
 use rayon::prelude::*;
@@ -196,7 +202,7 @@ impl<L: ContactLaw> Simulation<L> {
             });
         }
         cell.offset = offset;
-        crate::boundary::wrap_state(&cell, &mut state)?;
+        crate::geometry::boundary::wrap_state(&cell, &mut state)?;
         Ok(Self {
             ids: (0..n as u32).collect(),
             neighbours: NeighbourList::new(
@@ -504,7 +510,7 @@ impl<L: ContactLaw> Simulation<L> {
         } else {
             (self.neighbours).find_contacts::<false>(&self.state, &self.cell, dt);
         }
-        let pass = crate::resolve::resolve(
+        let pass = crate::engine::overlap::resolve::resolve(
             &self.law,
             &self.neighbours,
             &mut self.state,

@@ -345,7 +345,7 @@ impl Stencil {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::boundary::{LeesEdwards, Separation};
+    use crate::geometry::boundary::{LeesEdwards, Separation};
     use proptest::prelude::*;
 
     /// Random disks (overlaps allowed) at a random moment of the period, with the offset the
