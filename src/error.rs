@@ -20,6 +20,13 @@ pub enum Error {
         box_length: f64,
         max: f64,
     },
+    /// A combination of effects that a strategy does not have, with the reason and the
+    /// alternative.
+    #[error("{name}: {reason}")]
+    Unsupported { name: &'static str, reason: String },
+    /// A scene that cannot advance (time stands still), with the cause and the alternative.
+    #[error("{0}")]
+    Stalled(String),
     #[error("non-finite position or velocity for disk {disk} at step {step}")]
     NonFinite { step: u64, disk: usize },
     #[error("checkpoint cannot be read: {0}")]

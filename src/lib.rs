@@ -5,10 +5,27 @@
 //! `observe` (measurements) -> `engine` (one folder per strategy: the order of the stages).
 //! `python` is the binding: conversions only.
 
-/// Fewer disks than this are stepped on the calling thread only: below it a second thread
-/// gains nothing (the passes of a step are too short), measured with `examples/profile_step.rs`.
-/// Results do not depend on it: every pass gives the same bits serially or in parallel.
-pub(crate) const PARALLEL_MIN_DISKS: usize = 16384;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Fewer disks than this are stepped on the calling thread only, by default: below it a second
+/// thread gains nothing (the passes of a step are too short), measured with
+/// `examples/profile_step.rs`. Results do not depend on it: every pass gives the same bits
+/// serially or in parallel.
+pub const PARALLEL_MIN_DISKS: usize = 16384;
+
+static PARALLEL_FROM: AtomicUsize = AtomicUsize::new(PARALLEL_MIN_DISKS);
+
+/// The number of disks from which on the passes of a step run in parallel.
+#[inline]
+pub fn parallel_min_disks() -> usize {
+    PARALLEL_FROM.load(Ordering::Relaxed)
+}
+
+/// Set the number of disks from which on the passes run in parallel, for every simulation of
+/// the process (tests use 0 to force the parallel paths on small scenes); returns the old one.
+pub fn set_parallel_min_disks(n: usize) -> usize {
+    PARALLEL_FROM.swap(n, Ordering::Relaxed)
+}
 
 pub mod engine;
 pub mod error;
@@ -17,6 +34,7 @@ pub mod init;
 pub mod observe;
 pub mod params;
 pub mod physics;
+pub mod scene;
 pub mod state;
 
 #[cfg(feature = "python")]

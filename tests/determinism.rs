@@ -19,9 +19,13 @@ fn run<L: ContactLaw>(threads: usize, mut sim: Simulation<L>, steps: u64) -> Out
         .num_threads(threads)
         .build()
         .unwrap();
-    sim.measure_impacts();
+    sim.observe(&granshear::observe::ObserveSpec {
+        impacts: true,
+        ..Default::default()
+    })
+    .unwrap();
     pool.install(|| sim.run_steps(steps)).unwrap();
-    let impacts = sim.take_impacts().map(|h| h.counts);
+    let impacts = sim.observers().take_impacts().map(|h| h.counts);
     let s = sim.state.clone();
     (s.x, s.y, s.u, s.v, s.w, sim.total_collisions(), impacts)
 }

@@ -2,7 +2,7 @@
 //! pair of disks closer than a cut-off across the sliding boundary. Knows nothing of time.
 
 use crate::geometry::boundary::LeesEdwards;
-use crate::PARALLEL_MIN_DISKS;
+use crate::parallel_min_disks;
 use rayon::prelude::*;
 
 /// A pair of disks within the cut-off, with the image of j it was found through:
@@ -81,7 +81,7 @@ impl CellGrid {
             let cy = ((y / w) as usize).min(nx - 1);
             *c = (cy * nx + cx) as u32;
         };
-        if n >= PARALLEL_MIN_DISKS {
+        if n >= parallel_min_disks() {
             self.cell_of.par_iter_mut().zip(x).zip(y).for_each(cell);
         } else {
             self.cell_of.iter_mut().zip(x).zip(y).for_each(cell);
@@ -148,7 +148,7 @@ impl CellGrid {
             out.clear();
             self.search_row(row, x, y, le, cutoff, out);
         };
-        if x.len() >= PARALLEL_MIN_DISKS {
+        if x.len() >= parallel_min_disks() {
             rows.par_iter_mut().enumerate().for_each(search);
         } else {
             rows.iter_mut().enumerate().for_each(search);

@@ -20,6 +20,28 @@ pub struct BatchStats {
     pub spin: [f64; 4],
 }
 
+impl std::ops::Add for BatchStats {
+    type Output = BatchStats;
+
+    /// The sums of two batches taken one after the other.
+    fn add(self, o: BatchStats) -> BatchStats {
+        let mut out = self;
+        out.duration += o.duration;
+        out.steps += o.steps;
+        for (a, b) in out.kinetic.iter_mut().zip(o.kinetic) {
+            *a += b;
+        }
+        out.collisions.add(&o.collisions);
+        out.dt_min = out.dt_min.min(o.dt_min);
+        out.dt_max = out.dt_max.max(o.dt_max);
+        out.zero_offset_instants += o.zero_offset_instants;
+        for (a, b) in out.spin.iter_mut().zip(o.spin) {
+            *a += b;
+        }
+        out
+    }
+}
+
 impl Default for BatchStats {
     fn default() -> Self {
         Self {

@@ -12,8 +12,10 @@ import_exception!(granshear.errors, CheckpointError);
 pub fn to_pyerr(err: Error) -> PyErr {
     let msg = err.to_string();
     match err {
-        Error::InvalidParameter { .. } | Error::Overpacked { .. } => ParameterError::new_err(msg),
-        Error::NonFinite { .. } => SimulationError::new_err(msg),
+        Error::InvalidParameter { .. } | Error::Overpacked { .. } | Error::Unsupported { .. } => {
+            ParameterError::new_err(msg)
+        }
+        Error::NonFinite { .. } | Error::Stalled(_) => SimulationError::new_err(msg),
         Error::Checkpoint(_) => CheckpointError::new_err(msg),
     }
 }

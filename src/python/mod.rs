@@ -1,7 +1,8 @@
 //! The Python extension `granshear._core`: conversions only; the physics lives in the core.
 
+mod convert;
 pub(crate) mod errors;
-mod event;
+mod scene;
 mod simulation;
 mod spectrum;
 
@@ -20,6 +21,5 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     simulation::register(m)?;
     spectrum::register(m)?;
-    event::register(m)?;
     Ok(())
 }

@@ -378,7 +378,12 @@ fn spectrum_snapshots_are_the_overlap_methods_at_the_zeros_of_the_offset() {
         0.0,
     )
     .unwrap();
-    overlap.measure_spectrum(config).unwrap();
+    overlap
+        .observe(&crate::observe::ObserveSpec {
+            spectrum: Some(config),
+            ..Default::default()
+        })
+        .unwrap();
     while sim.time() < 2.5 {
         sim.step().unwrap();
     }
@@ -387,7 +392,7 @@ fn spectrum_snapshots_are_the_overlap_methods_at_the_zeros_of_the_offset() {
     }
     let (a, b) = (
         sim.take_spectrum().unwrap(),
-        overlap.take_spectrum().unwrap(),
+        overlap.observers().take_spectrum().unwrap(),
     );
     assert_eq!((a.n_snapshots, b.n_snapshots), (2, 2));
     assert_eq!(sim.total_collisions() + overlap.total_collisions(), 0);

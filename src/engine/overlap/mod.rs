@@ -10,14 +10,12 @@ use crate::engine::overlap::neighbours::NeighbourList;
 use crate::error::{Error, Result};
 use crate::geometry::boundary::LeesEdwards;
 use crate::init::initial_state;
-use crate::observe::histogram::LogHistogram;
-use crate::observe::profile::StripSums;
-use crate::observe::spectrum::{ConcentrationSpectrum, SpectrumConfig, SpectrumSums};
+use crate::observe::{ObserveSpec, ObserverSums, Observers};
+use crate::parallel_min_disks;
 use crate::params::Params;
 use crate::physics::laws::{ContactLaw, Rough, Smooth, SpringDashpot};
 use crate::physics::sums::BatchStats;
 use crate::state::DiskState;
-use crate::PARALLEL_MIN_DISKS;
 use rayon::prelude::*;
 
 /// Disks per chunk of the free-flight pass; partial sums are added in chunk order, so the
@@ -58,10 +56,7 @@ pub struct Checkpoint<L> {
     pub steps: u64,
     pub total_collisions: u64,
     pub batch: BatchStats,
-    pub spectrum: Option<(SpectrumConfig, SpectrumSums)>,
-    pub impacts: Option<LogHistogram>,
-    #[serde(default)]
-    pub profile: Option<StripSums>,
+    pub observers: ObserverSums,
 }
 
 impl<L: serde::Serialize + serde::de::DeserializeOwned> Checkpoint<L> {
@@ -113,12 +108,8 @@ pub struct Simulation<L: ContactLaw = Smooth> {
     steps: u64,
     total_collisions: u64,
     batch: BatchStats,
-    /// Observer: the concentration spectrum, fed at every zero of the offset (only if asked).
-    spectrum: Option<ConcentrationSpectrum>,
-    /// Observer: the distribution of impact speeds g . k of detected contacts (only if asked).
-    impacts: Option<LogHistogram>,
-    /// Observer: strip sums for the measured velocity profile (only if asked).
-    profile: Option<StripSums>,
+    /// What is measured besides the batch sums (nothing unless asked).
+    observers: Observers,
 }
 
 impl Simulation<Smooth> {
@@ -225,9 +216,7 @@ impl<L: ContactLaw> Simulation<L> {
             steps: 0,
             total_collisions: 0,
             batch: BatchStats::default(),
-            spectrum: None,
-            impacts: None,
-            profile: None,
+            observers: Observers::default(),
         })
     }
 
@@ -248,9 +237,7 @@ impl<L: ContactLaw> Simulation<L> {
             steps: self.steps,
             total_collisions: self.total_collisions,
             batch: self.batch,
-            spectrum: self.spectrum.as_ref().map(|s| (*s.config(), s.sums())),
-            impacts: self.impacts.clone(),
-            profile: self.profile.clone(),
+            observers: self.observers.sums(),
         }
     }
 
@@ -279,14 +266,7 @@ impl<L: ContactLaw> Simulation<L> {
         sim.steps = cp.steps;
         sim.total_collisions = cp.total_collisions;
         sim.batch = cp.batch;
-        sim.impacts = cp.impacts;
-        sim.profile = cp.profile;
-        if let Some((config, sums)) = cp.spectrum {
-            sim.measure_spectrum(config)?;
-            if let Some(s) = sim.spectrum.as_mut() {
-                s.restore(sums)?;
-            }
-        }
+        sim.observers = Observers::restore(cp.observers, sim.params.box_length)?;
         Ok(sim)
     }
 
@@ -356,48 +336,15 @@ impl<L: ContactLaw> Simulation<L> {
         le.wrap(x, y, u);
     }
 
-    /// Measure the concentration spectrum from now on, at every zero of the offset.
-    pub fn measure_spectrum(&mut self, config: SpectrumConfig) -> Result<()> {
-        equal_sizes(&self.params, "the concentration spectrum")?;
-        self.spectrum = Some(ConcentrationSpectrum::new(config, self.params.box_length)?);
+    /// Measure what `spec` asks for from now on (and nothing else).
+    pub fn observe(&mut self, spec: &ObserveSpec) -> Result<()> {
+        self.observers = Observers::new(spec, self.params.box_length)?;
         Ok(())
     }
 
-    /// The spectrum's sums since the last call (and fresh ones), if it is measured.
-    pub fn take_spectrum(&mut self) -> Option<SpectrumSums> {
-        self.spectrum.as_mut().map(ConcentrationSpectrum::take_sums)
-    }
-
-    /// Sum the peculiar velocities over `strips` strips in y from now on (the measured profile).
-    pub fn measure_profile(&mut self, strips: usize) -> Result<()> {
-        crate::error::check_range(
-            "profile_strips",
-            strips as f64,
-            1.0,
-            1e6,
-            "1 <= strips <= 1e6",
-        )?;
-        self.profile = Some(StripSums::new(strips));
-        Ok(())
-    }
-
-    /// The strip sums since the last call (and fresh ones), if the profile is measured.
-    pub fn take_profile(&mut self) -> Option<StripSums> {
-        self.profile
-            .as_mut()
-            .map(|p| std::mem::replace(p, StripSums::new(p.strips)))
-    }
-
-    /// Record the impact speeds of detected contacts from now on.
-    pub fn measure_impacts(&mut self) {
-        self.impacts = Some(LogHistogram::impact_speeds());
-    }
-
-    /// The impact-speed histogram since the last call (and a fresh one), if it is measured.
-    pub fn take_impacts(&mut self) -> Option<LogHistogram> {
-        self.impacts
-            .as_mut()
-            .map(|h| std::mem::replace(h, LogHistogram::impact_speeds()))
+    /// The observers, to take their sums.
+    pub fn observers(&mut self) -> &mut Observers {
+        &mut self.observers
     }
 
     /// Heap bytes of the stepper: (those that grow with the disks, those of the cell grid's
@@ -488,7 +435,7 @@ impl<L: ContactLaw> Simulation<L> {
         }
         self.neighbours.advance(&self.cell, dt, lands);
         // Disks of several sizes weigh their kinetic sums by mass (equal disks pay nothing).
-        if let Some(p) = self.profile.as_mut() {
+        if let Some(p) = self.observers.profile.as_mut() {
             p.add(&self.state, &self.cell, dt);
         }
         let weighted =
@@ -516,9 +463,9 @@ impl<L: ContactLaw> Simulation<L> {
             &mut self.state,
             &self.cell,
             dt,
-            self.impacts.is_some(),
+            self.observers.impacts.is_some(),
         );
-        if let (Some(h), Some(seen)) = (self.impacts.as_mut(), &pass.impacts) {
+        if let (Some(h), Some(seen)) = (self.observers.impacts.as_mut(), &pass.impacts) {
             h.merge(seen);
         }
         let sums = pass.sums;
@@ -548,7 +495,7 @@ impl<L: ContactLaw> Simulation<L> {
             .after_step(&sums, speed2.sqrt(), shear, self.time);
         if lands {
             // D = 0: the field is exactly periodic; positions are taken modulo L.
-            if let Some(spectrum) = self.spectrum.as_mut() {
+            if let Some(spectrum) = self.observers.spectrum.as_mut() {
                 spectrum.add_snapshot(&self.state.x, &self.state.y);
             }
         }
@@ -565,7 +512,7 @@ impl<L: ContactLaw> Simulation<L> {
         let fly = |(((x, y), (u, v)), part): FlightChunk<'_>| {
             *part = fly_chunk(x, y, u, v, dt, gamma, half_l);
         };
-        if s.len() >= PARALLEL_MIN_DISKS {
+        if s.len() >= parallel_min_disks() {
             s.x.par_chunks_mut(CHUNK)
                 .zip(s.y.par_chunks_mut(CHUNK))
                 .zip(s.u.par_chunks(CHUNK).zip(s.v.par_chunks(CHUNK)))

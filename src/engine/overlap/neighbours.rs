@@ -8,8 +8,8 @@
 use crate::geometry::boundary::LeesEdwards;
 use crate::geometry::cells::{pairs_within_brute_force, CellGrid, RowPairs};
 pub use crate::geometry::contact::Contact;
+use crate::parallel_min_disks;
 use crate::state::DiskState;
-use crate::PARALLEL_MIN_DISKS;
 use rayon::prelude::*;
 
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
@@ -179,7 +179,7 @@ impl NeighbourList {
                 geo.check_row::<APPROACHING, false>(pairs, state, out);
             }
         };
-        if state.len() >= PARALLEL_MIN_DISKS {
+        if state.len() >= parallel_min_disks() {
             self.rows
                 .par_iter()
                 .zip(chunks.par_iter_mut())
@@ -289,7 +289,7 @@ impl Geometry {
 fn wrap_all(state: &mut DiskState, le: &LeesEdwards) {
     let wrap = |((x, y), u): ((&mut f64, &mut f64), &mut f64)| le.wrap(x, y, u);
     let s = state;
-    if s.len() >= PARALLEL_MIN_DISKS {
+    if s.len() >= parallel_min_disks() {
         s.x.par_iter_mut()
             .zip(s.y.par_iter_mut())
             .zip(s.u.par_iter_mut())
@@ -305,7 +305,7 @@ fn wrap_all(state: &mut DiskState, le: &LeesEdwards) {
 /// Reorder the disks as `order` lists them, through scratch arrays that are swapped in (so
 /// nothing is allocated once the scratch has grown to the number of disks).
 fn permute(state: &mut DiskState, ids: &mut Vec<u32>, order: &[u32], scratch: &mut Scratch) {
-    let parallel = order.len() >= PARALLEL_MIN_DISKS;
+    let parallel = order.len() >= parallel_min_disks();
     let mut gather = |v: &mut Vec<f64>| {
         if v.is_empty() {
             return;

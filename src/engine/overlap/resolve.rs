@@ -11,10 +11,10 @@
 use crate::engine::overlap::neighbours::{Contact, NeighbourList};
 use crate::geometry::boundary::LeesEdwards;
 use crate::observe::histogram::LogHistogram;
+use crate::parallel_min_disks;
 use crate::physics::laws::{ContactLaw, Velocities};
 use crate::physics::sums::CollisionSums;
 use crate::state::DiskState;
-use crate::PARALLEL_MIN_DISKS;
 
 /// Rows of cells per block, at least (fewer rows: one block of each parity).
 const ROWS_PER_BLOCK: usize = 8;
@@ -87,7 +87,7 @@ pub fn resolve<L: ContactLaw>(
         le,
         dt,
         impacts,
-        parallel: n >= PARALLEL_MIN_DISKS,
+        parallel: n >= parallel_min_disks(),
         lower,
         blocks: 2 * (lower / ROWS_PER_BLOCK).clamp(1, MAX_BLOCKS),
     };
