@@ -22,7 +22,6 @@ import granshear as gs
         (dict(nu=0.3, e=0.5, L=3.9), "L"),
         (dict(nu=0.3, e=0.5, L=20, tolerance=0.0), "tolerance"),
         (dict(nu=0.3, e=0.5, L=20, tolerance=0.2), "tolerance"),
-        (dict(nu=0.3, e=0.5, L=20, gamma=0.0), "gamma"),
         (dict(nu=0.3, e=0.5, L=20, gamma=-1.0), "gamma"),
         (dict(nu=0.3, e=0.5, L=20, dt_floor=2.0), "dt_floor"),
         (dict(nu=float("nan"), e=0.5, L=20), "nu"),
@@ -42,17 +41,52 @@ def test_overpacked_scene_is_a_parameter_error():
         gs.simulate(nu=0.85, e=0.5, L=4.0, collisions_per_disk=5)
 
 
-@pytest.mark.parametrize("kwargs", [dict(nu="0.3", e=0.5, L=20), dict(nu=0.3, e=None, L=20),
-                                    dict(nu=0.3, e=0.5, L=20, seed=1.5),
-                                    dict(nu=0.3, e=0.5, L=20, seed=-1)])
-def test_wrong_types_are_type_errors(kwargs):
-    with pytest.raises(TypeError):
+@pytest.mark.parametrize("kwargs, name", [(dict(nu="0.3", e=0.5, L=20), "nu"),
+                                          (dict(nu=0.3, e=None, L=20), "e"),
+                                          (dict(nu=0.3, e=0.5, L=20, seed=1.5), "seed"),
+                                          (dict(nu=0.3, e=0.5, L=20, seed=-1), "seed"),
+                                          (dict(nu=0.3, e=0.5, L=20, tc="x"), "tc"),
+                                          (dict(nu=0.3, L=20, contact=gs.Rough(0.5, "a", 0.1)),
+                                           "contact")])
+def test_wrong_types_are_parameter_errors_naming_the_field(kwargs, name):
+    with pytest.raises(gs.ParameterError, match=rf"^{name}\b"):
         gs.Scene(**kwargs)
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(nu=0.3, e=0.5, L=20, strategy="soft", contact=gs.Rough(0.5, 0.3, 0.2)), "contact"),
+    (dict(nu=0.3, e=0.5, L=20, strategy="montecarlo"), "strategy"),
+    (dict(nu=0.3, e=0.5, L=20, overlap_rule="some"), "overlap_rule"),
+    (dict(nu=0.3, e=0.5, L=20, contact=gs.Rough(0.9, 0.5, 0.4)), "e"),
+    (dict(nu=0.3, e=0.5, L=20, diameters=gs.Bidisperse(1.4), ), None),
+    (dict(nu=0.3, e=0.5, L=20, diameters=gs.Bidisperse(0.5)), "ratio|size"),
+])
+def test_invalid_combinations_fail_at_creation(kwargs, name):
+    if name is None:  # a valid scene, for contrast
+        assert gs.Scene(**kwargs).n_disks > 0
+        return
+    with pytest.raises(gs.ParameterError, match=name):
+        gs.Scene(**kwargs)
+
+
+def test_mu_without_beta0_is_refused():
+    with pytest.raises(gs.ParameterError, match="^contact.*beta0"):
+        gs.Scene(nu=0.3, L=20.0, contact=gs.Rough(0.5, 0.5, None))
+    with pytest.raises(gs.ParameterError, match="beta0"):
+        gs._core.Scene(nu=0.3, e=0.5, L=20.0, mu=0.5)
+
+
+def test_rough_soft_disks_are_refused_with_a_reason():
+    with pytest.raises(gs.ParameterError, match="^contact.*soft") as info:
+        gs.Scene(nu=0.3, L=20, strategy="soft", contact=gs.Rough(0.5, 0.3, 0.2))
+    assert "tangential spring" in str(info.value)
 
 
 @pytest.mark.parametrize("kwargs, name", [(dict(collisions_per_disk=0), "collisions_per_disk"),
                                           (dict(max_periods=1), "max_periods"),
-                                          (dict(threads=0), "threads")])
+                                          (dict(threads=0), "threads"),
+                                          (dict(threads=1.5), "threads"),
+                                          (dict(gamma=0.0), "gamma")])
 def test_bad_run_arguments(kwargs, name):
     with pytest.raises(gs.ParameterError, match=name):
         gs.simulate(nu=0.3, e=0.5, L=20.82, **kwargs)

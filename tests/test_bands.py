@@ -185,10 +185,11 @@ def test_an_elastic_flow_heats_up_and_is_reported_drifting():
 @pytest.mark.filterwarnings("ignore::granshear.NoSteadyStateWarning")
 def test_a_drift_in_the_measured_period_sends_the_run_on(monkeypatch, small):
     # Make the drift test fire once, at the period that would have been the measured one.
-    from granshear import bands, run
+    from granshear import bands
+    from granshear.measure import profile
 
     calls = {"n": 0}
-    real = run.assess_drift
+    real = profile.assess_drift
 
     def flaky(*args, **kwargs):
         d = real(*args, **kwargs)
@@ -197,7 +198,7 @@ def test_a_drift_in_the_measured_period_sends_the_run_on(monkeypatch, small):
             return bands.Drift(drifting=True, reason="drifting: forced", window=d.window)
         return d
 
-    monkeypatch.setattr(run, "assess_drift", flaky)
+    monkeypatch.setattr(profile, "assess_drift", flaky)
     r = gs.simulate(nu=0.3, e=0.7, L=20.82, seed=1, collisions_per_disk=60, max_periods=6,
                     measure=("stress", "profile"), progress=False)
     assert len(r.periods) > len(small.periods)

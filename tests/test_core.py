@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from helpers import from_state, peculiar_velocities
+from helpers import core_sim, dt, from_state, peculiar_velocities
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -14,7 +14,7 @@ from granshear import _core
 
 
 def make(positions, velocities, *, L=10.0, threads=1, **kw):
-    return from_state(_core.Simulation, positions, velocities, L=L, threads=threads, **kw)
+    return from_state(positions, velocities, L=L, threads=threads, **kw)
 
 
 def peculiar(sim, L, gamma):
@@ -26,7 +26,7 @@ def peculiar(sim, L, gamma):
        seed=st.integers(0, 2**32))
 def test_peculiar_momentum_is_conserved(nu, e, L, seed):
     try:
-        sim = _core.Simulation(area_fraction=nu, restitution=e, box_length=L, seed=seed, threads=1)
+        sim = core_sim(nu=nu, e=e, L=L, seed=seed, threads=1)
     except gs.ParameterError:
         return  # too few disks, or not placeable in so small a cell
     sim.run_steps(400)
@@ -39,7 +39,7 @@ def test_peculiar_momentum_is_conserved(nu, e, L, seed):
 
 
 def test_energy_is_conserved_for_e1_without_shear():
-    sim = _core.Simulation(area_fraction=0.4, restitution=1.0, box_length=20.0, shear_rate=0.0,
+    sim = core_sim(nu=0.4, e=1.0, L=20.0, gamma=0.0,
                            seed=3, initial_fluctuation=1.0, threads=1)
     e0 = sim.peculiar_energy()
     sim.run_steps(3000)
@@ -48,7 +48,7 @@ def test_energy_is_conserved_for_e1_without_shear():
 
 
 def test_inelastic_collisions_lose_energy_without_shear():
-    sim = _core.Simulation(area_fraction=0.4, restitution=0.8, box_length=20.0, shear_rate=0.0,
+    sim = core_sim(nu=0.4, e=0.8, L=20.0, gamma=0.0,
                            seed=3, initial_fluctuation=1.0, threads=1)
     e0 = sim.peculiar_energy()
     sim.run_steps(500)
@@ -68,9 +68,9 @@ def test_two_disk_collision_is_exact(angle, e, speed, tx):
     ci = speed * k + tx * t
     cj = -speed * k
     sim = make([ri, rj], [ci, cj], e=e, gamma=0.0)
-    dt = sim.dt
+    step = dt(sim)
     sim.run_steps(1)
-    ri1, rj1 = ri + dt * ci, rj + dt * cj
+    ri1, rj1 = ri + step * ci, rj + step * cj
     kk = (rj1 - ri1) / np.linalg.norm(rj1 - ri1)
     gk = (ci - cj) @ kk
     assert gk > 0
@@ -128,7 +128,7 @@ def test_deterministic_across_thread_counts():
     threads bitwise equal."""
     runs = []
     for threads in (1, 2, 2):
-        sim = _core.Simulation(area_fraction=0.3, restitution=0.5, box_length=250.0, seed=5,
+        sim = core_sim(nu=0.3, e=0.5, L=250.0, seed=5,
                                threads=threads)
         sim.run_steps(150)
         runs.append((sim.positions(), sim.velocities(), sim.take_batch()))
@@ -146,12 +146,12 @@ def test_simulate_is_deterministic_across_thread_counts():
 
 
 def test_offset_stays_wrapped_and_snapshots_land_on_zero():
-    sim = _core.Simulation(area_fraction=0.3, restitution=0.5, box_length=10.0, seed=1)
+    sim = core_sim(nu=0.3, e=0.5, L=10.0, seed=1)
     sim.run_steps(5000)
     b = sim.take_batch()
     assert 0.0 <= sim.offset < 10.0
     # The stepper lands on every zero of the offset: one per unit of strain.
-    assert b["zero_offset_instants"] == math.floor(sim.time + 1e-12)
+    assert b.zero_offset_instants == math.floor(sim.time + 1e-12)
 
 
 def test_uniform_shear_of_a_lattice_has_no_kinetic_stress():
@@ -164,5 +164,40 @@ def test_uniform_shear_of_a_lattice_has_no_kinetic_stress():
     sim = make(pos, vel, L=L)
     sim.run_steps(10)
     b = sim.take_batch()
-    assert b["collisions"] == 0
-    assert max(abs(x) for x in b["kinetic"]) < 1e-20
+    assert b.collisions == 0
+    assert max(abs(x) for x in b.kinetic) < 1e-20
+
+
+@pytest.mark.parametrize("scene", [dict(nu=0.3, e=0.5), dict(nu=0.6, e=0.2),
+                                   dict(nu=0.3, e=0.5, mu=0.5, beta0=0.4),
+                                   dict(nu=0.3, e=0.5, size_ratio=1.4)])
+def test_parallel_passes_on_a_small_scene_are_bitwise_serial(scene):
+    """With the threshold at 0 every pass of a step runs in parallel even for 150 disks:
+    1, 2 and 3 threads give the same bits (positions, velocities, spins, batch sums, dt)."""
+    old = _core.set_parallel_min_disks(0)
+    try:
+        runs = []
+        for threads in (1, 2, 3):
+            sim = core_sim(L=20.82, seed=7, threads=threads, **scene)
+            sim.run_steps(600)
+            runs.append((sim.positions(), sim.velocities(), sim.spins(), sim.take_batch(),
+                         sim.diagnostics().dt))
+    finally:
+        assert _core.set_parallel_min_disks(old) == 0
+    for pos, vel, spins, batch, step in runs[1:]:
+        assert np.array_equal(pos, runs[0][0]) and np.array_equal(vel, runs[0][1])
+        assert np.array_equal(spins, runs[0][2])
+        assert batch == runs[0][3] and step == runs[0][4]
+
+
+def test_simulate_is_deterministic_with_parallel_passes_forced():
+    old = _core.set_parallel_min_disks(0)
+    try:
+        a, b, c = (gs.simulate(nu=0.3, e=0.5, L=20.82, seed=3, collisions_per_disk=30,
+                               threads=t) for t in (1, 2, 3))
+    finally:
+        _core.set_parallel_min_disks(old)
+    for r in (b, c):
+        assert np.array_equal(r.stress.total, a.stress.total)
+        assert np.array_equal(r.positions, a.positions)
+        assert np.array_equal(r.dt_history, a.dt_history)

@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 import pytest
+from helpers import core_sim
 
 import granshear as gs
-from granshear import _core
 
 
 def test_spectrum_is_only_built_when_asked():
@@ -14,18 +14,18 @@ def test_spectrum_is_only_built_when_asked():
     assert r.spectrum is None
     with pytest.raises(ValueError, match="measured no spectrum"):
         r.plot_spectrum()
-    sim = _core.Simulation(area_fraction=0.3, restitution=0.5, box_length=20.82)
+    sim = core_sim(nu=0.3, e=0.5, L=20.82)
     assert sim.take_spectrum() is None
 
 
 def test_snapshots_fall_exactly_where_the_offset_is_zero():
-    sim = _core.Simulation(area_fraction=0.3, restitution=0.5, box_length=20.82, seed=2,
+    sim = core_sim(nu=0.3, e=0.5, L=20.82, seed=2,
                            spectrum_grid=32)
     sim.run_steps(4000)
     power, sigma2, n = sim.take_spectrum()
     b = sim.take_batch()
     # One snapshot per unit of strain, each at an instant the stepper landed on D = 0.
-    assert n == math.floor(sim.time + 1e-9) == b["zero_offset_instants"]
+    assert n == math.floor(sim.time + 1e-9) == b.zero_offset_instants
     assert power.shape == (32, 32) and power[0, 0] < 1e-20 * power.max()
     # Parseval, averaged: (1 / (N a))^2 sum F^2 = sigma^2.
     a = 20.82 / 32
@@ -35,7 +35,7 @@ def test_snapshots_fall_exactly_where_the_offset_is_zero():
 def test_simulated_spectrum_equals_the_spectrum_of_its_snapshots():
     """The core's accumulation equals power_spectrum over the same snapshots."""
     L = 20.82
-    sim = _core.Simulation(area_fraction=0.3, restitution=0.2, box_length=L, seed=3,
+    sim = core_sim(nu=0.3, e=0.2, L=L, seed=3,
                            spectrum_grid=32)
     frames = []
     while len(frames) < 5:

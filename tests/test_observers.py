@@ -31,11 +31,11 @@ def test_observers_do_not_change_the_flow(measured):
 def test_pair_correlation_of_uncorrelated_points_is_one():
     rng = np.random.default_rng(3)
     m = PairCorrelationMeasure(r_max=4.0, dr=0.5, n_angles=6)
-    st = m.new_state()
+    st = m.new_accumulator()
     L = 40.0
     for _ in range(20):
         m.sample(st, rng.uniform(0, L, (800, 2)), np.zeros((800, 2)), 0.0, L, 1.0)
-    g = m.result(st, L=L).g
+    g = m.summarize(st, L=L).g
     assert np.all(np.abs(g - 1.0) < 0.1), g
 
 
@@ -56,12 +56,12 @@ def test_pair_correlation_of_the_flow(measured):
 def test_velocity_distribution_of_gaussian_velocities():
     rng = np.random.default_rng(4)
     m = VelocityDistributionMeasure()
-    st = m.new_state()
+    st = m.new_accumulator()
     for _ in range(10):
         vel = rng.normal(0, 0.3, (5000, 2))
         pos = np.column_stack([rng.uniform(0, 10, 5000), np.full(5000, 5.0)])  # y = L/2
         m.sample(st, pos, vel, 0.0, 10.0, 1.0)
-    vd = m.result(st)
+    vd = m.summarize(st, L=10.0)
     width = vd.x[1] - vd.x[0]
     assert vd.p_x.sum() * width == pytest.approx(1.0)
     assert vd.flatness_x == pytest.approx(3.0, abs=0.1)

@@ -18,7 +18,7 @@ def test_ratio_one_reproduces_the_equal_disk_run():
 
 def test_a_mixture_fills_its_real_area_and_conserves_momentum():
     s = gs.Scene(nu=0.5, e=0.7, L=41.63, seed=2, diameters=gs.Bidisperse(1.4, 0.3))
-    sim = gs._core.Simulation(**s.core_kwargs(), threads=1)
+    sim = gs._core.Simulation(s.core_scene(), threads=1)
     d = sim.diameters()
     assert np.count_nonzero(d == 1.4) == round(0.3 * len(d))
     area = (math.pi / 4 * d**2).sum() / s.L**2
@@ -45,17 +45,19 @@ def test_bad_sizes_name_themselves(kw, name):
         gs.Scene(nu=0.3, e=0.5, L=20.82, **kw)
 
 
-def test_what_needs_equal_disks_says_so():
+@pytest.mark.filterwarnings("ignore::granshear.NoSteadyStateWarning")
+def test_sizes_combine_with_the_spectrum_and_rough_disks():
     mix = gs.Bidisperse(1.4, 0.5)
-    with pytest.raises(gs.ParameterError, match="diameters"):
-        gs.simulate(nu=0.3, e=0.5, L=20.82, diameters=mix, measure=("stress", "spectrum"))
-    with pytest.raises(gs.ParameterError, match="diameters"):
-        gs.simulate(nu=0.3, L=20.82, diameters=mix, contact=gs.Rough(0.5, 0.5, 0.4))
+    kw = dict(nu=0.3, L=20.82, diameters=mix, collisions_per_disk=20, max_periods=2)
+    r = gs.simulate(e=0.5, measure=("stress", "spectrum"), **kw)
+    assert r.spectrum is not None and np.all(np.isfinite(r.stress.total))
+    r = gs.simulate(contact=gs.Rough(0.5, 0.5, 0.4), **kw)
+    assert np.isfinite(r.spin["mean_spin"]) and np.all(np.isfinite(r.stress.total))
 
 
 def test_uniform_sizes_spread_evenly():
     s = gs.Scene(nu=0.4, e=0.7, L=30.0, seed=1, diameters=gs.UniformSizes(max=1.5))
-    sim = gs._core.Simulation(**s.core_kwargs(), threads=1)
+    sim = gs._core.Simulation(s.core_scene(), threads=1)
     d = np.sort(sim.diameters())
     assert d.min() > 1.0 and d.max() < 1.5
     np.testing.assert_allclose(np.diff(d), 0.5 / len(d), rtol=1e-9)

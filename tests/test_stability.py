@@ -12,10 +12,9 @@ import time
 
 import numpy as np
 import pytest
-from helpers import from_state, peculiar_velocities
+from helpers import core_sim, dt, from_state, peculiar_velocities
 
 import granshear as gs
-from granshear import _core
 
 #: Drift of the peculiar momentum allowed, relative to sum |C|: rounding of a short run. Long runs
 #: accumulate the rounding of y += v dt (a random walk), so they are held to LONG_MOMENTUM_RTOL.
@@ -25,7 +24,7 @@ LONG_MOMENTUM_RTOL = 1e-9
 
 def make(positions, velocities, *, L, threads=1, **kw):
     """A stepwise simulation from an explicit state."""
-    return from_state(_core.Simulation, positions, velocities, L=L, threads=threads, **kw)
+    return from_state(positions, velocities, L=L, threads=threads, **kw)
 
 
 peculiar = peculiar_velocities
@@ -59,10 +58,10 @@ def nearest_images(positions, velocities, L, gamma, offset):
 
 def batch_stress(batch, L, gamma):
     """Kinetic and collisional stress of a batch, dimensionless by rho d^2 gamma^2."""
-    scale = math.pi / 4 / (L**2 * gamma**2) / batch["duration"]
-    kxx, kxy, kyy = batch["kinetic"]
+    scale = math.pi / 4 / (L**2 * gamma**2) / batch.duration
+    kxx, kxy, kyy = batch.kinetic
     kinetic = np.array([[kxx, kxy], [kxy, kyy]]) * scale
-    return kinetic, np.reshape(batch["impulse_moment"], (2, 2)) * scale
+    return kinetic, np.reshape(batch.impulse_moment, (2, 2)) * scale
 
 
 def check_state(sim, *, L, gamma, max_overlap, momentum0=(0.0, 0.0), batch=None,
@@ -77,13 +76,13 @@ def check_state(sim, *, L, gamma, max_overlap, momentum0=(0.0, 0.0), batch=None,
     assert np.all(drift <= momentum_rtol * np.abs(c).sum()), f"momentum drift {drift}"
     if batch is None:
         batch = sim.take_batch()
-    overlap = batch["overlap_max"]
+    overlap = batch.overlap_max
     if len(pos) <= 400:  # also from the positions, through every image
         _, _, r, _ = nearest_images(pos, vel, L, gamma, sim.offset)
         overlap = max(overlap, float((1.0 - np.sqrt((r**2).sum(axis=1))).max()))
     assert overlap < max_overlap, f"overlap {overlap:.4f} d >= {max_overlap} d"
-    if batch["steps"] > 0:
-        assert batch["duration"] > 0.0, "no time passed: the step collapsed to zero"
+    if batch.steps > 0:
+        assert batch.duration > 0.0, "no time passed: the step collapsed to zero"
         for part in batch_stress(batch, L, gamma):
             assert np.all(np.isfinite(part))
     return overlap, batch
@@ -110,7 +109,7 @@ def test_near_jamming_state_stays_valid(e):
     """nu = 0.8 (random close packing of disks is about 0.82 to 0.84): overlaps stay below
     0.1 d."""
     L = gs.CLASSIC_L[32]
-    sim = _core.Simulation(area_fraction=0.8, restitution=e, box_length=L, seed=1, threads=1)
+    sim = core_sim(nu=0.8, e=e, L=L, seed=1, threads=1)
     for _ in range(5):
         sim.run_collisions(20 * sim.n_disks // 2, 5000)
         check_state(sim, L=L, gamma=1.0, max_overlap=0.1)
@@ -134,10 +133,10 @@ def test_dense_plastic_small_cells_step_does_not_collapse():
     still above 1e-3 tolerance d / (gamma d)."""
     for L in (4.0, 4.5, 5.0, 6.0):
         for seed in range(1, 7):
-            sim = _core.Simulation(area_fraction=0.7, restitution=0.0, box_length=L, seed=seed,
+            sim = core_sim(nu=0.7, e=0.0, L=L, seed=seed,
                                    threads=1)
             sim.run_steps(20_000)
-            assert sim.dt > 1e-3 * 0.005, f"L = {L}, seed {seed}: dt = {sim.dt:.1e}"
+            assert dt(sim) > 1e-3 * 0.005, f"L = {L}, seed {seed}: dt = {dt(sim):.1e}"
             check_state(sim, L=L, gamma=1.0, max_overlap=0.25)
 
 
@@ -182,22 +181,22 @@ def test_elastic_shear_energy_balance_while_dt_shrinks(gamma):
     distance d (SPEC 5) rather than the detected |r_ij| = d - overlap: so the balance holds to
     about the mean overlap, while the temperature grows a hundredfold and dt shrinks."""
     L = gs.CLASSIC_L[32]
-    sim = _core.Simulation(area_fraction=0.3, restitution=1.0, box_length=L, shear_rate=gamma,
+    sim = core_sim(nu=0.3, e=1.0, L=L, gamma=gamma,
                            seed=3, initial_fluctuation=0.1 * gamma, threads=1)
-    energy0, dt0 = sim.peculiar_energy(), sim.dt
+    energy0, dt0 = sim.peculiar_energy(), dt(sim)
     energy = energy0
     sim.take_batch()
     for _ in range(6):
         sim.run_steps(3000)
         b = sim.take_batch()
-        work = -gamma * (b["kinetic"][1] + b["impulse_moment"][2])
+        work = -gamma * (b.kinetic[1] + b.impulse_moment[2])
         e1 = sim.peculiar_energy()
-        mean_overlap = b["overlap_all"] / b["collisions"]
+        mean_overlap = b.overlap_all / b.collisions
         assert abs(e1 - energy - work) <= 3 * mean_overlap * abs(work)
         assert mean_overlap == pytest.approx(0.01, rel=0.15)
         check_state(sim, L=L, gamma=gamma, max_overlap=0.1, batch=b)
         energy = e1
-    assert energy > 100 * energy0 and sim.dt < 0.25 * dt0
+    assert energy > 100 * energy0 and dt(sim) < 0.25 * dt0
 
 
 # -- small cells ------------------------------------------------------------------------------
@@ -211,7 +210,7 @@ def test_small_cells_find_every_contact(L, nu, e):
     overlaps and approaches must share a disk with another contact (the method's
     multiple-contact approximation); otherwise a contact was missed. Overlaps stay below
     0.25 d."""
-    sim = _core.Simulation(area_fraction=nu, restitution=e, box_length=L, seed=1, threads=1)
+    sim = core_sim(nu=nu, e=e, L=L, seed=1, threads=1)
     sim.run_steps(20_000)
     check_state(sim, L=L, gamma=1.0, max_overlap=0.25)
     for _ in range(300):
@@ -232,7 +231,7 @@ def test_small_cells_find_every_contact(L, nu, e):
 def test_two_disk_cells_respect_the_speed_cap(L, nu):
     """Two disks, e = 0, seeds 1 to 4, 3e5 steps: no overlap beyond the cap's 0.5 d."""
     for seed in (1, 2, 3, 4):
-        sim = _core.Simulation(area_fraction=nu, restitution=0.0, box_length=L, seed=seed,
+        sim = core_sim(nu=nu, e=0.0, L=L, seed=seed,
                                threads=1)
         sim.run_steps(300_000)
         check_state(sim, L=L, gamma=1.0, max_overlap=0.5, momentum_rtol=LONG_MOMENTUM_RTOL)
@@ -317,7 +316,7 @@ def test_disks_on_the_boundary_and_in_the_corners(offset_frac):
 
     sim = make(pos, vel, L=L, e=e, gamma=gamma, offset=offset)
     momentum0 = peculiar(pos, vel, L, gamma).sum(axis=0)
-    ref_pos, ref_vel, ref_offset = reference_step(pos, vel, dt=sim.dt, L=L, gamma=gamma, e=e,
+    ref_pos, ref_vel, ref_offset = reference_step(pos, vel, dt=dt(sim), L=L, gamma=gamma, e=e,
                                                   offset=offset)
     sim.run_steps(1)
     assert sim.collisions == 5
@@ -377,12 +376,12 @@ def test_ten_million_steps():
     sliding boundary; the y-momentum stays below 1e-12 of sum |C|, the x-momentum drifts less
     than 1e-9 of it plus what gamma P_y adds over the run, and overlaps stay below 0.25 d."""
     L = 6.0
-    sim = _core.Simulation(area_fraction=0.3, restitution=0.5, box_length=L, seed=1, threads=1)
+    sim = core_sim(nu=0.3, e=0.5, L=L, seed=1, threads=1)
     zeros, py_seen = 0, 0.0
     for _ in range(10):
         sim.run_steps(1_000_000)
         b = sim.take_batch()
-        zeros += b["zero_offset_instants"]
+        zeros += b.zero_offset_instants
         c = peculiar(sim.positions(), sim.velocities(), L, 1.0)
         # The y-momentum stays at rounding level; the x-momentum of the peculiar motion changes
         # at the rate -gamma P_y (d/dt sum (u - gamma y) = -gamma sum v), so its rounding adds up
@@ -433,7 +432,7 @@ def test_a_million_disks_start_within_seconds(nu):
     cKDTree = pytest.importorskip("scipy.spatial").cKDTree
     L = math.sqrt(1e6 * math.pi / 4 / nu)
     t0 = time.perf_counter()
-    sim = _core.Simulation(area_fraction=nu, restitution=0.5, box_length=L, seed=1, threads=2)
+    sim = core_sim(nu=nu, e=0.5, L=L, seed=1, threads=2)
     wall = time.perf_counter() - t0
     assert sim.n_disks == 1_000_000
     pos = sim.positions()

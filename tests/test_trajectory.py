@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
+from helpers import core_sim
 
-from granshear import _core
 from granshear.trajectory import Trajectory, cell_to_box, read_gsd, write_gsd
 
 hoomd = pytest.importorskip("gsd.hoomd")
@@ -13,7 +13,7 @@ L = 12.0
 
 @pytest.fixture
 def sim():
-    return _core.Simulation(area_fraction=0.4, restitution=0.5, box_length=L, seed=3, threads=1)
+    return core_sim(nu=0.4, e=0.5, L=L, seed=3, threads=1)
 
 
 def snapshots(sim, n, every):

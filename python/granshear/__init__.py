@@ -12,15 +12,15 @@ from .accuracy import AccuracyCost, accuracy_cost
 from .bands import Drift, ProfileHistory, fourier_amplitudes
 from .contact import Bidisperse, Rough, Smooth, UniformSizes
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError, SimulationError
-from .measure import SpectrumMeasure
-from .observers import (
+from .measure import (
     CollisionsMeasure,
     PairCorrelationMeasure,
     ProfileMeasure,
     SnapshotsMeasure,
+    SpectrumMeasure,
     VelocityDistributionMeasure,
 )
-from .result import Period, Result, Stress
+from .result import EventDiagnostics, OverlapDiagnostics, Period, Result, SoftDiagnostics, Stress
 from .run import resume, simulate
 from .scene import CLASSIC_L, Scene
 from .spectrum import Spectrum, power_spectrum
@@ -34,6 +34,9 @@ __all__ = [
     "CheckpointError",
     "CollisionsMeasure",
     "Drift",
+    "EventDiagnostics",
+    "OverlapDiagnostics",
+    "SoftDiagnostics",
     "PairCorrelationMeasure",
     "ProfileHistory",
     "ProfileMeasure",

@@ -14,7 +14,8 @@ class Smooth:
 
     e: float
 
-    def core_kwargs(self) -> dict:
+    def core_keywords(self) -> dict:
+        """Keywords of ``_core.Scene``: none (smooth is its default)."""
         return {}
 
 
@@ -29,8 +30,9 @@ class Rough:
     mu: float
     beta0: float
 
-    def core_kwargs(self) -> dict:
-        return dict(friction=float(self.mu), tangential_restitution=float(self.beta0))
+    def core_keywords(self) -> dict:
+        """Keywords of ``_core.Scene``."""
+        return dict(mu=self.mu, beta0=self.beta0)
 
 
 @dataclass(frozen=True)
@@ -43,8 +45,9 @@ class Bidisperse:
     ratio: float
     fraction: float = 0.5
 
-    def core_kwargs(self) -> dict:
-        return dict(size_ratio=float(self.ratio), large_fraction=float(self.fraction))
+    def core_keywords(self) -> dict:
+        """Keywords of ``_core.Scene``."""
+        return dict(size_ratio=self.ratio, large_fraction=self.fraction)
 
 
 @dataclass(frozen=True)
@@ -55,5 +58,6 @@ class UniformSizes:
 
     max: float
 
-    def core_kwargs(self) -> dict:
-        return dict(size_max=float(self.max))
+    def core_keywords(self) -> dict:
+        """Keywords of ``_core.Scene``."""
+        return dict(size_max=self.max)

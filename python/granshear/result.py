@@ -13,7 +13,8 @@ from .scene import Scene
 if TYPE_CHECKING:
     from .spectrum import Spectrum
 
-__all__ = ["Stress", "Period", "Result"]
+__all__ = ["Stress", "Period", "Result", "OverlapDiagnostics", "SoftDiagnostics",
+           "EventDiagnostics", "Diagnostics"]
 
 _COMPONENTS = (("T11", 0, 0), ("T12", 0, 1), ("T21", 1, 0), ("T22", 1, 1))
 
@@ -77,8 +78,55 @@ class Stress:
 
 
 @dataclass(frozen=True)
+class OverlapDiagnostics:
+    """The overlap method's step controller: the last step ``dt``, ``dt_history`` (n, 2) of
+    (time, dt) after every retune of the run, the retunes and how many the first-contact floor
+    and the speed cap bound, and the neighbour-list rebuilds."""
+
+    dt: float
+    dt_history: np.ndarray = field(repr=False)
+    retunes: int
+    floor_bound: int
+    cap_bound: int
+    rebuilds: int
+    #: Whether the batch sums' overlaps and steps mean something (detected overlaps, steps).
+    overlaps: bool = field(default=True, init=False, repr=False)
+
+    @property
+    def controller(self) -> dict[str, int]:
+        return {"retunes": self.retunes, "floor_bound": self.floor_bound,
+                "cap_bound": self.cap_bound}
+
+
+@dataclass(frozen=True)
+class SoftDiagnostics:
+    """Soft disks: the fixed step ``dt`` and the neighbour-list rebuilds."""
+
+    dt: float
+    rebuilds: int
+    overlaps: bool = field(default=True, init=False, repr=False)
+
+
+@dataclass(frozen=True)
+class EventDiagnostics:
+    """The event-driven method: the TC time ``tc``, the collisions it made elastic
+    (``tc_fired``) and the events of the run."""
+
+    tc: float
+    tc_fired: int
+    events: int
+    #: Hard disks never overlap and there are no steps: those sums mean nothing here.
+    overlaps: bool = field(default=False, init=False, repr=False)
+
+
+Diagnostics = OverlapDiagnostics | SoftDiagnostics | EventDiagnostics
+
+
+@dataclass(frozen=True)
 class Period:
-    """One period of the run protocol (each disk has `collisions_per_disk` collisions)."""
+    """One period of the run protocol (each disk has `collisions_per_disk` collisions).
+    ``mean_overlap``, ``repeat_fraction`` and ``dt_mean`` are None for the event-driven
+    strategy (no overlaps, no steps)."""
 
     index: int
     stress: Stress
@@ -87,9 +135,9 @@ class Period:
     steps: int
     collisions: int
     collisions_per_disk: float
-    mean_overlap: float
-    repeat_fraction: float
-    dt_mean: float
+    mean_overlap: float | None
+    repeat_fraction: float | None
+    dt_mean: float | None
     wall_time: float
 
 
@@ -101,6 +149,10 @@ class Result:
     approach to the steady state can be checked. Counting convention: a collision involves two
     disks, so ``collisions_per_disk = 2 N_coll / J`` and ``steps_per_collision`` is the number of
     steps in the mean time between one disk's collisions, ``steps J / (2 N_coll)``.
+
+    The event-driven strategy has no steps and no overlaps: ``steps_per_collision``,
+    ``mean_overlap``, ``mean_overlap_first``, ``max_overlap`` and ``repeat_fraction`` are None
+    for it, ``steps`` counts its events, and its TC counts are in ``diagnostics``.
     """
 
     scene: Scene
@@ -112,18 +164,24 @@ class Result:
     steps: int
     collisions: int
     collisions_per_disk: float
-    steps_per_collision: float
-    mean_overlap: float
-    mean_overlap_first: float
-    max_overlap: float
-    repeat_fraction: float
+    steps_per_collision: float | None
+    mean_overlap: float | None
+    mean_overlap_first: float | None
+    max_overlap: float | None
+    repeat_fraction: float | None
     steady: bool
     steady_reason: str
     measured_period: int
     wall_time: float
     threads: int
+    #: The overlap method's (time, dt) after every retune, (n, 2); empty for the others.
     dt_history: np.ndarray
+    #: The overlap method's controller counts (retunes, floor_bound, cap_bound); {} otherwise.
     controller: dict[str, int]
+    #: "overlap", "soft" or "event".
+    strategy: str
+    #: The typed diagnostics of the strategy that ran.
+    diagnostics: Diagnostics = field(repr=False)
     positions: np.ndarray = field(repr=False)
     velocities: np.ndarray = field(repr=False)
     #: Disk diameters in d (disks of several sizes only; None for equal disks).
@@ -205,19 +263,29 @@ class Result:
         s = self.scene
         state = (f"steady ({self.steady_reason}); measured over period {self.measured_period}"
                  if self.steady else f"NOT STEADY: {self.steady_reason}; values of the last period")
+        knob = {"overlap": f"tolerance = {100 * s.tolerance:.3g}% of d",
+                "soft": f"soft disks, contact time {s.resolved_contact_time():.3g} / gamma",
+                "event": "event-driven"}.get(self.strategy, self.strategy)
+        if self.steps_per_collision is not None:
+            method = (f"{self.steps} steps, {self.collisions} collisions "
+                      f"({self.collisions_per_disk:.0f} per disk, counted 2 N/J), "
+                      f"{self.steps_per_collision:.1f} steps per collision time; mean overlap "
+                      f"{self.mean_overlap:.4f} d ({100 * (self.repeat_fraction or 0):.0f}% "
+                      f"repeat contacts), ")
+        else:
+            d = self.diagnostics
+            fired = f", {d.tc_fired} made elastic by the TC rule" if hasattr(d, "tc_fired") else ""
+            method = (f"{self.steps} events, {self.collisions} collisions "
+                      f"({self.collisions_per_disk:.0f} per disk, counted 2 N/J){fired}, ")
         lines = [
             f"granshear: nu = {self.nu:.4f} (J = {self.n_disks}), e = {s.e}, L/d = {s.L:.2f}, "
-            f"tolerance = {100 * s.tolerance:.3g}% of d, seed = {s.seed}",
+            f"{knob}, seed = {s.seed}",
             state,
             self.stress.table(),
             f"temperature T/(gamma d)^2 = {self.temperature:.4f} ± {self.temperature_err:.4f};"
             f" anisotropy <uu>/tr = {self.anisotropy['uu']:.4f}, <vv>/tr = "
             f"{self.anisotropy['vv']:.4f}, -<uv>/tr = {self.anisotropy['uv']:.4f}",
-            f"{self.steps} steps, {self.collisions} collisions "
-            f"({self.collisions_per_disk:.0f} per disk, counted 2 N/J), "
-            f"{self.steps_per_collision:.1f} steps per collision time; mean overlap "
-            f"{self.mean_overlap:.4f} d ({100 * self.repeat_fraction:.0f}% repeat contacts), "
-            f"wall {self.wall_time:.2f} s on {self.threads} thread(s)",
+            f"{method}wall {self.wall_time:.2f} s on {self.threads} thread(s)",
         ]
         if self.spin is not None:
             lines.append(f"rough disks: mean spin {self.spin['mean_spin']:.4f} gamma, spin "
@@ -229,7 +297,7 @@ class Result:
         d: dict[str, Any] = dict(
             nu=self.nu, nu_requested=self.scene.nu, e=self.e, L=self.L, seed=self.scene.seed,
             n_disks=self.n_disks, tolerance=self.scene.tolerance, gamma=self.scene.gamma,
-            overlap_rule=self.scene.overlap_rule, steady=self.steady,
+            overlap_rule=self.scene.overlap_rule, strategy=self.strategy, steady=self.steady,
             steady_reason=self.steady_reason,
         )
         d.update(self.stress.to_dict())
@@ -244,6 +312,8 @@ class Result:
             wall_time=self.wall_time, threads=self.threads,
         )
         d.update({f"controller_{k}": v for k, v in self.controller.items()})
+        if isinstance(self.diagnostics, EventDiagnostics):
+            d.update(tc=self.diagnostics.tc, tc_fired=self.diagnostics.tc_fired)
         if self.spin is not None:
             d.update({f"spin_{k}": v for k, v in self.spin.items() if not isinstance(v, list)})
         if self.spectrum is not None:

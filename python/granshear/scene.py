@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 from . import _core
 from .contact import Bidisperse, Rough, Smooth, UniformSizes
+from .errors import ParameterError
 
 __all__ = ["Scene", "CLASSIC_L", "STRATEGIES", "SOFT_CONTACT_FRACTION", "mean_free_time"]
 
@@ -29,22 +31,11 @@ def mean_free_time(nu: float, e: float) -> float:
 CLASSIC_L = {n: n * 0.92 / math.sqrt(2.0) for n in (32, 64, 128, 256)}
 
 
-def _number(name: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        try:
-            import numpy as np
-
-            if isinstance(value, np.generic) and np.issubdtype(type(value), np.number):
-                return float(value)  # type: ignore[arg-type]
-        except ImportError:  # pragma: no cover
-            pass
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    return float(value)
-
-
 @dataclass(frozen=True)
 class Scene:
-    """A sheared cell of identical smooth inelastic disks, validated on creation.
+    """A sheared cell of inelastic disks, validated on creation (by the core, ``_core.Scene``:
+    every bad value or combination is a :class:`~granshear.errors.ParameterError` naming the
+    parameter).
 
     Parameters
     ----------
@@ -76,21 +67,25 @@ class Scene:
         ``"overlap"``: the hard-particle/overlap method (default; accuracy knob ``tolerance``).
         ``"soft"``: spring-dashpot soft disks (accuracy knob ``contact_time``), 0 < e <= 1.
         ``"event"``: exact event-driven hard disks (no knob; the TC model against inelastic
-        collapse), the reference for what accuracy costs. Smooth equal disks; measures
-        stresses and the spectrum; no checkpoints.
+        collapse, see ``tc``), the reference for what accuracy costs. Smooth or rough disks,
+        equal or of several sizes; every measurement and checkpoints, as the overlap method.
     contact_time : float or None
         Soft disks: duration t_c of a contact in 1/gamma. ``None`` picks
         ``SOFT_CONTACT_FRACTION`` of the mean free time that the kinetic theory
         (:func:`granshear.theory.full`) predicts for the scene.
     steps_per_contact : float
         Soft disks: the fixed step is t_c / steps_per_contact (default 50).
+    tc : float or None
+        Event-driven strategy: the TC time (in 1/gamma) of the TC model; a collision of a disk
+        that collided less than ``tc`` before is elastic, which prevents inelastic collapse.
+        ``None`` picks the core's default (1e-6); 0 turns the rule off.
     contact : Smooth or Rough, optional
         The contact law, ``granshear.Smooth(e)`` (the default, from ``e``) or
         ``granshear.Rough(e, mu, beta0)``.
     diameters : Bidisperse or UniformSizes, optional
         Disks of two sizes, ``granshear.Bidisperse(ratio=1.4, fraction=0.5)``, or an even
-        spread, ``granshear.UniformSizes(max=1.5)``; default: all of diameter d. Rough and soft
-        disks, the event-driven strategy and the spectrum need equal disks.
+        spread, ``granshear.UniformSizes(max=1.5)``; default: all of diameter d. Soft disks
+        have no rough law (the core says why).
     """
 
     nu: float
@@ -106,95 +101,114 @@ class Scene:
     steps_per_contact: float = 50.0
     contact: Smooth | Rough | None = None
     diameters: Bidisperse | UniformSizes | None = None
+    tc: float | None = None
     n_disks: int = field(init=False)
     real_nu: float = field(init=False)
 
     def __post_init__(self) -> None:
         if self.L is None:
-            raise TypeError("Scene needs L, the side of the cell in d")
+            raise ParameterError("L: the scene needs L, the side of the cell in d")
         if self.contact is None:
             if self.e is None:
-                raise TypeError("Scene needs e, or a contact law: contact=granshear.Smooth(e)")
-            object.__setattr__(self, "contact", Smooth(_number("e", self.e)))
+                raise ParameterError("e: the scene needs e, or a contact law: "
+                                     "contact=granshear.Smooth(e)")
+            object.__setattr__(self, "contact", Smooth(self.e))
         elif not isinstance(self.contact, (Smooth, Rough)):
-            raise TypeError(f"contact must be granshear.Smooth or granshear.Rough, got "
-                            f"{type(self.contact).__name__}")
-        elif self.e is not None and _number("e", self.e) != self.contact.e:
-            raise ValueError(f"e = {self.e} contradicts the contact law's e = {self.contact.e}")
+            raise ParameterError(f"contact: must be granshear.Smooth or granshear.Rough, got "
+                                 f"{type(self.contact).__name__}")
+        elif self.e is not None and self.e != self.contact.e:
+            raise ParameterError(f"e = {self.e} contradicts the contact law's e = "
+                                 f"{self.contact.e}")
         object.__setattr__(self, "e", self.contact.e)
         if self.diameters is not None and not isinstance(self.diameters,
                                                          (Bidisperse, UniformSizes)):
-            raise TypeError(f"diameters must be granshear.Bidisperse or UniformSizes, got "
-                            f"{type(self.diameters).__name__}")
-        if self.strategy == "event" and self.diameters is not None:
-            raise ValueError("the event-driven strategy has equal disks only")
-        if isinstance(self.contact, Rough) and self.strategy != "overlap":
-            raise ValueError(f"rough disks run with strategy 'overlap', not {self.strategy!r}")
-        for name in ("nu", "e", "L", "gamma", "dt_floor", "steps_per_contact"):
-            object.__setattr__(self, name, _number(name, getattr(self, name)))
-        for name in ("tolerance", "contact_time"):
+            raise ParameterError(f"diameters: must be granshear.Bidisperse or UniformSizes, "
+                                 f"got {type(self.diameters).__name__}")
+        core = self._build(resolved=False)
+        # Plain Python numbers from here on (numpy scalars in, JSON-friendly fields out).
+        for name in _FLOATS:
             if getattr(self, name) is not None:
-                object.__setattr__(self, name, _number(name, getattr(self, name)))
-        if self.strategy not in STRATEGIES:
-            raise ValueError(f"strategy = {self.strategy!r} is not one of {STRATEGIES}")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise TypeError(f"seed must be a non-negative integer, got {self.seed!r}")
-        if self.overlap_rule not in ("all", "first"):
-            raise ValueError(f"overlap_rule = {self.overlap_rule!r} is not one of 'all', 'first'")
-        if not (self.gamma > 0.0):
-            from .errors import ParameterError
+                object.__setattr__(self, name, float(getattr(self, name)))
+        object.__setattr__(self, "seed", int(self.seed))
+        object.__setattr__(self, "tolerance", core.tolerance)
+        object.__setattr__(self, "n_disks", core.n_disks)
+        object.__setattr__(self, "real_nu", core.real_nu)
 
-            raise ParameterError(f"gamma = {self.gamma} is out of range: 0 < gamma <= 1e12")
-        n, real_nu, tol = _core.check_scene(
-            area_fraction=self.nu,
-            restitution=self.e,
-            box_length=self.L,
-            shear_rate=self.gamma,
-            tolerance=self.tolerance,
-            dt_floor=self.dt_floor,
-            strategy=self.strategy,
-            contact_time=self.contact_time,
-            steps_per_contact=self.steps_per_contact,
-            **self.contact.core_kwargs(),
-            **self._size_kwargs(),
-        )
-        object.__setattr__(self, "tolerance", tol)
-        object.__setattr__(self, "n_disks", n)
-        object.__setattr__(self, "real_nu", real_nu)
+    def _keywords(self) -> dict[str, Any]:
+        kw: dict[str, Any] = dict(
+            nu=self.nu, e=self.e, L=self.L, gamma=self.gamma, seed=self.seed,
+            strategy=self.strategy, tolerance=self.tolerance, overlap_rule=self.overlap_rule,
+            dt_floor=self.dt_floor, contact_time=self.contact_time,
+            steps_per_contact=self.steps_per_contact, tc=self.tc)
+        assert self.contact is not None
+        kw.update(self.contact.core_keywords())
+        if self.diameters is not None:
+            kw.update(self.diameters.core_keywords())
+        return kw
 
-    def _size_kwargs(self) -> dict:
-        return self.diameters.core_kwargs() if self.diameters is not None else {}
+    def _build(self, *, resolved: bool) -> _core.Scene:
+        """The core's scene (which validates). Soft disks get the resolved contact time; its
+        default needs the real area fraction, so a first scene without it gives that."""
+        kw = self._keywords()
+        if kw["strategy"] == "soft" and kw["contact_time"] is None:
+            if resolved:
+                kw["contact_time"] = self.resolved_contact_time()
+            else:
+                probe = _new_core_scene(dict(kw, strategy="overlap", contact_time=None))
+                kw["contact_time"] = _default_contact_time(probe.real_nu, self.e, self.gamma)
+        return _new_core_scene(kw)
+
+    def core_scene(self) -> _core.Scene:
+        """The core's scene (``_core.Scene``), built anew (a Scene stays picklable)."""
+        return self._build(resolved=True)
 
     @property
     def steady_possible(self) -> bool:
         """False for e = 1: nothing dissipates the viscous heating."""
+        assert self.e is not None
         return self.e < 1.0
 
     def resolved_contact_time(self) -> float:
         """Soft disks: the contact time in 1/gamma (``contact_time``, or the default)."""
         if self.contact_time is not None:
             return self.contact_time
-        return SOFT_CONTACT_FRACTION * mean_free_time(self.real_nu, min(self.e, 0.99)) / self.gamma
+        return _default_contact_time(self.real_nu, self.e, self.gamma)
 
-    def core_kwargs(self) -> dict:
-        """The keyword arguments of ``_core.Simulation`` (or, for ``strategy="event"``,
-        ``_core.EventSimulation``) for this scene."""
-        if self.strategy == "event":
-            return dict(area_fraction=self.nu, restitution=self.e, box_length=self.L,
-                        shear_rate=self.gamma, seed=self.seed,
-                        initial_fluctuation=0.1 * self.gamma)
-        soft = {}
-        if self.strategy == "soft":
-            soft = dict(strategy="soft", contact_time=self.resolved_contact_time(),
-                        steps_per_contact=self.steps_per_contact)
-        return dict(**soft, **self.contact.core_kwargs(), **self._size_kwargs(),
-            area_fraction=self.nu,
-            restitution=self.e,
-            box_length=self.L,
-            shear_rate=self.gamma,
-            seed=self.seed,
-            tolerance=self.tolerance,
-            overlap_rule=self.overlap_rule,
-            dt_floor=self.dt_floor,
-            initial_fluctuation=0.1 * self.gamma,
-        )
+
+#: The fields that are numbers.
+_FLOATS = ("nu", "e", "L", "gamma", "dt_floor", "steps_per_contact", "tolerance",
+           "contact_time", "tc")
+#: Core keywords that are not the scene's own field names.
+_FIELD_OF = {"mu": "contact", "beta0": "contact", "size_ratio": "diameters",
+             "large_fraction": "diameters", "size_max": "diameters"}
+
+
+def _default_contact_time(real_nu: float, e: Any, gamma: Any) -> float:
+    """SOFT_CONTACT_FRACTION of the kinetic theory's mean free time; for values the theory
+    refuses, a placeholder the core then refuses by name."""
+    try:
+        return SOFT_CONTACT_FRACTION * mean_free_time(real_nu, min(float(e), 0.99)) / float(gamma)
+    except (TypeError, ValueError, ZeroDivisionError, ArithmeticError):
+        return 1.0
+
+
+def _new_core_scene(kw: dict[str, Any]) -> _core.Scene:
+    """``_core.Scene(**kw)``, with pyo3's conversion errors (a string for a number, a negative
+    seed) turned into ParameterError naming the field."""
+    try:
+        return _core.Scene(**kw)
+    except (TypeError, OverflowError) as err:
+        key = next((k for k, v in kw.items() if v is not None and _refused(k, v)), "scene")
+        name = _FIELD_OF.get(key, key)
+        raise ParameterError(f"{name} = {kw.get(key)!r} has the wrong type ({err})") from None
+
+
+def _refused(key: str, value: Any) -> bool:
+    """Whether the core refuses ``key = value`` by its type (tried on a plain valid scene)."""
+    try:
+        _core.Scene(**{"nu": 0.3, "e": 0.5, "L": 20.0, key: value})
+    except (TypeError, OverflowError):
+        return True
+    except ValueError:
+        pass
+    return False

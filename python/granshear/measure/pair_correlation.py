@@ -1,0 +1,70 @@
+"""The pair correlation g(r, theta) at zero offset."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from .base import ZeroOffsetMeasurement, frozen
+
+
+@dataclass(frozen=True)
+class PairCorrelation:
+    """g(r, theta) of pair separations (theta folded into [0, 180) degrees, measured from the
+    flow direction), its angular average g(r), and the bin centres."""
+
+    r: np.ndarray
+    theta_deg: np.ndarray
+    g: np.ndarray
+    g_r: np.ndarray
+    n_samples: int
+
+
+@dataclass(frozen=True)
+class PairCorrelationMeasure(ZeroOffsetMeasurement):
+    """g(r, theta) out to ``r_max`` (in d) in bins of ``dr`` and ``n_angles`` angles."""
+
+    r_max: float = 5.0
+    dr: float = 0.05
+    n_angles: int = 36
+    name: ClassVar[str] = "pair_correlation"
+
+    def _bins(self) -> tuple[np.ndarray, np.ndarray]:
+        return (np.linspace(0.0, self.r_max, round(self.r_max / self.dr) + 1),
+                np.linspace(0.0, math.pi, self.n_angles + 1))
+
+    def new_accumulator(self) -> dict:
+        r, t = self._bins()
+        return {"n": 0, "n_disks": 0, "counts": np.zeros((len(r) - 1, len(t) - 1)).tolist()}
+
+    def sample(self, st: dict, pos, vel, time, L, gamma) -> None:
+        from scipy.spatial import cKDTree
+
+        if self.r_max >= L / 2:
+            raise ValueError(f"r_max = {self.r_max} must be below L/2 = {L / 2}")
+        tree = cKDTree(np.mod(pos, L), boxsize=L)
+        pairs = tree.query_pairs(self.r_max, output_type="ndarray")
+        d = pos[pairs[:, 0]] - pos[pairs[:, 1]]
+        d -= L * np.round(d / L)
+        r = np.hypot(d[:, 0], d[:, 1])
+        theta = np.mod(np.arctan2(d[:, 1], d[:, 0]), math.pi)
+        rb, tb = self._bins()
+        h, _, _ = np.histogram2d(r, theta, bins=(rb, tb))
+        st["counts"] = np.asarray(st["counts"]) + h
+        st["n"] += 1
+        st["n_disks"] = len(pos)
+
+    def summarize(self, st: dict, *, L: float, **_: Any) -> PairCorrelation | None:
+        if st["n"] == 0:
+            return None
+        rb, tb = self._bins()
+        j = st["n_disks"]
+        # Ideal count of unordered pairs in a folded bin of area a: n_samples J (J-1) a / L^2.
+        area = 0.5 * np.outer(rb[1:] ** 2 - rb[:-1] ** 2, np.diff(tb))
+        g = np.array(st["counts"]) / (st["n"] * j * (j - 1) * area / L**2)
+        return PairCorrelation(r=frozen(0.5 * (rb[1:] + rb[:-1])),
+                               theta_deg=frozen(np.degrees(0.5 * (tb[1:] + tb[:-1]))),
+                               g=frozen(g), g_r=frozen(g.mean(axis=1)), n_samples=st["n"])

@@ -1,0 +1,48 @@
+"""Measurements by name: ``simulate(..., measure=("stress", "spectrum", ...))``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..errors import ParameterError
+from .base import Measurement
+from .collisions import CollisionsMeasure
+from .pair_correlation import PairCorrelationMeasure
+from .profile import ProfileMeasure
+from .snapshots import SnapshotsMeasure
+from .spectrum import SpectrumMeasure
+from .velocity_distribution import VelocityDistributionMeasure
+
+__all__ = ["KINDS", "parse_measure", "measure_to_json", "measure_from_json"]
+
+#: Every measurement by name; stresses are always measured (they cost almost nothing).
+KINDS: dict[str, type[Measurement]] = {
+    kind.name: kind for kind in (SpectrumMeasure, SnapshotsMeasure, PairCorrelationMeasure,
+                                 VelocityDistributionMeasure, CollisionsMeasure, ProfileMeasure)
+}
+_NAMES = sorted(["stress", *KINDS])
+
+
+def parse_measure(measure: Any) -> dict[str, Measurement]:
+    """Names (``("stress", "spectrum")``) or measurement objects -> {name: measurement}
+    (``"stress"`` is always on and not among them)."""
+    if isinstance(measure, (str, Measurement)):
+        measure = (measure,)
+    out: dict[str, Measurement] = {}
+    for m in measure:
+        if isinstance(m, Measurement) and type(m) in KINDS.values():
+            out[m.name] = m
+        elif isinstance(m, str) and m in KINDS:
+            out[m] = KINDS[m]()
+        elif m != "stress":
+            raise ParameterError(f"measure = {m!r} is not one of {_NAMES} "
+                                 "(or one of their option objects)")
+    return out
+
+
+def measure_to_json(parsed: dict[str, Measurement]) -> dict[str, Any]:
+    return {name: m.options() for name, m in parsed.items()}
+
+
+def measure_from_json(data: dict[str, Any]) -> dict[str, Measurement]:
+    return {name: KINDS[name](**options) for name, options in data.items()}

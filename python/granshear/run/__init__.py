@@ -1,0 +1,145 @@
+"""`simulate`: the run protocol of SPEC section 4 on top of the Rust core.
+
+The run goes in periods in which each disk has ``collisions_per_disk`` collisions on average.
+Each period is split into ``BATCHES`` batches of equal collision count; the stresses of a period
+are its ratio of sums, their errors the standard error of the batch means. Two successive
+periods that agree (within 5% or 3 combined standard errors, for T11, T22 and -T21 of the total)
+mark the steady state; the next period is the measured one (:mod:`.protocol`, pure).
+
+With the profile measured (``measure=(..., "profile")``) the strip sums are taken at every batch,
+and a run must also not drift (:mod:`granshear.bands`: no significant trend of the kinetic T11
+against the imposed profile or of a band amplitude over its last periods). A drift seen in the
+measured period sends the run on while periods are left; a run that ends drifting is not steady,
+and its ``steady_reason`` says what drifted.
+
+Every strategy (overlap, soft, event) goes through the same path: one ``_core.Simulation``, the
+same batches, measurements and checkpoints; only the diagnostics differ (``Result.diagnostics``).
+The loop is :mod:`.runner`, the Result :mod:`.assemble`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Any
+
+import numpy as np
+
+from .. import _core
+from ..checkpoint import read_checkpoint
+from ..errors import CheckpointError, ParameterError
+from ..measure import measure_to_json, parse_measure
+from ..result import Result
+from ..scene import Scene
+from .protocol import BATCHES, STEADY_RTOL
+from .runner import Run
+from .state import RunState, scene_fields, scene_from_fields
+
+__all__ = ["simulate", "resume", "BATCHES", "STEADY_RTOL"]
+
+
+def _check_int(name: str, value: object, lo: int, hi: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ParameterError(f"{name} = {value!r} must be an integer")
+    if not lo <= int(value) <= hi:
+        raise ParameterError(f"{name} = {value} is out of range: {lo} <= {name} <= {hi}")
+    return int(value)
+
+
+def simulate(
+    scene: Scene | None = None,
+    *,
+    collisions_per_disk: int = 500,
+    max_periods: int = 6,
+    threads: int | None = None,
+    progress: bool | None = None,
+    measure: Any = ("stress",),
+    checkpoint: str | os.PathLike | None = None,
+    checkpoint_every: float = 60.0,
+    **scene_kwargs: Any,
+) -> Result:
+    """Run a scene to its steady state and measure its stresses.
+
+    Parameters
+    ----------
+    scene : Scene, optional
+        The scene; or give its fields as keywords (``nu=0.3, e=0.5, L=41.63, seed=1``).
+    collisions_per_disk : int
+        Length of a period: each disk has this many collisions on average (2 N_coll / J),
+        1 <= collisions_per_disk <= 10^7. The paper used 500.
+    max_periods : int
+        At most this many periods, 2 <= max_periods <= 1000. When no two successive periods
+        agree by then, the result is marked not steady and a ``NoSteadyStateWarning`` is issued.
+    threads : int, optional
+        Worker threads (default: all cores). Results do not depend on it, bit for bit.
+    progress : bool, optional
+        Show a tqdm bar; by default only when stderr is a terminal.
+    measure : sequence
+        What to measure besides the stresses (always on): ``"spectrum"`` (or a
+        :class:`~granshear.SpectrumMeasure` with its options) for the concentration spectrum
+        of the measured period; ``"profile"`` (or a :class:`~granshear.ProfileMeasure`) for the
+        strip profiles, band amplitudes and the drift test (``Result.profile_history``); and
+        the observers of :mod:`granshear.measure`. What is not asked for is not computed.
+    checkpoint : path, optional
+        Write the run's state here every ``checkpoint_every`` seconds of wall time, at the end
+        of every period and on Ctrl-C; :func:`resume` finishes it, bit for bit as if it had
+        never stopped.
+    checkpoint_every : float
+        Seconds of wall time between checkpoints, > 0.
+
+    Returns
+    -------
+    Result
+
+    Examples
+    --------
+    >>> import granshear as gs
+    >>> r = gs.simulate(nu=0.3, e=0.5, L=20.82, seed=1, collisions_per_disk=50, progress=False)
+    >>> r.stress.total.shape
+    (2, 2)
+    """
+    if scene is None:
+        scene = Scene(**scene_kwargs)
+    elif scene_kwargs:
+        raise TypeError("give either a Scene or its fields as keywords, not both")
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene must be a granshear.Scene, got {type(scene).__name__}")
+    cpd = _check_int("collisions_per_disk", collisions_per_disk, 1, 10**7)
+    max_periods = _check_int("max_periods", max_periods, 2, 1000)
+    if threads is not None:
+        threads = _check_int("threads", threads, 1, 1024)
+    if not (isinstance(checkpoint_every, (int, float)) and checkpoint_every > 0):
+        raise ParameterError(f"checkpoint_every = {checkpoint_every} is out of range: > 0 s")
+    if not scene.gamma > 0.0:
+        raise ParameterError(f"gamma = {scene.gamma} is out of range: the run protocol needs "
+                             "gamma > 0 (its stresses are scaled by gamma^2)")
+    measured = parse_measure(measure)
+    keywords: dict[str, Any] = {}
+    for m in measured.values():
+        keywords.update(m.core_keywords(scene))
+    sim = _core.Simulation(scene.core_scene(), threads=threads, **keywords)
+    state = RunState(scene_fields=scene_fields(scene), collisions_per_disk=cpd,
+                     max_periods=max_periods,
+                     per_batch=max(1, math.ceil(cpd * sim.n_disks / 2 / BATCHES)),
+                     measure=measure_to_json(measured))
+    return Run(scene, sim, state, checkpoint, float(checkpoint_every), progress).execute()
+
+
+def resume(path: str | os.PathLike, *, threads: int | None = None,
+           progress: bool | None = None, checkpoint_every: float = 60.0) -> Result:
+    """Finish the run saved in checkpoint ``path`` and return its :class:`Result`.
+
+    The checkpoint goes on being updated at ``path``. Raises ``CheckpointError`` for a file that
+    is truncated, corrupt, of another format or whose parts do not match.
+    """
+    meta, core = read_checkpoint(path)
+    try:
+        scene = scene_from_fields(meta["scene"])
+        state = RunState.from_json(meta["run"])
+    except (KeyError, TypeError, ValueError) as err:
+        raise CheckpointError(f"{path}: the run's description does not parse ({err})") from err
+    sim = _core.Simulation.from_checkpoint(core, threads=threads)
+    if (sim.n_disks != scene.n_disks or sim.strategy != scene.strategy
+            or state.scene_fields != meta["scene"]):
+        raise CheckpointError(f"{path}: the core state does not belong to its scene")
+    return Run(scene, sim, state, path, float(checkpoint_every), progress).execute()

@@ -1,0 +1,130 @@
+"""The :class:`~granshear.Result` of a finished run, from the protocol's state, the core and
+the measurements."""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .. import _core
+from ..contact import Rough
+from ..errors import NoSteadyStateWarning
+from ..measure import Measurement, RunView
+from ..result import (
+    Diagnostics,
+    EventDiagnostics,
+    OverlapDiagnostics,
+    Result,
+    SoftDiagnostics,
+    _frozen,
+)
+from ..scene import Scene
+from .protocol import BATCHES, period_record, stress_scale, total, verdict
+from .state import RunState
+
+__all__ = ["assemble", "diagnostics"]
+
+
+def diagnostics(core: Any, dt_history: list) -> Diagnostics:
+    """The Python diagnostics of the strategy that ran, from the core's (the overlap method's
+    dt history is the run's, collected batch by batch)."""
+    if isinstance(core, _core.OverlapDiagnostics):
+        history = list(dt_history) + core.dt_history.tolist()
+        return OverlapDiagnostics(
+            dt=core.dt, dt_history=_frozen(np.array(history, dtype=float).reshape(-1, 2)),
+            retunes=core.retunes, floor_bound=core.floor_bound, cap_bound=core.cap_bound,
+            rebuilds=core.rebuilds)
+    if isinstance(core, _core.SoftDiagnostics):
+        return SoftDiagnostics(dt=core.dt, rebuilds=core.rebuilds)
+    return EventDiagnostics(tc=core.tc, tc_fired=core.tc_fired, events=core.events)
+
+
+def spin(scene: Scene, batches: Sequence[_core.Batch], n: int) -> dict[str, Any] | None:
+    """Rough disks: mean spin, spin temperature and couple stresses of the measured period."""
+    if not isinstance(scene.contact, Rough):
+        return None
+    g, L = scene.gamma, scene.L
+    tot = total(batches)
+    dur = tot.duration
+    w, w2, cxw, cyw = (s / dur for s in tot.spin)
+    kxx, _, kyy = tot.kinetic
+    t_trans = (kxx + kyy) / (2 * n * dur)
+    inertia = 0.125  # m d^2 / 8
+    t_spin = inertia * (w2 / n - (w / n) ** 2)
+    # Couple stress: the flux of spin carried by the disks, (1/L^2) sum I w C, per unit
+    # length and dimensionless by rho d^3 gamma^2 (rho = 4 m/(pi d^2)). Collisions add no
+    # flux of spin (both disks gain the same angular impulse); they drive the spin through
+    # the antisymmetric part of the collisional stress.
+    scale = stress_scale(L, g)
+    col = np.array(tot.impulse_moment).reshape(2, 2) * scale / dur
+    return {"mean_spin": float(w / n / g), "spin_temperature": float(t_spin / g**2),
+            "spin_temperature_ratio": float(t_spin / t_trans),
+            "couple_stress": [float(inertia * cxw * scale), float(inertia * cyw * scale)],
+            "stress_antisymmetric": float(0.5 * (col[1, 0] - col[0, 1]))}
+
+
+def assemble(scene: Scene, sim: _core.Simulation, st: RunState,
+             measures: Sequence[Measurement], view: RunView, *, wall: float) -> Result:
+    """The Result of the finished run (warns ``NoSteadyStateWarning`` when not steady)."""
+    n = sim.n_disks
+    scale = stress_scale(scene.L, scene.gamma)
+    diag = diagnostics(sim.diagnostics(), st.dt_history)
+    overlaps = diag.overlaps
+    periods = [period_record(i + 1, b, scale=scale, n_disks=n, gamma=scene.gamma, wall=w,
+                             overlaps=overlaps)
+               for i, (b, w) in enumerate(zip(st.periods, st.period_walls, strict=True))]
+    drift = next((d for m in measures
+                  if (d := m.drift(st.states[m.name], view)) is not None), None)
+    steady, reason = verdict(st.steady_at, max_periods=st.max_periods,
+                             steady_possible=scene.steady_possible,
+                             drift_reason=drift.reason if drift is not None else None,
+                             drifting=drift is not None and drift.drifting)
+    if not steady:
+        warnings.warn(f"{scene}: {reason}", NoSteadyStateWarning, stacklevel=4)
+    measurements: dict[str, Any] = {}
+    for m in measures:
+        measurements.update(m.result(st.states[m.name], view))
+    batches = st.periods[-1]
+    tot = total(batches)
+    temps = np.array([(b.kinetic[0] + b.kinetic[2]) / (2 * n * b.duration) for b in batches])
+    kxx, kxy, kyy = tot.kinetic
+    tr = kxx + kyy
+    n_coll = tot.collisions
+    return Result(
+        scene=scene,
+        spectrum=measurements.pop("spectrum", None),
+        spin=spin(scene, batches, n),
+        measurements=measurements,
+        stress=periods[-1].stress,
+        periods=tuple(periods),
+        temperature=float(periods[-1].temperature),
+        temperature_err=float(temps.std(ddof=1) / math.sqrt(len(temps)) / scene.gamma**2),
+        anisotropy={"uu": float(kxx / tr), "vv": float(kyy / tr), "uv": float(-kxy / tr)},
+        steps=int(sum(p.steps for p in periods)),
+        collisions=int(sim.collisions),
+        collisions_per_disk=2.0 * n_coll / n,
+        steps_per_collision=tot.steps * n / (2.0 * n_coll) if overlaps else None,
+        mean_overlap=tot.overlap_all / n_coll if overlaps else None,
+        mean_overlap_first=tot.overlap_first / max(tot.first_contacts, 1) if overlaps else None,
+        max_overlap=float(tot.overlap_max) if overlaps else None,
+        repeat_fraction=1.0 - tot.first_contacts / n_coll if overlaps else None,
+        steady=steady,
+        steady_reason=reason,
+        measured_period=len(periods),
+        wall_time=wall,
+        threads=sim.threads,
+        strategy=sim.strategy,
+        diagnostics=diag,
+        dt_history=(diag.dt_history if isinstance(diag, OverlapDiagnostics)
+                    else _frozen(np.zeros((0, 2)))),
+        controller=diag.controller if isinstance(diag, OverlapDiagnostics) else {},
+        positions=_frozen(sim.positions()),
+        diameters=_frozen(sim.diameters()) if scene.diameters is not None else None,
+        velocities=_frozen(sim.velocities()),
+        meta={"version": _core.__version__, "build": _core.BUILD_PROFILE,
+              "collisions_per_disk_per_period": st.collisions_per_disk, "batches": BATCHES},
+    )

@@ -1,0 +1,119 @@
+"""The run protocol without a simulator: hand-made batches -> period stresses with error bars
+-> the steady-state decision."""
+
+import math
+
+import numpy as np
+import pytest
+
+from granshear import _core
+from granshear.run import protocol
+
+
+def batch(kxx=1.0, kxy=-0.3, kyy=0.6, col=(0.5, -0.2, -0.2, 0.4), duration=1.0, **kw):
+    """A batch whose kinetic and collisional stresses are the given ones (times duration)."""
+    fields = dict(duration=duration, steps=100, kinetic=[kxx * duration, kxy * duration,
+                                                         kyy * duration],
+                  impulse_moment=[c * duration for c in col], collisions=50, first_contacts=45,
+                  overlap_all=0.5, overlap_first=0.4, overlap_max=0.03, impact_speed=20.0,
+                  dt_min=0.01, dt_max=0.02, zero_offset_instants=1, spin=[0.0] * 4)
+    fields.update(kw)
+    return _core.Batch(**fields)
+
+
+SCALE = 1.0
+
+
+def period(values, **kw):
+    """A period of batches with kinetic T11 = each value."""
+    return [batch(kxx=v, **kw) for v in values]
+
+
+def test_batches_sum_with_plus():
+    a, b = batch(duration=1.0), batch(duration=2.0)
+    s = a + b
+    assert s.duration == 3.0 and s.steps == 200 and s.collisions == 100
+    assert s.kinetic == pytest.approx([3.0, -0.9, 1.8])
+    assert s.overlap_max == 0.03 and s.dt_min == 0.01
+    assert protocol.total([a, b]) == s and protocol.total([]) == _core.Batch()
+    assert _core.Batch(**s.as_dict()) == s
+
+
+def test_period_stress_is_the_ratio_of_sums():
+    batches = [batch(kxx=1.0, duration=1.0), batch(kxx=2.0, duration=3.0)]
+    s = protocol.period_stress(batches, SCALE)
+    assert s.kinetic[0, 0] == pytest.approx((1.0 + 6.0) / 4.0)
+    assert s.kinetic[0, 1] == s.kinetic[1, 0] == pytest.approx(-0.3)
+    np.testing.assert_allclose(s.collisional, [[0.5, -0.2], [-0.2, 0.4]])
+    assert protocol.period_stress(batches, 2.0).kinetic[0, 0] == pytest.approx(3.5)
+
+
+def test_error_bars_are_the_standard_error_of_the_batch_means():
+    values = [1.0, 1.2, 0.9, 1.1, 1.05, 0.95, 1.3, 0.8, 1.0, 1.15]
+    s = protocol.period_stress(period(values), SCALE)
+    mean = sum(values) / len(values)
+    sem = math.sqrt(sum((v - mean) ** 2 for v in values) / (len(values) - 1) / len(values))
+    assert s.kinetic_err[0, 0] == pytest.approx(sem, rel=1e-12)
+    assert s.total_err[0, 0] == pytest.approx(sem, rel=1e-12)  # the collisional part is fixed
+    assert s.collisional_err[0, 0] == pytest.approx(0.0, abs=1e-15)
+    assert np.isnan(protocol.period_stress(period([1.0]), SCALE).total_err).all()
+
+
+def test_two_agreeing_periods_are_steady_and_the_next_is_measured():
+    noise = [0.0, 0.02, -0.02, 0.01, -0.01, 0.015, -0.015, 0.005, -0.005, 0.0]
+    p1 = period([1.0 + n for n in noise])
+    p2 = period([1.01 + n for n in noise])
+    kw = dict(scale=SCALE, max_periods=6)
+    assert protocol.after_period([p1], None, **kw) == (None, False)
+    assert protocol.after_period([p1, p2], None, **kw) == (2, False)
+    assert protocol.after_period([p1, p2, p2], 2, **kw) == (2, True)
+    steady, reason = protocol.verdict(2, max_periods=6)
+    assert steady and reason == "periods 1 and 2 agree"
+
+
+def test_a_drifting_sequence_is_not_steady():
+    noise = [0.0, 0.01, -0.01, 0.005, -0.005, 0.0, 0.01, -0.01, 0.005, -0.005]
+    periods, steady_at, done = [], None, False
+    for k in range(4):  # each period 20% hotter than the one before
+        periods.append(period([1.2**k + n for n in noise]))
+        steady_at, done = protocol.after_period(periods, steady_at, scale=SCALE, max_periods=4)
+        assert steady_at is None
+    assert done
+    steady, reason = protocol.verdict(steady_at, max_periods=4)
+    assert not steady and "no two successive periods agreed in 4 periods" in reason
+
+
+def test_agreement_within_the_relative_tolerance_or_three_sigma():
+    tight = period([1.0] * 10)
+    # Total T11 = 1.5 (kinetic 1 + collisional 0.5); identical batches: no error bars.
+    off = period([1.0 + 0.5 * protocol.STEADY_RTOL * 1.5] * 10)
+    far = period([1.0 + 2.0 * protocol.STEADY_RTOL * 1.5] * 10)
+    a, b, c = (protocol.period_stress(p, SCALE) for p in (tight, off, far))
+    assert protocol.agree(b, a) and not protocol.agree(c, a)
+    # With error bars, 3 combined standard errors are enough.
+    noisy = period([1.0 + 0.2 * (-1) ** k for k in range(10)], duration=1.0)
+    d = protocol.period_stress(noisy, SCALE)
+    assert protocol.agree(d, c) == (abs(d.total[0, 0] - c.total[0, 0]) <= 3 * d.total_err[0, 0])
+
+
+def test_a_drift_or_no_dissipation_keeps_a_run_from_steady():
+    p = period([1.0] * 10)
+    kw = dict(scale=SCALE, max_periods=6)
+    assert protocol.after_period([p, p], None, drifting=True, **kw) == (None, False)
+    # A drift in the measured period sends the run on.
+    assert protocol.after_period([p, p, p], 2, drifting=True, **kw) == (None, False)
+    assert protocol.after_period([p, p], None, steady_possible=False, **kw) == (None, False)
+    assert protocol.verdict(2, max_periods=6, drift_reason="drifting: x", drifting=True) == (
+        False, "drifting: x")
+    assert not protocol.verdict(None, max_periods=6, steady_possible=False)[0]
+
+
+def test_period_record_leaves_overlaps_out_for_the_event_strategy():
+    p = period([1.0] * 10)
+    r = protocol.period_record(1, p, scale=SCALE, n_disks=10, gamma=1.0, wall=0.5)
+    assert r.mean_overlap == pytest.approx(0.01) and r.repeat_fraction == pytest.approx(0.1)
+    assert r.collisions == 500 and r.steps == 1000 and r.collisions_per_disk == 100.0
+    assert r.temperature == pytest.approx((1.0 + 0.6) / 20)
+    e = protocol.period_record(1, p, scale=SCALE, n_disks=10, gamma=1.0, wall=0.5,
+                               overlaps=False)
+    assert e.mean_overlap is None and e.repeat_fraction is None and e.dt_mean is None
