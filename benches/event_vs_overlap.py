@@ -26,13 +26,17 @@ def main() -> None:
     ap.add_argument("--e", type=float, default=0.5)
     ap.add_argument("--L", type=float, default=51.5)
     args = ap.parse_args()
-    kw = dict(area_fraction=args.nu, restitution=args.e, box_length=args.L, seed=1, threads=1)
-    n = _core.EventSimulation(**kw).n_disks
+    kw = dict(nu=args.nu, e=args.e, L=args.L, seed=1)
+
+    def sim(**scene):
+        return _core.Simulation(_core.Scene(**kw, **scene), threads=1)
+
+    n = _core.Scene(**kw).n_disks
     print(f"nu = {args.nu}, e = {args.e}, L = {args.L} (J = {n}), one thread")
-    print(f"  event-driven:           {rate(_core.EventSimulation(**kw), n) / 1e6:.2f} M "
+    print(f"  event-driven:           {rate(sim(strategy='event'), n) / 1e6:.2f} M "
           "collisions/s")
     for tol in (0.01, 0.001):
-        r = rate(_core.Simulation(tolerance=tol, **kw), n)
+        r = rate(sim(tolerance=tol), n)
         print(f"  overlap, tolerance {100 * tol:g}%: {r / 1e6:.2f} M collisions/s")
 
 

@@ -14,7 +14,7 @@ import granshear as gs
 
 
 def measure(scene: gs.Scene, collisions_per_disk: int, threads: int) -> dict:
-    sim = gs._core.Simulation(threads=threads, **scene.core_kwargs())
+    sim = gs._core.Simulation(scene.core_scene(), threads=threads)
     sim.run_collisions(sim.n_disks * 20)  # leave the start-up transient
     sim.take_batch()
     target = collisions_per_disk * sim.n_disks // 2
@@ -22,8 +22,8 @@ def measure(scene: gs.Scene, collisions_per_disk: int, threads: int) -> dict:
     sim.run_collisions(target)
     wall = time.perf_counter() - t0
     b = sim.take_batch()
-    return dict(threads=threads, wall=wall, disk_steps=b["steps"] * sim.n_disks / wall,
-                collisions=b["collisions"] / wall, steps=b["steps"], n=sim.n_disks)
+    return dict(threads=threads, wall=wall, disk_steps=b.steps * sim.n_disks / wall,
+                collisions=b.collisions / wall, steps=b.steps, n=sim.n_disks)
 
 
 def main() -> None:

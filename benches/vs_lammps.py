@@ -121,7 +121,7 @@ def tables(kin: np.ndarray, col: np.ndarray) -> dict[str, np.ndarray]:
 
 def run_granshear(args) -> dict:
     scene = gs.Scene(nu=args.nu, e=args.e, L=args.L, seed=args.seed)
-    sim = _core.Simulation(threads=args.threads, **scene.core_kwargs())
+    sim = _core.Simulation(scene.core_scene(), threads=args.threads)
     n = sim.n_disks
     t0 = time.perf_counter()
     sim.run_collisions(args.warmup * n // 2)
@@ -141,13 +141,13 @@ def run_granshear(args) -> dict:
         sim.run_collisions(goal)
         wall += time.perf_counter() - t0
         b = sim.take_batch()
-        kx, kxy, ky = b["kinetic"]
-        c = b["impulse_moment"]
-        kin.append(np.array([kx, ky, kxy]) * scale / b["duration"])
-        col.append(np.array([c[0], c[3], c[2]]) * scale / b["duration"])
-        coll += b["collisions"]
-        dur += b["duration"]
-        steps += b["steps"]
+        kx, kxy, ky = b.kinetic
+        c = b.impulse_moment
+        kin.append(np.array([kx, ky, kxy]) * scale / b.duration)
+        col.append(np.array([c[0], c[3], c[2]]) * scale / b.duration)
+        coll += b.collisions
+        dur += b.duration
+        steps += b.steps
     return dict(n=n, real_nu=scene.real_nu, wall=wall, warm_wall=warm_wall, collisions=coll,
                 strain=dur, steps=steps, cpd=2 * coll / n, state=state,
                 tolerance=scene.tolerance, stress=tables(np.array(kin), np.array(col)))

@@ -180,3 +180,18 @@ def test_dimensionless_stresses_agree_for_gamma_1e6_and_1e_minus_6():
     for r in (runs[0], runs[2]):
         err = np.hypot(r.stress.total_err, ref.total_err)
         assert np.all(np.abs(r.stress.total - ref.total) <= 4 * err + 0.02 * np.abs(ref.total))
+
+
+def test_scene_is_picklable_and_rebuilds_its_core_scene():
+    import pickle
+
+    s = gs.Scene(nu=0.3, L=20.82, seed=4, contact=gs.Rough(0.7, 0.5, 0.4),
+                 diameters=gs.UniformSizes(1.2))
+    t = pickle.loads(pickle.dumps(s))
+    assert t == s and t.n_disks == s.n_disks and t.real_nu == s.real_nu
+    core = t.core_scene()
+    assert isinstance(core, gs._core.Scene) and core is not s.core_scene()
+    assert (core.n_disks, core.real_nu, core.tolerance, core.strategy) == (
+        s.n_disks, s.real_nu, s.tolerance, "overlap")
+    soft = gs.Scene(nu=0.3, e=0.5, L=20.82, strategy="soft")
+    assert soft.core_scene().strategy == "soft" and soft.resolved_contact_time() > 0

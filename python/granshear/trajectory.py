@@ -160,8 +160,8 @@ def write_gsd(path: str | os.PathLike, frames: Iterable[Any], *, L: float,
     Examples
     --------
     >>> import pathlib, tempfile
-    >>> from granshear import _core
-    >>> sim = _core.Simulation(area_fraction=0.3, restitution=0.5, box_length=10.0, seed=1)
+    >>> import granshear as gs
+    >>> sim = gs._core.Simulation(gs.Scene(nu=0.3, e=0.5, L=10.0, seed=1).core_scene())
     >>> sim.run_steps(100)
     >>> frame = dict(positions=sim.positions(), velocities=sim.velocities(),
     ...              offset=sim.offset, step=sim.steps, time=sim.time)
@@ -220,8 +220,8 @@ class Trajectory:
     Examples
     --------
     >>> import pathlib, tempfile
-    >>> from granshear import _core
-    >>> sim = _core.Simulation(area_fraction=0.3, restitution=0.5, box_length=10.0, seed=1)
+    >>> import granshear as gs
+    >>> sim = gs._core.Simulation(gs.Scene(nu=0.3, e=0.5, L=10.0, seed=1).core_scene())
     >>> with Trajectory(pathlib.Path(tempfile.mkdtemp()) / "run.gsd", L=10.0) as traj:
     ...     traj.run(sim, 1000, every=100)  # frames at steps 0, 100, ..., 1000
     11
