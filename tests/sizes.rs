@@ -64,5 +64,6 @@ fn what_needs_equal_disks_says_so() {
         fraction: 0.5,
     });
     assert!(Simulation::new_rough(p.clone(), 0.5, 0.4).is_err());
-    assert!(Simulation::new_soft(p, 0.01, 50.0).is_err());
+    // Soft disks and the spectrum take sizes.
+    assert!(Simulation::new_soft(p, 0.01, 50.0).is_ok());
 }

@@ -159,7 +159,19 @@ pub fn smooth_impulse(r: [f64; 2], g: [f64; 2], e: f64, mi: f64, mj: f64) -> Opt
 }
 
 /// Soft disks (SPEC section 7): a linear spring-dashpot normal force k_n delta + gamma_n v_n
-/// while the disks overlap by delta, applied as the impulse F dt of one fixed step.
+/// while the disks overlap by delta = (d_i + d_j)/2 - |r_ij|, applied as the impulse F dt of one
+/// fixed step.
+///
+/// Every pair has the same restitution e and contact time t_c whatever its masses: with
+/// m_eff = m_i m_j / (m_i + m_j) (masses d^2), SPEC 7's e = exp(-pi eta / sqrt(w0^2 - eta^2))
+/// and t_c = pi / sqrt(w0^2 - eta^2) depend on eta = gamma_n / (2 m_eff) and
+/// w0^2 = k_n / m_eff alone, so the pair's k_n and gamma_n are `stiffness` and `damping` (those
+/// of equal disks, m_eff = 1/2) times 2 m_eff, and its velocities change by p/m_i and p/m_j.
+/// Equal disks (no diameters) take the m_eff = 1/2 path unscaled.
+///
+/// Rough soft disks need a tangential spring-slider with its own stiffness and its own
+/// contact-time scale; the impulsive Walton rule has no such parameters, so the combination is
+/// refused (there is no soft rough law).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SpringDashpot {
     /// Spring constant k_n, in m gamma^2 (units of the scene).
@@ -202,7 +214,8 @@ impl SpringDashpot {
 
     /// The spring and dashpot that give restitution `e` (0 < e <= 1) and contact time `t_c` for
     /// equal masses (m_eff = 1/2): e = exp(-pi eta / sqrt(w0^2 - eta^2)),
-    /// t_c = pi / sqrt(w0^2 - eta^2), eta = gamma_n / (2 m_eff), w0^2 = k_n / m_eff.
+    /// t_c = pi / sqrt(w0^2 - eta^2), eta = gamma_n / (2 m_eff), w0^2 = k_n / m_eff; other
+    /// pairs scale both by 2 m_eff in `collide`.
     pub fn new(e: f64, contact_time: f64, steps_per_contact: f64) -> Self {
         let m_eff = 0.5;
         let eta = -e.ln() / contact_time;
@@ -230,11 +243,23 @@ impl ContactLaw for SpringDashpot {
         let gy = s.v[i] - s.v[j];
         let approach = -(gx * nx + gy * ny);
         let force = self.stiffness * c.overlap + self.damping * approach;
-        let p = force * dt;
-        s.u[i] += p * nx;
-        s.v[i] += p * ny;
-        s.u[j] -= p * nx;
-        s.v[j] -= p * ny;
+        let p = if s.d.is_empty() {
+            let p = force * dt;
+            s.u[i] += p * nx;
+            s.v[i] += p * ny;
+            s.u[j] -= p * nx;
+            s.v[j] -= p * ny;
+            p
+        } else {
+            // k_n and gamma_n scale with m_eff (2 m_eff = 1 for equal disks): e and t_c stay.
+            let (mi, mj) = (s.mass(c.i as usize), s.mass(c.j as usize));
+            let p = 2.0 * mi * mj / (mi + mj) * force * dt;
+            s.u[i] += p / mi * nx;
+            s.v[i] += p / mi * ny;
+            s.u[j] -= p / mj * nx;
+            s.v[j] -= p / mj * ny;
+            p
+        };
         // Virial r_ij (x) F_ij dt, pressure-like (positive for repulsion).
         let w = r * p;
         sums.impulse_moment[0] += w * nx * nx;

@@ -163,7 +163,6 @@ impl Simulation<SpringDashpot> {
     ) -> Result<Self> {
         let params = params.validate()?;
         SpringDashpot::check(params.restitution, Some(contact_time), steps_per_contact)?;
-        equal_sizes(&params, "soft disks")?;
         let state = match state {
             Some(s) => s,
             None => initial_state(&params)?,
