@@ -138,7 +138,7 @@ fn bench_spectrum(c: &mut Criterion) {
             ConcentrationSpectrum::new(SpectrumConfig::new(grid), l).expect("a valid grid");
         group.throughput(Throughput::Elements(x.len() as u64));
         group.bench_function(BenchmarkId::new("snapshot", grid), |b| {
-            b.iter(|| spectrum.add_snapshot(&x, &y))
+            b.iter(|| spectrum.add_snapshot(&x, &y, &[]))
         });
     }
     group.finish();

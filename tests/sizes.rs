@@ -1,6 +1,8 @@
-//! Disks of two sizes: the equal-size limit reproduces the default run, and a real mixture
-//! starts without overlaps and conserves the mass-weighted peculiar momentum.
+//! Disks of two sizes: the equal-size limit reproduces the default run, a real mixture starts
+//! without overlaps and conserves the mass-weighted peculiar momentum, and its spectrum weighs
+//! each disk by its own area.
 
+use granshear::observe::spectrum::{ConcentrationSpectrum, SpectrumConfig};
 use granshear::params::Sizes;
 use granshear::{Params, Simulation};
 
@@ -66,4 +68,38 @@ fn what_needs_equal_disks_says_so() {
     assert!(Simulation::new_rough(p.clone(), 0.5, 0.4).is_err());
     // Soft disks and the spectrum take sizes.
     assert!(Simulation::new_soft(p, 0.01, 50.0).is_ok());
+}
+
+#[test]
+fn a_mixture_spectrum_deposits_each_disk_where_it_is() {
+    let p = scene(Sizes::Bidisperse {
+        ratio: 1.4,
+        fraction: 0.5,
+    });
+    let (l, nu) = (p.box_length, p.real_area_fraction());
+    let mut sim = Simulation::new(p).unwrap();
+    for exact in [false, true] {
+        let config = SpectrumConfig {
+            exact,
+            ..SpectrumConfig::new(32)
+        };
+        sim.measure_spectrum(config).unwrap();
+        // Past a rebuild of the neighbour list, so that storage order is not disk order.
+        assert!(!sim.run_collisions_until(u64::MAX, 100_000, true).unwrap());
+        let sums = sim.take_spectrum().unwrap();
+        assert_eq!(sums.n_snapshots, 1);
+        assert!(sim.rebuilds() > 0);
+        // The same snapshot in disk order, deposited from outside the stepper.
+        let s = sim.wrapped_state();
+        let mut reference = ConcentrationSpectrum::new(config, l).unwrap();
+        reference.add_snapshot(&s.x, &s.y, &s.d);
+        let sigma2 = reference.sigma2_sum();
+        assert!(
+            (sums.sigma2_sum - sigma2).abs() < 1e-10 * sigma2,
+            "exact = {exact}"
+        );
+        let field = reference.field(&s.x, &s.y, &s.d);
+        let mean = field.iter().sum::<f64>() / field.len() as f64;
+        assert!((mean - nu).abs() < 1e-13, "exact = {exact}: {mean} vs {nu}");
+    }
 }

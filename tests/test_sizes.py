@@ -48,9 +48,25 @@ def test_bad_sizes_name_themselves(kw, name):
 def test_what_needs_equal_disks_says_so():
     mix = gs.Bidisperse(1.4, 0.5)
     with pytest.raises(gs.ParameterError, match="diameters"):
-        gs.simulate(nu=0.3, e=0.5, L=20.82, diameters=mix, measure=("stress", "spectrum"))
-    with pytest.raises(gs.ParameterError, match="diameters"):
         gs.simulate(nu=0.3, L=20.82, diameters=mix, contact=gs.Rough(0.5, 0.5, 0.4))
+
+
+def test_the_field_of_a_mixture_holds_each_disk_area():
+    from granshear._core import concentration_field
+
+    rng = np.random.default_rng(3)
+    side, n = 20.0, 32
+    positions = rng.uniform(0, side, (150, 2))
+    d = rng.uniform(0.5, 2.0, 150)
+    for exact in (False, True):
+        field = concentration_field(positions, side, n, exact=exact, diameters=d)
+        assert field.mean() == pytest.approx((math.pi / 4 * d**2).sum() / side**2, rel=1e-13)
+        ones = concentration_field(positions, side, n, exact=exact, diameters=np.ones(150))
+        assert np.array_equal(ones, concentration_field(positions, side, n, exact=exact))
+    with pytest.raises(gs.ParameterError, match="^diameters = "):
+        concentration_field(positions, side, n, diameters=np.full(150, -1.0))
+    with pytest.raises(ValueError, match="shape"):
+        concentration_field(positions, side, n, diameters=np.ones(149))
 
 
 def test_uniform_sizes_spread_evenly():

@@ -169,6 +169,7 @@ def concentration_spectrum(
     filter_half_width: int = 5,
     ic: float = 1.0,
     exact: bool = False,
+    diameters: npt.NDArray[np.float64] | None = None,
 ) -> tuple[npt.NDArray[np.float64], float, int]: ...
 def concentration_field(
     positions: npt.NDArray[np.float64],
@@ -177,4 +178,5 @@ def concentration_field(
     filter_half_width: int = 5,
     ic: float = 1.0,
     exact: bool = False,
+    diameters: npt.NDArray[np.float64] | None = None,
 ) -> npt.NDArray[np.float64]: ...

@@ -89,8 +89,8 @@ class Scene:
         ``granshear.Rough(e, mu, beta0)``.
     diameters : Bidisperse or UniformSizes, optional
         Disks of two sizes, ``granshear.Bidisperse(ratio=1.4, fraction=0.5)``, or an even
-        spread, ``granshear.UniformSizes(max=1.5)``; default: all of diameter d. Rough and soft
-        disks, the event-driven strategy and the spectrum need equal disks.
+        spread, ``granshear.UniformSizes(max=1.5)``; default: all of diameter d. Rough disks
+        and the event-driven strategy need equal disks.
     """
 
     nu: float

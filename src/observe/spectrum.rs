@@ -1,8 +1,8 @@
 //! The power spectrum of the filtered concentration field (SPEC.md section 6).
 //!
 //! Each snapshot is deposited on an N x N grid of cells of width a = L/N (in disk diameters):
-//! a weight c0 = pi/(4 a^2) in the cell of each disk's centre (the fast form), or the disk's true
-//! overlap area with each cell it touches over a^2 (the exact form). The filter g, a normalised
+//! a weight c0 = pi d_k^2/(4 a^2) in the cell of each disk's centre (the fast form), or the disk's
+//! true overlap area with each cell it touches over a^2 (the exact form); d_k = 1 for equal disks. The filter g, a normalised
 //! product of sincs over -M..M, is then applied as a multiplication in Fourier space, which is
 //! the same circular convolution (exact to rounding) at a cost of N^2 multiplications instead of
 //! (2M+1)^2 additions per disk:
@@ -32,7 +32,7 @@ use crate::error::{Error, Result};
 pub const DEFAULT_FILTER_HALF_WIDTH: usize = 5;
 /// Default filter parameter ic (cutoff 1/(4 ic a) in 1/d).
 pub const DEFAULT_IC: f64 = 1.0;
-/// Radius of a disk, in diameters.
+/// Radius of an equal disk, in diameters.
 const RADIUS: f64 = 0.5;
 /// Rows or columns handled together in the transposed passes (keeps writes cache-friendly).
 const TILE: usize = 16;
@@ -223,15 +223,16 @@ impl ConcentrationSpectrum {
     /// The filtered concentration field nu(i, j) of one snapshot, row-major [iy N + ix], by
     /// direct convolution with g (independent of the Fourier path of `add_snapshot`).
     ///
-    /// Disks have diameter 1; positions are taken modulo L (the disk at (x, y) lies in cell
-    /// ix = floor(x/a), iy = floor(y/a)). The mean of the field is J pi / (4 L^2).
-    pub fn field(&mut self, x: &[f64], y: &[f64]) -> &[f64] {
+    /// Disk k has diameter d[k] (`d` empty: all 1); positions are taken modulo L (the disk at
+    /// (x, y) lies in cell ix = floor(x/a), iy = floor(y/a)). The mean of the field is
+    /// sum_k pi d_k^2 / (4 L^2).
+    pub fn field(&mut self, x: &[f64], y: &[f64], d: &[f64]) -> &[f64] {
         let n = self.config.grid;
         if self.field.is_empty() {
             self.field = vec![0.0; n * n];
             self.field_tmp = vec![0.0; n * n];
         }
-        self.deposit(x, y);
+        self.deposit(x, y, d);
         let m = self.config.filter_half_width;
         // Along x: tmp(i, j) = sum_k h(k) w(i - k, j).
         self.field_tmp.fill(0.0);
@@ -266,10 +267,11 @@ impl ConcentrationSpectrum {
         &self.field
     }
 
-    /// Add one snapshot (disks of diameter 1 at positions taken modulo L) to the accumulated
-    /// power and variance. Allocates nothing.
-    pub fn add_snapshot(&mut self, x: &[f64], y: &[f64]) {
-        self.deposit(x, y);
+    /// Add one snapshot (disks of diameters `d`, empty: all 1, at positions taken modulo L) to
+    /// the accumulated power and variance. Allocates nothing once the exact form's edge buffers
+    /// have grown to the largest disk.
+    pub fn add_snapshot(&mut self, x: &[f64], y: &[f64], d: &[f64]) {
+        self.deposit(x, y, d);
         self.accumulate();
     }
 
@@ -327,21 +329,38 @@ impl ConcentrationSpectrum {
         self.n_snapshots = 0;
     }
 
-    /// Fill `weights` with the unfiltered deposit of one snapshot (sum: J pi / (4 a^2)).
-    fn deposit(&mut self, x: &[f64], y: &[f64]) {
+    /// Fill `weights` with the unfiltered deposit of one snapshot (sum: sum_k pi d_k^2/(4 a^2)).
+    /// Diameters must be finite and > 0.
+    fn deposit(&mut self, x: &[f64], y: &[f64], d: &[f64]) {
         assert_eq!(x.len(), y.len(), "x and y must hold one entry per disk");
+        assert!(
+            d.is_empty() || d.len() == x.len(),
+            "d must be empty or hold one diameter per disk"
+        );
+        debug_assert!(d.iter().all(|&dk| dk.is_finite() && dk > 0.0));
         self.weights.fill(0.0);
+        let radius = |k: usize| if d.is_empty() { RADIUS } else { 0.5 * d[k] };
         if self.config.exact {
-            for (&xj, &yj) in x.iter().zip(y) {
-                self.deposit_area(xj, yj);
+            if !d.is_empty() {
+                // Room for the edges of the largest disk (see `new`).
+                let largest = d.iter().fold(0.0, |m: f64, &dk| m.max(dk));
+                let span = (largest / self.cell_width).ceil() as usize + 3;
+                self.x_edges.clear();
+                self.y_edges.clear();
+                self.x_edges.reserve(span);
+                self.y_edges.reserve(span);
+            }
+            for (k, (&xj, &yj)) in x.iter().zip(y).enumerate() {
+                self.deposit_area(xj, yj, radius(k));
             }
         } else {
             let n = self.config.grid;
-            let c0 = PI * RADIUS * RADIUS / (self.cell_width * self.cell_width);
-            for (&xj, &yj) in x.iter().zip(y) {
+            let a = self.cell_width;
+            for (k, (&xj, &yj)) in x.iter().zip(y).enumerate() {
+                let r = radius(k);
                 let ix = self.cell_index(xj);
                 let iy = self.cell_index(yj);
-                self.weights[iy * n + ix] += c0;
+                self.weights[iy * n + ix] += PI * r * r / (a * a);
             }
         }
     }
@@ -352,25 +371,25 @@ impl ConcentrationSpectrum {
         wrap((u / self.cell_width).floor() as i64, self.config.grid)
     }
 
-    /// Add the overlap area of the disk centred at (x, y) with each cell, over a^2.
+    /// Add the overlap area of the disk of radius R centred at (x, y) with each cell, over a^2.
     ///
     /// In a column strip xa <= X <= xb (coordinates relative to the centre), the disk's area
     /// below Y = t is B(t) = E(xb) - E(xa) - C(t) for t >= 0 and C(-t) for t < 0, with the cap
     /// C(t) = (1/2)(E(u1) - E(u0)) - |t| (u1 - u0), u clipped to |u| <= s = sqrt(R^2 - t^2), and
     /// E(u) = u sqrt(R^2 - u^2) + R^2 asin(u/R). A cell's area is the difference of B at its
     /// top and bottom edges, so the areas of a disk add up to pi R^2 to rounding.
-    fn deposit_area(&mut self, x: f64, y: f64) {
+    fn deposit_area(&mut self, x: f64, y: f64, radius: f64) {
         let a = self.cell_width;
         let n = self.config.grid;
         let inv_area = 1.0 / (a * a);
-        let col0 = ((x - RADIUS) / a).floor() as i64;
-        let row0 = ((y - RADIUS) / a).floor() as i64;
+        let col0 = ((x - radius) / a).floor() as i64;
+        let row0 = ((y - radius) / a).floor() as i64;
         // Column edges relative to x, clipped to the disk, with E at each.
         self.x_edges.clear();
         for col in col0.. {
-            let u = (col as f64 * a - x).clamp(-RADIUS, RADIUS);
-            self.x_edges.push((u, antiderivative(u)));
-            if u >= RADIUS {
+            let u = (col as f64 * a - x).clamp(-radius, radius);
+            self.x_edges.push((u, antiderivative(u, radius)));
+            if u >= radius {
                 break;
             }
         }
@@ -378,15 +397,15 @@ impl ConcentrationSpectrum {
         // E(s) = s |t| + R^2 acos(|t|/R) (acos of the exact |t|/R, not asin of a rounded s/R).
         self.y_edges.clear();
         for row in row0.. {
-            let t = ((row + 1) as f64 * a - y).min(RADIUS);
-            if t >= RADIUS {
+            let t = ((row + 1) as f64 * a - y).min(radius);
+            if t >= radius {
                 self.y_edges.push([t, 0.0, 0.0]);
                 break;
             }
             let tau = t.abs();
-            let s = half_chord(tau);
+            let s = half_chord(tau, radius);
             self.y_edges
-                .push([t, s, s * tau + RADIUS * RADIUS * (tau / RADIUS).acos()]);
+                .push([t, s, s * tau + radius * radius * (tau / radius).acos()]);
         }
         for (c, edges) in self.x_edges.windows(2).enumerate() {
             let ((xa, ea), (xb, eb)) = (edges[0], edges[1]);
@@ -487,18 +506,18 @@ impl ConcentrationSpectrum {
     }
 }
 
-/// E(u) = u sqrt(R^2 - u^2) + R^2 asin(u/R), for |u| <= R.
-fn antiderivative(u: f64) -> f64 {
-    if u.abs() >= RADIUS {
+/// E(u) = u sqrt(R^2 - u^2) + R^2 asin(u/R), for |u| <= R (R = `radius`).
+fn antiderivative(u: f64, radius: f64) -> f64 {
+    if u.abs() >= radius {
         // The disk's own edges, where most strips end.
-        return (RADIUS * RADIUS * FRAC_PI_2).copysign(u);
+        return (radius * radius * FRAC_PI_2).copysign(u);
     }
-    u * half_chord(u) + RADIUS * RADIUS * (u / RADIUS).asin()
+    u * half_chord(u, radius) + radius * radius * (u / radius).asin()
 }
 
 /// sqrt(R^2 - u^2), from (R - u)(R + u) so that it stays accurate near |u| = R.
-fn half_chord(u: f64) -> f64 {
-    ((RADIUS - u) * (RADIUS + u)).max(0.0).sqrt()
+fn half_chord(u: f64, radius: f64) -> f64 {
+    ((radius - u) * (radius + u)).max(0.0).sqrt()
 }
 
 fn wrap(index: i64, n: usize) -> usize {
@@ -567,11 +586,11 @@ mod tests {
             let box_length = 41.6;
             let mut spec = spectrum(64, box_length, exact);
             let (x, y) = random_disks(700, box_length, 7);
-            let field = spec.field(&x, &y).to_vec();
+            let field = spec.field(&x, &y, &[]).to_vec();
             let n2 = field.len() as f64;
             let mean = field.iter().sum::<f64>() / n2;
             let variance = field.iter().map(|f| (f - mean).powi(2)).sum::<f64>() / n2;
-            spec.add_snapshot(&x, &y);
+            spec.add_snapshot(&x, &y, &[]);
             let side = 64.0 * spec.cell_width();
             let total: f64 = spec.power_sum().iter().sum();
             assert!(relative_error(spec.sigma2_sum(), variance) < 1e-12);
@@ -592,7 +611,7 @@ mod tests {
         // One disk spreads c0 g(k, l) around its cell and nothing elsewhere.
         let mut spec = spectrum(32, 20.0, false);
         let a = spec.cell_width();
-        let field = spec.field(&[0.5 * a], &[31.5 * a]).to_vec();
+        let field = spec.field(&[0.5 * a], &[31.5 * a], &[]).to_vec();
         let c0 = PI / (4.0 * a * a);
         let taps = filter_taps(5, 1.0);
         for (index, value) in field.iter().enumerate() {
@@ -613,7 +632,7 @@ mod tests {
             let box_length = 30.0;
             let mut spec = spectrum(48, box_length, exact);
             let (x, y) = random_disks(300, box_length, 3);
-            let field = spec.field(&x, &y);
+            let field = spec.field(&x, &y, &[]);
             let mean = field.iter().sum::<f64>() / field.len() as f64;
             let nu = 300.0 * PI / 4.0 / (box_length * box_length);
             assert!(relative_error(mean, nu) < 1e-14, "exact = {exact}");
@@ -634,13 +653,13 @@ mod tests {
             (11.3, 4.0 * a - 0.5),      // touching an edge from below
         ];
         for (x, y) in disks {
-            spec.deposit(&[x], &[y]);
+            spec.deposit(&[x], &[y], &[]);
             let area: f64 = spec.weights.iter().sum::<f64>() * a * a;
             assert!(relative_error(area, PI / 4.0) < 1e-14, "disk at ({x}, {y})");
             assert!(spec.weights.iter().all(|&w| w >= -1e-15));
         }
         // A disk on a cell corner puts a quarter of its area in each of the four cells.
-        spec.deposit(&[3.0 * a], &[5.0 * a]);
+        spec.deposit(&[3.0 * a], &[5.0 * a], &[]);
         for (i, j) in [(2, 4), (3, 4), (2, 5), (3, 5)] {
             let quarter = spec.weights[j * 32 + i] * a * a;
             assert!(
@@ -648,6 +667,117 @@ mod tests {
                 "cell ({i}, {j})"
             );
         }
+    }
+
+    fn random_diameters(count: usize, seed: u64) -> Vec<f64> {
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+        (0..count)
+            .map(|_| 0.5 + 2.0 * rng.random::<f64>())
+            .collect()
+    }
+
+    #[test]
+    fn sized_field_mean_is_the_area_fraction() {
+        for exact in [false, true] {
+            let box_length = 30.0;
+            let mut spec = spectrum(48, box_length, exact);
+            let (x, y) = random_disks(300, box_length, 4);
+            let d = random_diameters(300, 5);
+            let field = spec.field(&x, &y, &d);
+            let mean = field.iter().sum::<f64>() / field.len() as f64;
+            let nu = d.iter().map(|d| PI / 4.0 * d * d).sum::<f64>() / (box_length * box_length);
+            assert!(relative_error(mean, nu) < 1e-14, "exact = {exact}");
+        }
+    }
+
+    #[test]
+    fn unit_diameters_are_equal_disks_bitwise() {
+        for exact in [false, true] {
+            let box_length = 25.0;
+            let (x, y) = random_disks(200, box_length, 8);
+            let ones = vec![1.0; x.len()];
+            let (mut a, mut b) = (
+                spectrum(32, box_length, exact),
+                spectrum(32, box_length, exact),
+            );
+            assert_eq!(a.field(&x, &y, &[]), b.field(&x, &y, &ones));
+            a.add_snapshot(&x, &y, &[]);
+            b.add_snapshot(&x, &y, &ones);
+            assert_eq!(a.power_sum(), b.power_sum());
+            assert_eq!(a.sigma2_sum().to_bits(), b.sigma2_sum().to_bits());
+        }
+    }
+
+    #[test]
+    fn exact_areas_of_sized_disks_are_their_areas() {
+        let box_length = 20.0;
+        let mut spec = spectrum(32, box_length, true);
+        let a = spec.cell_width();
+        let places = [
+            (3.0 * a, 5.0 * a),
+            (0.0, 0.0),
+            (box_length - 1e-12, 0.2),
+            (box_length - 0.3, box_length - 0.1),
+            (7.5 * a, 2.0 * a + 1e-13),
+            (11.3, 4.0 * a - 0.5),
+        ];
+        for d in [0.1, 0.37, 1.0, 1.7, 3.3, 6.0] {
+            for (x, y) in places {
+                spec.deposit(&[x], &[y], &[d]);
+                let area: f64 = spec.weights.iter().sum::<f64>() * a * a;
+                let expected = PI / 4.0 * d * d;
+                assert!(
+                    relative_error(area, expected) < 1e-13,
+                    "d {d} at ({x}, {y})"
+                );
+                assert!(spec.weights.iter().all(|&w| w >= -1e-15 * d * d));
+            }
+            // On a cell corner: a quarter of the disk in each quadrant of cells around it.
+            spec.deposit(&[8.0 * a], &[8.0 * a], &[d]);
+            let quadrant: f64 = (0..8)
+                .flat_map(|j| (0..8).map(move |i| j * 32 + i))
+                .map(|index| spec.weights[index])
+                .sum();
+            assert!(
+                relative_error(quadrant * a * a, PI / 16.0 * d * d) < 1e-13,
+                "d {d}"
+            );
+        }
+        // Several sizes at once: the areas add up.
+        let d = [0.4, 2.5, 1.0];
+        spec.deposit(&[1.0, 9.0, 19.9], &[2.0, 14.2, 0.05], &d);
+        let area: f64 = spec.weights.iter().sum::<f64>() * a * a;
+        let expected: f64 = d.iter().map(|d| PI / 4.0 * d * d).sum();
+        assert!(relative_error(area, expected) < 1e-13);
+    }
+
+    #[test]
+    fn exact_areas_of_a_large_disk_match_quadrature() {
+        let mut spec = spectrum(64, 30.0, true);
+        let a = spec.cell_width();
+        let (x, y, d) = (10.13, 7.71, 2.3);
+        let radius = 0.5 * d;
+        spec.deposit(&[x], &[y], &[d]);
+        let steps = 200_000;
+        let (i0, j0) = (((x - radius) / a) as usize, ((y - radius) / a) as usize);
+        let cells = || (j0..j0 + 7).flat_map(move |j| (i0..i0 + 7).map(move |i| j * 64 + i));
+        for index in cells() {
+            let w = spec.weights[index];
+            let (i, j) = ((index % 64) as f64, (index / 64) as f64);
+            let (x0, x1) = (i * a - x, (i + 1.0) * a - x);
+            let (y0, y1) = (j * a - y, (j + 1.0) * a - y);
+            let dx = (x1 - x0) / steps as f64;
+            let area: f64 = (0..steps)
+                .map(|s| {
+                    let u = x0 + (s as f64 + 0.5) * dx;
+                    let h = (radius * radius - u * u).max(0.0).sqrt();
+                    (y1.min(h) - y0.max(-h)).max(0.0) * dx
+                })
+                .sum();
+            assert!((w * a * a - area).abs() < 1e-8, "cell ({i}, {j})");
+        }
+        let reached: f64 = cells().map(|index| spec.weights[index]).sum();
+        assert!(relative_error(reached * a * a, PI / 4.0 * d * d) < 1e-14);
     }
 
     #[test]
@@ -662,7 +792,7 @@ mod tests {
         };
         for eps in [1e-13, 1e-9, 1e-5, 0.1] {
             let y = 10.0 * a + eps;
-            spec.deposit(&[7.3], &[y]);
+            spec.deposit(&[7.3], &[y], &[]);
             let row: f64 = spec.weights[9 * 32..10 * 32].iter().sum::<f64>() * a * a;
             let expected = segment(y - 10.0 * a);
             assert!(
@@ -670,7 +800,7 @@ mod tests {
                 "eps = {eps}: {row} vs {expected}"
             );
             let x = 10.0 * a + eps;
-            spec.deposit(&[x], &[7.3]);
+            spec.deposit(&[x], &[7.3], &[]);
             let column: f64 = spec.weights.iter().skip(9).step_by(32).sum::<f64>() * a * a;
             let expected = segment(x - 10.0 * a);
             assert!(
@@ -685,7 +815,7 @@ mod tests {
         let mut spec = spectrum(64, 30.0, true);
         let a = spec.cell_width();
         let (x, y) = (10.13, 7.71);
-        spec.deposit(&[x], &[y]);
+        spec.deposit(&[x], &[y], &[]);
         // Midpoint rule over x of the chord inside each cell the disk can reach.
         let steps = 200_000;
         for index in (14..19).flat_map(|j| (19..24).map(move |i| j * 64 + i)) {
@@ -752,7 +882,7 @@ mod tests {
             let box_length = n as f64 * 0.9;
             let mut spec = spectrum_with(n, box_length, exact, 3);
             let (x, y) = random_disks(40, box_length, n as u64);
-            spec.deposit(&x, &y);
+            spec.deposit(&x, &y, &[]);
             let reference = naive_power(&spec);
             spec.accumulate();
             let scale = reference.iter().cloned().fold(0.0, f64::max);
@@ -788,14 +918,14 @@ mod tests {
     fn reset_forgets_snapshots() {
         let mut spec = spectrum(16, 12.0, false);
         let (x, y) = random_disks(50, 12.0, 1);
-        spec.add_snapshot(&x, &y);
+        spec.add_snapshot(&x, &y, &[]);
         let once = spec.power_sum().to_vec();
-        spec.add_snapshot(&x, &y);
+        spec.add_snapshot(&x, &y, &[]);
         assert_eq!(spec.n_snapshots(), 2);
         spec.reset();
         assert_eq!((spec.n_snapshots(), spec.sigma2_sum()), (0, 0.0));
         assert!(spec.power_sum().iter().all(|&p| p == 0.0));
-        spec.add_snapshot(&x, &y);
+        spec.add_snapshot(&x, &y, &[]);
         assert_eq!(spec.power_sum(), &once[..]);
     }
 }

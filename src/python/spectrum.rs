@@ -5,6 +5,7 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use crate::error::Error;
 use crate::observe::spectrum::{ConcentrationSpectrum, SpectrumConfig};
 use crate::python::errors::to_pyerr;
 
@@ -80,6 +81,32 @@ impl Snapshots {
     }
 }
 
+/// Copy `diameters` ((n_disks,), 0 < d <= L) out of numpy; None: all 1 (empty).
+fn read_diameters(
+    diameters: Option<PyReadonlyArrayDyn<'_, f64>>,
+    n_disks: usize,
+    box_length: f64,
+) -> PyResult<Vec<f64>> {
+    let Some(diameters) = diameters else {
+        return Ok(Vec::new());
+    };
+    let view = diameters.as_array();
+    if view.shape() != [n_disks] {
+        return Err(PyValueError::new_err(format!(
+            "diameters must have shape (n_disks,) = ({n_disks},), got {:?}",
+            view.shape()
+        )));
+    }
+    if let Some(&bad) = view.iter().find(|&&d| !(d > 0.0 && d <= box_length)) {
+        return Err(to_pyerr(Error::InvalidParameter {
+            name: "diameters",
+            value: bad,
+            expected: format!("0 < diameters <= L = {box_length} (in d)"),
+        }));
+    }
+    Ok(view.iter().copied().collect())
+}
+
 fn build(
     box_length: f64,
     grid: usize,
@@ -96,9 +123,11 @@ fn build(
     ConcentrationSpectrum::new(config, box_length).map_err(to_pyerr)
 }
 
-/// Sum over snapshots of F^2 ((N, N), FFT order, in d^2) and of sigma^2, and the snapshot count.
+/// Sum over snapshots of F^2 ((N, N), FFT order, in d^2) and of sigma^2, and the snapshot count;
+/// `diameters` ((n_disks,), the same in every snapshot; None: all 1).
 #[pyfunction]
-#[pyo3(signature = (positions, box_length, grid, filter_half_width = 5, ic = 1.0, exact = false))]
+#[pyo3(signature = (positions, box_length, grid, filter_half_width = 5, ic = 1.0, exact = false, diameters = None))]
+#[allow(clippy::too_many_arguments)]
 fn concentration_spectrum<'py>(
     py: Python<'py>,
     positions: PyReadonlyArrayDyn<'py, f64>,
@@ -107,13 +136,15 @@ fn concentration_spectrum<'py>(
     filter_half_width: usize,
     ic: f64,
     exact: bool,
+    diameters: Option<PyReadonlyArrayDyn<'py, f64>>,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, f64, u64)> {
     let mut spectrum = build(box_length, grid, filter_half_width, ic, exact)?;
     let snapshots = Snapshots::read(&positions, box_length, true)?;
+    let d = read_diameters(diameters, snapshots.n_disks, box_length)?;
     let power = py.detach(|| {
         for snapshot in 0..snapshots.n_snapshots {
             let (x, y) = snapshots.get(snapshot);
-            spectrum.add_snapshot(x, y);
+            spectrum.add_snapshot(x, y, &d);
         }
         spectrum.power_sum().to_vec()
     });
@@ -121,9 +152,11 @@ fn concentration_spectrum<'py>(
     Ok((power, spectrum.sigma2_sum(), spectrum.n_snapshots()))
 }
 
-/// The filtered concentration field nu ((N, N), row-major [iy, ix]) of one snapshot.
+/// The filtered concentration field nu ((N, N), row-major [iy, ix]) of one snapshot of disks of
+/// diameters `diameters` ((n_disks,); None: all 1).
 #[pyfunction]
-#[pyo3(signature = (positions, box_length, grid, filter_half_width = 5, ic = 1.0, exact = false))]
+#[pyo3(signature = (positions, box_length, grid, filter_half_width = 5, ic = 1.0, exact = false, diameters = None))]
+#[allow(clippy::too_many_arguments)]
 fn concentration_field<'py>(
     py: Python<'py>,
     positions: PyReadonlyArrayDyn<'py, f64>,
@@ -132,12 +165,14 @@ fn concentration_field<'py>(
     filter_half_width: usize,
     ic: f64,
     exact: bool,
+    diameters: Option<PyReadonlyArrayDyn<'py, f64>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let mut spectrum = build(box_length, grid, filter_half_width, ic, exact)?;
     let snapshot = Snapshots::read(&positions, box_length, false)?;
+    let d = read_diameters(diameters, snapshot.n_disks, box_length)?;
     let field = py.detach(|| {
         let (x, y) = snapshot.get(0);
-        spectrum.field(x, y).to_vec()
+        spectrum.field(x, y, &d).to_vec()
     });
     PyArray1::from_vec(py, field).reshape([grid, grid])
 }

@@ -492,7 +492,7 @@ impl EventSimulation {
         if let Some(spectrum) = self.spectrum.as_mut() {
             let x: Vec<f64> = self.disks.iter().map(|d| d.x).collect();
             let y: Vec<f64> = self.disks.iter().map(|d| d.y).collect();
-            spectrum.add_snapshot(&x, &y);
+            spectrum.add_snapshot(&x, &y, &[]);
         }
         let p = self.period_end;
         for d in &mut self.disks {

@@ -357,7 +357,6 @@ impl<L: ContactLaw> Simulation<L> {
 
     /// Measure the concentration spectrum from now on, at every zero of the offset.
     pub fn measure_spectrum(&mut self, config: SpectrumConfig) -> Result<()> {
-        equal_sizes(&self.params, "the concentration spectrum")?;
         self.spectrum = Some(ConcentrationSpectrum::new(config, self.params.box_length)?);
         Ok(())
     }
@@ -548,7 +547,8 @@ impl<L: ContactLaw> Simulation<L> {
         if lands {
             // D = 0: the field is exactly periodic; positions are taken modulo L.
             if let Some(spectrum) = self.spectrum.as_mut() {
-                spectrum.add_snapshot(&self.state.x, &self.state.y);
+                // Storage order: the diameters are permuted with the positions.
+                spectrum.add_snapshot(&self.state.x, &self.state.y, &self.state.d);
             }
         }
         Ok(())
