@@ -55,6 +55,24 @@ def test_sizes_combine_with_the_spectrum_and_rough_disks():
     assert np.isfinite(r.spin["mean_spin"]) and np.all(np.isfinite(r.stress.total))
 
 
+def test_the_field_of_a_mixture_holds_each_disk_area():
+    from granshear._core import concentration_field
+
+    rng = np.random.default_rng(3)
+    side, n = 20.0, 32
+    positions = rng.uniform(0, side, (150, 2))
+    d = rng.uniform(0.5, 2.0, 150)
+    for exact in (False, True):
+        field = concentration_field(positions, side, n, exact=exact, diameters=d)
+        assert field.mean() == pytest.approx((math.pi / 4 * d**2).sum() / side**2, rel=1e-13)
+        ones = concentration_field(positions, side, n, exact=exact, diameters=np.ones(150))
+        assert np.array_equal(ones, concentration_field(positions, side, n, exact=exact))
+    with pytest.raises(gs.ParameterError, match="^diameters = "):
+        concentration_field(positions, side, n, diameters=np.full(150, -1.0))
+    with pytest.raises(ValueError, match="shape"):
+        concentration_field(positions, side, n, diameters=np.ones(149))
+
+
 def test_uniform_sizes_spread_evenly():
     s = gs.Scene(nu=0.4, e=0.7, L=30.0, seed=1, diameters=gs.UniformSizes(max=1.5))
     sim = gs._core.Simulation(s.core_scene(), threads=1)

@@ -130,7 +130,6 @@ impl Simulation<Rough> {
     pub fn new_rough(params: Params, friction: f64, tangential_restitution: f64) -> Result<Self> {
         let params = params.validate()?;
         let law = Rough::new(params.restitution, friction, tangential_restitution)?;
-        equal_sizes(&params, "rough disks")?;
         let mut state = initial_state(&params)?;
         state.w = vec![-0.5 * params.shear_rate; state.len()];
         Self::with_state(params, law, state, 0.0)
@@ -154,7 +153,6 @@ impl Simulation<SpringDashpot> {
     ) -> Result<Self> {
         let params = params.validate()?;
         SpringDashpot::check(params.restitution, Some(contact_time), steps_per_contact)?;
-        equal_sizes(&params, "soft disks")?;
         let state = match state {
             Some(s) => s,
             None => initial_state(&params)?,
@@ -496,7 +494,8 @@ impl<L: ContactLaw> Simulation<L> {
         if lands {
             // D = 0: the field is exactly periodic; positions are taken modulo L.
             if let Some(spectrum) = self.observers.spectrum.as_mut() {
-                spectrum.add_snapshot(&self.state.x, &self.state.y);
+                // Storage order: the diameters are permuted with the positions.
+                spectrum.add_snapshot(&self.state.x, &self.state.y, &self.state.d);
             }
         }
         Ok(())
@@ -546,18 +545,6 @@ impl<L: ContactLaw> Simulation<L> {
             });
         }
         Ok(total)
-    }
-}
-
-/// What is implemented for equal disks only says so.
-fn equal_sizes(params: &Params, what: &str) -> Result<()> {
-    match params.sizes {
-        crate::params::Sizes::Mono => Ok(()),
-        sizes => Err(Error::InvalidParameter {
-            name: "diameters",
-            value: sizes.max_diameter(),
-            expected: format!("equal disks: {what} is implemented for one size only"),
-        }),
     }
 }
 
