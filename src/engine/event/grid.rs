@@ -1,5 +1,5 @@
-//! The cell grid of the event-driven method: square cells of width w >= d (so touching disks
-//! are in neighbouring cells) in rows that move with the mean flow, and the stencil of cells
+//! The cell grid of the event-driven method: square cells of width w >= the largest diameter
+//! (so touching disks are in neighbouring cells) in rows that move with the mean flow, and the stencil of cells
 //! that can hold a disk's collision partners.
 //!
 //! Why moving rows: in a fixed grid a disk crosses about gamma L / (4 w) cells per unit time
@@ -22,9 +22,16 @@ use super::flight::leave_time;
 /// End of a cell's list of disks.
 pub(super) const NO_DISK: u32 = u32::MAX;
 
-/// Smallest cell width: d plus a margin far above rounding, so that a disk counted in a cell
-/// a rounding error away from its centre still finds every disk it can touch.
+/// Smallest cell width over the largest diameter: 1 plus a margin far above rounding, so that
+/// a disk counted in a cell a rounding error away from its centre still finds every disk it
+/// can touch.
 const MIN_WIDTH: f64 = 1.0 + 1e-9;
+
+/// Whether a cell of side `box_length` holds at least 3 x 3 cells for disks of diameter up to
+/// `d_max` (the stencil needs 3 distinct columns and rows).
+pub(super) fn fits(box_length: f64, d_max: f64) -> bool {
+    (box_length / (d_max * MIN_WIDTH)).floor() >= 3.0
+}
 
 /// The integer nearest to q, for |q| < 2^51, in two additions (`f64::round` is a library call
 /// on baseline x86-64, and this is in the innermost loop).
@@ -71,13 +78,13 @@ pub(super) struct Image {
 }
 
 /// A cell of the grid: row (from the bottom) and column (in the row's moving frame).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub(super) struct Cell {
     pub row: u32,
     pub col: u32,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(super) struct SlidingGrid {
     nx: usize,
     width: f64,
@@ -93,11 +100,18 @@ pub(super) struct SlidingGrid {
 }
 
 impl SlidingGrid {
-    /// The grid of a cell of side `box_length` >= 4 (so at least 3 x 3 cells) for `n_disks`.
-    pub fn new(box_length: f64, shear_rate: f64, static_offset: f64, n_disks: usize) -> Self {
+    /// The grid of a cell of side `box_length` for `n_disks` of diameter up to `d_max`, with
+    /// at least 3 x 3 cells (`fits` must hold).
+    pub fn new(
+        box_length: f64,
+        shear_rate: f64,
+        static_offset: f64,
+        n_disks: usize,
+        d_max: f64,
+    ) -> Self {
         let most = ((CELLS_PER_DISK * n_disks as f64).sqrt() as usize).max(3);
-        let nx = ((box_length / MIN_WIDTH).floor() as usize).min(most);
-        debug_assert!(nx >= 3, "L >= 4 is validated");
+        let nx = ((box_length / (d_max * MIN_WIDTH)).floor() as usize).min(most);
+        debug_assert!(nx >= 3, "`fits` is checked");
         let width = box_length / nx as f64;
         Self {
             nx,
@@ -113,6 +127,41 @@ impl SlidingGrid {
 
     pub fn rows(&self) -> usize {
         self.nx
+    }
+
+    /// Whether the grid is one for these parameters and `n_disks` with well-formed lists (for a
+    /// restored checkpoint: every link names a disk or the end).
+    pub fn is_consistent(&self, like: &SlidingGrid, n_disks: usize) -> bool {
+        let links = |v: &[u32]| v.iter().all(|&k| k == NO_DISK || (k as usize) < n_disks);
+        self.nx == like.nx
+            && self.width.to_bits() == like.width.to_bits()
+            && self.box_length.to_bits() == like.box_length.to_bits()
+            && self.shear_rate.to_bits() == like.shear_rate.to_bits()
+            && self.static_offset.to_bits() == like.static_offset.to_bits()
+            && self.top_cells == like.top_cells
+            && self.head.len() == self.nx * self.nx
+            && self.next.len() == n_disks
+            && links(&self.head)
+            && links(&self.next)
+    }
+
+    /// Whether every disk is in exactly one list, that of its cell `cell_of(disk)` (whose rows
+    /// and columns must be in the grid).
+    pub fn lists_hold(&self, cell_of: impl Fn(usize) -> Cell) -> bool {
+        let n = self.next.len();
+        let mut seen = vec![false; n];
+        for (c, &first) in self.head.iter().enumerate() {
+            let mut k = first;
+            while k != NO_DISK {
+                let disk = k as usize;
+                if disk >= n || seen[disk] || self.index(cell_of(disk)) != c {
+                    return false;
+                }
+                seen[disk] = true;
+                k = self.next[disk];
+            }
+        }
+        seen.iter().all(|&s| s)
     }
 
     #[inline]
@@ -362,7 +411,7 @@ mod tests {
         } else {
             (phase, fixed, fixed)
         };
-        let mut g = SlidingGrid::new(l, gamma, static_offset, pts.len());
+        let mut g = SlidingGrid::new(l, gamma, static_offset, pts.len(), 1.0);
         for (k, &(x, y)) in pts.iter().enumerate() {
             g.insert(g.locate(x * l, y * l, now), k as u32);
         }
@@ -439,7 +488,7 @@ mod tests {
 
     #[test]
     fn exit_through_the_nearest_face_in_the_moving_row() {
-        let g = SlidingGrid::new(10.0, 1.0, 0.0, 100);
+        let g = SlidingGrid::new(10.0, 1.0, 0.0, 100, 1.0);
         let w = 10.0 / 9.0;
         // Row 0 moves at U_0 = w/2 - 5; a disk moving with it only leaves through the top.
         let u0 = 0.5 * w - 5.0;

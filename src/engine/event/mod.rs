@@ -1,47 +1,57 @@
-//! The event-driven ("predictor") method (SPEC section 7): exact hard disks (d = 1, m = 1) in
-//! the sliding cell of SPEC 2, with the collision rule of SPEC 3, from the same initial states
-//! and into the same `BatchStats` as the overlap method.
+//! The event-driven ("predictor") method (SPEC section 7): exact hard disks in the sliding cell
+//! of SPEC 2, with the collision rules of SPEC 3 (smooth, or rough by Walton's rule; equal
+//! disks, or several sizes with masses d^2 and contact distance (d_i + d_j) / 2), from the same
+//! initial states and into the same `BatchStats` as the overlap method.
 //!
 //! Between events every disk flies in a straight line, so every event can be predicted
 //! exactly: two disks touching (through an image too; an image also moves in a straight line,
 //! since D grows linearly in time), a disk leaving its cell (see `grid`), and the end of the
 //! strain period, when D is zero again. Predictions wait in a priority queue (`queue`), each
 //! with the event counters its disks had; one whose disk has had an event since is stale. Each
-//! disk keeps its state at the time of its own last event and is advanced lazily.
+//! disk keeps its state at the time of its own last event and is advanced lazily. Spins do not
+//! change in flight; only rough scenes store them, and only scenes of several sizes store
+//! diameters.
 //!
 //! One event ([`EventSimulation::step`]):
 //! 1. take the earliest prediction; drop it if stale;
-//! 2. advance its disks to its time, adding their flights to the kinetic time integral;
+//! 2. advance its disks to its time, adding their flights to the time integrals, exactly: the
+//!    kinetic one (sum m C C), the spin sums (rough disks) and the profile's strips (if
+//!    measured; a flight is split where it crosses a strip boundary);
 //! 3. execute it: a collision (the impulse of SPEC 3, elastic by the TC rule when either disk
-//!    collided less than `tc` ago), or a cell crossing (through the top or bottom of the cell
-//!    with the jump of SPEC 2);
+//!    collided less than `tc` ago; its impact speed to the histogram, if measured), or a cell
+//!    crossing (through the top or bottom of the cell with the jump of SPEC 2);
 //! 4. bump the disks' event counters and predict their next events.
 //!
 //! When D is zero again, every disk is brought to the present, the clock restarts at 0 and all
 //! events are predicted anew: the clock stays small (times keep full precision) and the rows of
 //! cells line up again. That is also where the concentration spectrum (SPEC 6) takes its
-//! snapshots, when asked to. Reading the state (`synchronised`, `take_batch`) moves no disk: it
-//! computes the present from the lazy state, so a run does not depend on when it is read.
+//! snapshots, when asked to, and where `run_collisions_until` can stop. Reading the state
+//! (`wrapped_state`, `take_batch`, `take_profile`, `checkpoint`) moves no disk: it computes the
+//! present from the lazy state, so a run does not depend on when it is read. A checkpoint holds
+//! the lazy state itself (queue, cell lists, counters), so a restored run goes on bit for bit.
 //!
 //! Inelastic collapse (infinitely many collisions in finite time, at low e and high nu) is
 //! handled by the TC model of Luding & McNamara (1998): a collision of a disk whose previous
-//! collision was less than `tc` ago is elastic. `EventBatch::tc_fired` counts how often.
+//! collision was less than `tc` ago is elastic (for rough disks: e = 1 and no tangential
+//! impulse, so spins are kept). `EventBatch::tc_fired` and `tc_fired()` count how often.
 
 mod flight;
 mod grid;
 mod queue;
 
-use self::flight::{contact_time, kinetic_integral};
+use self::flight::{add_to_strips, contact_time, kinetic_integral, spin_integral};
 use self::grid::{nearest_integer, Cell, Face, SlidingGrid, NO_DISK};
 use self::queue::{Event, EventQueue, Kind};
 use crate::error::{check_range, Error, Result};
 use crate::geometry::boundary::{wrap_coordinate, LeesEdwards};
 use crate::init::initial_state;
+use crate::observe::histogram::LogHistogram;
+use crate::observe::profile::StripSums;
 use crate::observe::spectrum::{ConcentrationSpectrum, SpectrumConfig, SpectrumSums};
 use crate::params::{Params, MAX_DISKS};
-use crate::physics::laws::smooth_impulse;
+use crate::physics::laws::{smooth_impulse, Rough};
 use crate::physics::sums::BatchStats;
-use crate::state::DiskState;
+use crate::state::{mass, DiskState};
 
 /// The TC time when none is given, in units of 1/gamma (without shear: of d over the rms speed
 /// of the initial state). At gamma = 1, L = 20.82 the mean free time is about 0.45 at nu = 0.3,
@@ -56,8 +66,16 @@ pub const DEFAULT_TC: f64 = 1e-6;
 /// frame: up to gamma L / 2). Generous, so that a collision always changes the velocities.
 const ROUNDING: f64 = 64.0 * f64::EPSILON;
 
+/// A rough collision under the TC rule: elastic, without tangential impulse (beta = -1), so it
+/// loses no energy and keeps the spins.
+const ELASTIC_ROUGH: Rough = Rough {
+    restitution: 1.0,
+    friction: 0.0,
+    tangential_restitution: -1.0,
+};
+
 /// A disk as the event loop keeps it: its state at the time of its own last event.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 #[repr(align(64))]
 struct Disk {
     x: f64,
@@ -77,19 +95,93 @@ struct Disk {
 /// What a batch of events adds up to: the sums of the overlap method (`steps` counts events;
 /// every collision is a first contact; the overlap fields are 0) and how often the TC rule made
 /// a collision elastic.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct EventBatch {
     pub stats: BatchStats,
     pub tc_fired: u64,
 }
 
+/// The measured profile: the strip sums, and what the flights in progress at the last take
+/// had already given them (the next take subtracts it, as `take_batch` does).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+struct Profile {
+    sums: StripSums,
+    taken: Vec<[f64; 6]>,
+}
+
+/// Everything a run needs to go on bit for bit: the lazy disk states, the queue (its heap
+/// array), the cell lists, the clock, the counters, the open batch and the observers.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct EventCheckpoint {
+    params: Params,
+    tc: f64,
+    rough: Option<Rough>,
+    grid: SlidingGrid,
+    disks: Vec<Disk>,
+    spins: Vec<f64>,
+    diameters: Vec<f64>,
+    last_collision: Vec<f64>,
+    queue: Vec<Event>,
+    now: f64,
+    /// D now (without shear: the fixed offset).
+    offset: f64,
+    time_base: f64,
+    steps: u64,
+    collisions: u64,
+    tc_fired: u64,
+    batch: EventBatch,
+    batch_start: f64,
+    taken_flights: [f64; 3],
+    taken_spins: [f64; 4],
+    spectrum: Option<(SpectrumConfig, SpectrumSums)>,
+    impacts: Option<LogHistogram>,
+    profile: Option<Profile>,
+}
+
+impl EventCheckpoint {
+    const MAGIC: &'static [u8; 8] = b"GSHRev01";
+
+    /// The bytes of the checkpoint, behind the magic.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Self::MAGIC.to_vec();
+        out.extend(postcard::to_stdvec(self).expect("plain data serializes"));
+        out
+    }
+
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
+        let Some(body) = bytes.strip_prefix(Self::MAGIC.as_slice()) else {
+            return Err(Error::Checkpoint(
+                "not a granshear event-driven state (bad magic)".into(),
+            ));
+        };
+        let (cp, rest): (Self, _) =
+            postcard::take_from_bytes(body).map_err(|e| Error::Checkpoint(e.to_string()))?;
+        if !rest.is_empty() {
+            return Err(Error::Checkpoint(format!("{} trailing bytes", rest.len())));
+        }
+        Ok(cp)
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+}
+
 pub struct EventSimulation {
     params: Params,
     tc: f64,
+    /// The rough contact law (None: smooth disks).
+    rough: Option<Rough>,
+    /// Whether a collision can lose energy (else the TC rule has nothing to do).
+    dissipative: bool,
     /// The sliding cell; its offset is D at `now`.
     cell: LeesEdwards,
     grid: SlidingGrid,
     disks: Vec<Disk>,
+    /// Spins, constant in flight (rough disks only; empty for smooth ones).
+    spins: Vec<f64>,
+    /// Diameters (empty: equal disks of diameter 1; masses are d^2).
+    diameters: Vec<f64>,
     /// Time of each disk's last collision (TC rule).
     last_collision: Vec<f64>,
     queue: EventQueue,
@@ -103,51 +195,106 @@ pub struct EventSimulation {
     time_base: f64,
     steps: u64,
     collisions: u64,
+    /// Collisions made elastic by the TC rule so far.
+    tc_fired: u64,
     batch: EventBatch,
-    /// Run time at which the batch began, and the kinetic integral the flights then in
-    /// progress had already given the batch before it.
+    /// Run time at which the batch began, and the kinetic and spin integrals the flights then
+    /// in progress had already given the batch before it.
     batch_start: f64,
     taken_flights: [f64; 3],
+    taken_spins: [f64; 4],
     /// Observer: the concentration spectrum, fed at every zero of the offset (only if asked).
     spectrum: Option<ConcentrationSpectrum>,
+    /// Observer: the distribution of the impact speeds g . k of collisions (only if asked).
+    impacts: Option<LogHistogram>,
+    /// Observer: strip sums for the measured velocity profile (only if asked).
+    profile: Option<Profile>,
 }
 
 impl EventSimulation {
-    /// A smooth-disk scene with its initial state from `params.seed` (the overlap method's);
-    /// `tc` is the TC time (None: [`DEFAULT_TC`]). Tolerance and controller fields are unused.
+    /// A smooth-disk scene with its initial state from `params.seed` (the overlap method's,
+    /// sizes included); `tc` is the TC time (None: [`DEFAULT_TC`]). Tolerance and controller
+    /// fields are unused.
     pub fn new(params: Params, tc: Option<f64>) -> Result<Self> {
         let params = params.validate()?;
         let state = initial_state(&params)?;
         Self::with_state(params, tc, state, 0.0)
     }
 
-    /// A scene from a given state (lab-frame velocities), with the sliding offset D at
-    /// `offset`; positions are wrapped into the cell. Pairs that overlap are resolved by the
-    /// rule of stable detection: they collide at once if approaching, never if receding.
+    /// A rough-disk scene (Walton's model, SPEC 3): friction `mu`, tangential restitution
+    /// `beta0`; the disks start spinning with the mean flow's rotation, -gamma / 2.
+    pub fn new_rough(
+        params: Params,
+        tc: Option<f64>,
+        friction: f64,
+        tangential_restitution: f64,
+    ) -> Result<Self> {
+        let params = params.validate()?;
+        let law = Rough::new(params.restitution, friction, tangential_restitution)?;
+        let mut state = initial_state(&params)?;
+        state.w = vec![-0.5 * params.shear_rate; state.len()];
+        Self::with_law(params, tc, Some(law), state, 0.0)
+    }
+
+    /// A smooth-disk scene from a given state: see `with_law`.
     pub fn with_state(
         params: Params,
         tc: Option<f64>,
+        state: DiskState,
+        offset: f64,
+    ) -> Result<Self> {
+        Self::with_law(params, tc, None, state, offset)
+    }
+
+    /// A scene from a given state (lab-frame velocities; spins for rough disks, none for
+    /// smooth ones; diameters, or none for equal disks), rough if `rough` is given, with the
+    /// sliding offset D at `offset`; positions are wrapped into the cell. Pairs that overlap
+    /// are resolved by the rule of stable detection: they collide at once if approaching,
+    /// never if receding.
+    pub fn with_law(
+        params: Params,
+        tc: Option<f64>,
+        rough: Option<Rough>,
         mut state: DiskState,
         offset: f64,
     ) -> Result<Self> {
         let params = params.validate()?;
-        if params.sizes != crate::params::Sizes::Mono || !state.d.is_empty() {
-            return Err(Error::InvalidParameter {
-                name: "diameters",
-                value: params.sizes.max_diameter(),
-                expected: "equal disks: the event-driven strategy has one size only".into(),
-            });
-        }
         let n = state.len();
         let lens = [state.y.len(), state.u.len(), state.v.len()];
-        if !(2..=MAX_DISKS).contains(&n) || lens.iter().any(|&m| m != n) {
+        let spins_fit = state.w.len() == if rough.is_some() { n } else { 0 };
+        let sizes_fit = state.d.is_empty() || state.d.len() == n;
+        if !(2..=MAX_DISKS).contains(&n) || lens.iter().any(|&m| m != n) || !spins_fit || !sizes_fit
+        {
             return Err(Error::InvalidParameter {
                 name: "positions",
                 value: n as f64,
-                expected: format!("2 to {MAX_DISKS} disks, with as many velocities as positions"),
+                expected: format!(
+                    "2 to {MAX_DISKS} disks, with as many velocities (and diameters if any; \
+                     spins for rough disks, none for smooth ones) as positions"
+                ),
             });
         }
+        if let Some(&w) = state.w.iter().find(|w| !w.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "w",
+                value: w,
+                expected: "finite spins".into(),
+            });
+        }
+        if let Some(law) = rough {
+            check_range("e", law.restitution, 0.0, 1.0, "0 <= e <= 1")?;
+            Rough::new(law.restitution, law.friction, law.tangential_restitution)?;
+        }
         let (l, gamma) = (params.box_length, params.shear_rate);
+        let d_max = state.d.iter().fold(1.0f64, |m, &d| m.max(d));
+        let bad_d = state.d.iter().find(|&&d| !(d > 0.0 && d.is_finite()));
+        if let Some(&d) = bad_d.or((!grid::fits(l, d_max)).then_some(&d_max)) {
+            return Err(Error::InvalidParameter {
+                name: "diameters",
+                value: d,
+                expected: format!("0 < d <= L / 3 = {} (at least 3 x 3 cells)", l / 3.0),
+            });
+        }
         if !(0.0..l).contains(&offset) {
             return Err(Error::InvalidParameter {
                 name: "offset",
@@ -188,12 +335,20 @@ impl EventSimulation {
                 cell: Cell::default(),
             })
             .collect();
+        let dissipative = match rough {
+            None => params.restitution < 1.0,
+            Some(r) => r.restitution < 1.0 || (r.friction > 0.0 && r.tangential_restitution > -1.0),
+        };
         let mut sim = Self {
-            grid: SlidingGrid::new(l, gamma, static_offset, n),
+            grid: SlidingGrid::new(l, gamma, static_offset, n, d_max),
             params,
             tc,
+            rough,
+            dissipative,
             cell,
             disks,
+            spins: state.w,
+            diameters: state.d,
             last_collision: vec![f64::NEG_INFINITY; n],
             queue: EventQueue::default(),
             now,
@@ -202,13 +357,118 @@ impl EventSimulation {
             time_base: -now,
             steps: 0,
             collisions: 0,
+            tc_fired: 0,
             batch: EventBatch::default(),
             batch_start: 0.0,
             taken_flights: [0.0; 3],
+            taken_spins: [0.0; 4],
             spectrum: None,
+            impacts: None,
+            profile: None,
         };
         sim.cell.offset = sim.offset_at(now);
         sim.predict_all()?;
+        Ok(sim)
+    }
+
+    /// The state to continue from later (reading it changes nothing).
+    pub fn checkpoint(&self) -> EventCheckpoint {
+        EventCheckpoint {
+            params: self.params.clone(),
+            tc: self.tc,
+            rough: self.rough,
+            grid: self.grid.clone(),
+            disks: self.disks.clone(),
+            spins: self.spins.clone(),
+            diameters: self.diameters.clone(),
+            last_collision: self.last_collision.clone(),
+            queue: self.queue.to_vec(),
+            now: self.now,
+            offset: self.cell.offset,
+            time_base: self.time_base,
+            steps: self.steps,
+            collisions: self.collisions,
+            tc_fired: self.tc_fired,
+            batch: self.batch,
+            batch_start: self.batch_start,
+            taken_flights: self.taken_flights,
+            taken_spins: self.taken_spins,
+            spectrum: self.spectrum.as_ref().map(|s| (*s.config(), s.sums())),
+            impacts: self.impacts.clone(),
+            profile: self.profile.clone(),
+        }
+    }
+
+    /// Continue from a checkpoint, bit for bit. A checkpoint that does not hold together is an
+    /// error.
+    pub fn from_checkpoint(cp: EventCheckpoint) -> Result<Self> {
+        let bad = |what: &str| Err(Error::Checkpoint(format!("{what} do not fit")));
+        let n = cp.disks.len();
+        if !(2..=MAX_DISKS).contains(&n) {
+            return bad("the disks");
+        }
+        // A fresh scene of the stored disks checks the parameters and gives the derived fields.
+        let state = DiskState {
+            x: cp
+                .disks
+                .iter()
+                .map(|d| d.x.rem_euclid(cp.params.box_length))
+                .collect(),
+            y: cp
+                .disks
+                .iter()
+                .map(|d| d.y.clamp(0.0, cp.params.box_length))
+                .collect(),
+            u: cp.disks.iter().map(|d| d.u).collect(),
+            v: cp.disks.iter().map(|d| d.v).collect(),
+            w: cp.spins.clone(),
+            d: cp.diameters.clone(),
+        };
+        let offset = cp.offset;
+        let mut sim = Self::with_law(cp.params, Some(cp.tc), cp.rough, state, offset)?;
+        let nx = sim.grid.rows() as u32;
+        let cells_ok = cp.disks.iter().all(|d| d.cell.row < nx && d.cell.col < nx);
+        let lists_ok = || cp.grid.lists_hold(|k| cp.disks[k].cell);
+        if !cp.grid.is_consistent(&sim.grid, n) || !cells_ok || !lists_ok() {
+            return bad("the cell lists");
+        }
+        if cp.last_collision.len() != n || !(cp.now >= 0.0 && cp.now <= sim.period_end) {
+            return bad("the clock and collision times");
+        }
+        let Some(queue) = EventQueue::from_vec(cp.queue) else {
+            return bad("the events");
+        };
+        if !queue.to_vec().iter().all(|e| e.names_disks_below(n)) {
+            return bad("the events");
+        }
+        if let Some(p) = &cp.profile {
+            let strips = p.sums.strips;
+            if strips == 0 || p.sums.sums.len() != strips || p.taken.len() != strips {
+                return bad("the profile strips");
+            }
+        }
+        sim.grid = cp.grid;
+        sim.disks = cp.disks;
+        sim.last_collision = cp.last_collision;
+        sim.queue = queue;
+        sim.now = cp.now;
+        sim.cell.offset = sim.offset_at(cp.now);
+        sim.time_base = cp.time_base;
+        sim.steps = cp.steps;
+        sim.collisions = cp.collisions;
+        sim.tc_fired = cp.tc_fired;
+        sim.batch = cp.batch;
+        sim.batch_start = cp.batch_start;
+        sim.taken_flights = cp.taken_flights;
+        sim.taken_spins = cp.taken_spins;
+        sim.impacts = cp.impacts;
+        sim.profile = cp.profile;
+        if let Some((config, sums)) = cp.spectrum {
+            sim.measure_spectrum(config)?;
+            if let Some(s) = sim.spectrum.as_mut() {
+                s.restore(sums)?;
+            }
+        }
         Ok(sim)
     }
 
@@ -237,6 +497,14 @@ impl EventSimulation {
     pub fn total_collisions(&self) -> u64 {
         self.collisions
     }
+    /// Collisions made elastic by the TC rule so far.
+    pub fn tc_fired(&self) -> u64 {
+        self.tc_fired
+    }
+    /// The rough contact law (None: smooth disks).
+    pub fn rough(&self) -> Option<Rough> {
+        self.rough
+    }
     /// Mean time between events so far (NaN before the first).
     pub fn mean_event_interval(&self) -> f64 {
         if self.steps > 0 {
@@ -246,9 +514,10 @@ impl EventSimulation {
         }
     }
 
-    /// The state at the present time: every disk flown on from its last event and wrapped into
-    /// the cell. Reading it changes nothing.
-    pub fn synchronised(&self) -> DiskState {
+    /// The state at the present time, in the disks' own order: every disk flown on from its
+    /// last event and wrapped into the cell, with its spin and diameter (if the scene has
+    /// them). Reading it changes nothing.
+    pub fn wrapped_state(&self) -> DiskState {
         let n = self.disks.len();
         let (mut xs, mut ys, mut us) = (
             Vec::with_capacity(n),
@@ -263,23 +532,33 @@ impl EventSimulation {
             ys.push(y);
             us.push(u);
         }
-        DiskState::new(xs, ys, us, self.disks.iter().map(|d| d.v).collect())
+        let mut s = DiskState::new(xs, ys, us, self.disks.iter().map(|d| d.v).collect());
+        s.w = self.spins.clone();
+        s.d = self.diameters.clone();
+        s
     }
 
-    /// Total peculiar momentum sum_i C_i (conserved by flight, wraps and collisions).
+    /// The same as `wrapped_state` (the name the Python binding uses).
+    pub fn synchronised(&self) -> DiskState {
+        self.wrapped_state()
+    }
+
+    /// Total peculiar momentum sum_i m_i C_i (conserved by flight, wraps and collisions).
     pub fn peculiar_momentum(&self) -> [f64; 2] {
-        let s = self.synchronised();
+        let s = self.wrapped_state();
         let px = (0..s.len())
-            .map(|k| s.u[k] - self.cell.stream_velocity(s.y[k]))
+            .map(|k| s.mass(k) * (s.u[k] - self.cell.stream_velocity(s.y[k])))
             .sum();
-        [px, s.v.iter().sum()]
+        [px, (0..s.len()).map(|k| s.mass(k) * s.v[k]).sum()]
     }
 
-    /// Kinetic energy of the peculiar motion, sum_i |C_i|^2 / 2.
+    /// Kinetic energy of the peculiar motion, sum_i m_i |C_i|^2 / 2 (spins not included).
     pub fn peculiar_energy(&self) -> f64 {
-        let s = self.synchronised();
+        let s = self.wrapped_state();
         (0..s.len())
-            .map(|k| (s.u[k] - self.cell.stream_velocity(s.y[k])).powi(2) + s.v[k].powi(2))
+            .map(|k| {
+                s.mass(k) * ((s.u[k] - self.cell.stream_velocity(s.y[k])).powi(2) + s.v[k].powi(2))
+            })
             .sum::<f64>()
             * 0.5
     }
@@ -287,16 +566,75 @@ impl EventSimulation {
     /// The sums gathered since the last call, and a fresh batch. Flights in progress count up
     /// to the present (the rest goes to the next batch).
     pub fn take_batch(&mut self) -> EventBatch {
-        let open = self.open_flights();
+        let (open, open_spins) = self.open_flights();
         let mut b = std::mem::take(&mut self.batch);
         for ((k, o), t) in b.stats.kinetic.iter_mut().zip(open).zip(self.taken_flights) {
             *k += o - t;
         }
         self.taken_flights = open;
+        if !self.spins.is_empty() {
+            for ((k, o), t) in b
+                .stats
+                .spin
+                .iter_mut()
+                .zip(open_spins)
+                .zip(self.taken_spins)
+            {
+                *k += o - t;
+            }
+            self.taken_spins = open_spins;
+        }
         let t = self.time();
         b.stats.duration = t - self.batch_start;
         self.batch_start = t;
         b
+    }
+
+    /// Record the impact speeds g . k of collisions from now on.
+    pub fn measure_impacts(&mut self) {
+        self.impacts = Some(LogHistogram::impact_speeds());
+    }
+
+    /// The impact-speed histogram since the last call (and a fresh one), if it is measured.
+    pub fn take_impacts(&mut self) -> Option<LogHistogram> {
+        self.impacts
+            .as_mut()
+            .map(|h| std::mem::replace(h, LogHistogram::impact_speeds()))
+    }
+
+    /// Sum the peculiar velocities over `strips` strips in y from now on (the measured
+    /// profile): per strip the exact time integrals of [m, m C_x, m C_y, m C_x C_x, m C_x C_y,
+    /// m C_y C_y].
+    pub fn measure_profile(&mut self, strips: usize) -> Result<()> {
+        check_range(
+            "profile_strips",
+            strips as f64,
+            1.0,
+            1e6,
+            "1 <= strips <= 1e6",
+        )?;
+        let taken = self.open_strips(strips);
+        self.profile = Some(Profile {
+            sums: StripSums::new(strips),
+            taken,
+        });
+        Ok(())
+    }
+
+    /// The strip sums since the last call (and fresh ones), if the profile is measured. Flights
+    /// in progress count up to the present (the rest goes to the next call).
+    pub fn take_profile(&mut self) -> Option<StripSums> {
+        let strips = self.profile.as_ref()?.sums.strips;
+        let open = self.open_strips(strips);
+        let p = self.profile.as_mut()?;
+        let mut out = std::mem::replace(&mut p.sums, StripSums::new(strips));
+        for ((s, o), t) in out.sums.iter_mut().zip(&open).zip(&p.taken) {
+            for f in 0..6 {
+                s[f] += o[f] - t[f];
+            }
+        }
+        p.taken = open;
+        Some(out)
     }
 
     /// Measure the concentration spectrum from now on, at every zero of the offset.
@@ -313,8 +651,23 @@ impl EventSimulation {
     /// Execute events until the batch holds `collisions` collisions or `max_steps` events were
     /// executed; true when the collision target was reached.
     pub fn run_collisions(&mut self, collisions: u64, max_steps: u64) -> Result<bool> {
+        self.run_collisions_until(collisions, max_steps, false)
+    }
+
+    /// As `run_collisions`; with `stop_at_zero_offset` it also returns right after the event
+    /// that brought D back to zero (for measurements taken there; never without shear).
+    pub fn run_collisions_until(
+        &mut self,
+        collisions: u64,
+        max_steps: u64,
+        stop_at_zero_offset: bool,
+    ) -> Result<bool> {
         for _ in 0..max_steps {
+            let zeros = self.batch.stats.zero_offset_instants;
             if self.batch.stats.collisions.count >= collisions || !self.step()? {
+                break;
+            }
+            if stop_at_zero_offset && self.batch.stats.zero_offset_instants != zeros {
                 break;
             }
         }
@@ -382,51 +735,79 @@ impl EventSimulation {
         wrap_coordinate(d, self.params.box_length)
     }
 
-    /// Two disks touch: the impulse of SPEC 3 along the line of centres, with e = 1 when the
-    /// TC rule applies.
+    /// Two disks touch: the impulse of SPEC 3 (smooth, or rough by Walton's rule), elastic when
+    /// the TC rule applies.
     fn collide(&mut self, i: u32, j: u32) -> Result<()> {
         self.advance(i)?;
         self.advance(j)?;
         let (a, b) = (self.disks[i as usize], self.disks[j as usize]);
         let s = self.cell.separation(a.x, a.y, b.x, b.y);
         let (i, j) = (i as usize, j as usize);
+        let d = &self.diameters;
+        let sizes = (!d.is_empty()).then(|| [d[i], d[j]]);
+        let (mi, mj) = (mass(d, i), mass(d, j));
+        // Contact distance: r_ij = -sigma k at contact.
+        let sigma = sizes.map_or(1.0, |[di, dj]| 0.5 * (di + dj));
         let last = &mut self.last_collision;
-        let tc_rule = self.params.restitution < 1.0
-            && (self.now - last[i] < self.tc || self.now - last[j] < self.tc);
-        let e = if tc_rule {
-            1.0
-        } else {
-            self.params.restitution
+        let tc_rule =
+            self.dissipative && (self.now - last[i] < self.tc || self.now - last[j] < self.tc);
+        let (r, g) = ([s.dx, s.dy], [a.u - b.u + s.du, a.v - b.v]);
+        // The impulse on i (j takes minus it), the spin changes, g . k and r_ij (x) P_i.
+        let (p, dw, gk, moment) = match self.rough {
+            None => {
+                let e = if tc_rule {
+                    1.0
+                } else {
+                    self.params.restitution
+                };
+                let Some(hit) = smooth_impulse(r, g, e, mi, mj) else {
+                    return Ok(()); // only grazing, by rounding: nothing changes
+                };
+                let p = [-hit.p * hit.kx, -hit.p * hit.ky];
+                (p, None, hit.gk, hit.moment(sigma))
+            }
+            Some(law) => {
+                let law = if tc_rule { ELASTIC_ROUGH } else { law };
+                let w = [self.spins[i], self.spins[j]];
+                let Some(hit) = law.impulse(r, g, w, sizes) else {
+                    return Ok(());
+                };
+                ([hit.px, hit.py], Some(hit.dw), hit.gk, hit.moment(sigma))
+            }
         };
-        let g = [a.u - b.u + s.du, a.v - b.v];
-        let Some(hit) = smooth_impulse([s.dx, s.dy], g, e, 1.0, 1.0) else {
-            return Ok(()); // only grazing, by rounding: nothing changes
-        };
-        let (kx, ky, p) = (hit.kx, hit.ky, hit.p);
         (last[i], last[j]) = (self.now, self.now);
         let da = &mut self.disks[i];
-        da.u -= p * kx;
-        da.v -= p * ky;
+        da.u += p[0] / mi;
+        da.v += p[1] / mi;
         let finite = da.u.is_finite() && da.v.is_finite();
         let db = &mut self.disks[j];
-        db.u += p * kx;
-        db.v += p * ky;
-        if !(finite && db.u.is_finite() && db.v.is_finite()) {
+        db.u -= p[0] / mj;
+        db.v -= p[1] / mj;
+        let mut finite = finite && db.u.is_finite() && db.v.is_finite();
+        if let Some(dw) = dw {
+            self.spins[i] += dw[0];
+            self.spins[j] += dw[1];
+            finite &= self.spins[i].is_finite() && self.spins[j].is_finite();
+        }
+        if !finite {
             return Err(Error::NonFinite {
                 step: self.steps,
                 disk: i,
             });
         }
 
-        // r_ij (x) P_i with r_ij = -d k and P_i = -p k (contact distance d = 1).
         let sums = &mut self.batch.stats.collisions;
-        for (m, add) in sums.impulse_moment.iter_mut().zip(hit.moment(1.0)) {
+        for (m, add) in sums.impulse_moment.iter_mut().zip(moment) {
             *m += add;
         }
         sums.count += 1;
         sums.first += 1;
-        sums.impact_speed += hit.gk;
+        sums.impact_speed += gk;
+        if let Some(h) = self.impacts.as_mut() {
+            h.add(gk);
+        }
         self.batch.tc_fired += tc_rule as u64;
+        self.tc_fired += tc_rule as u64;
         self.collisions += 1;
 
         for k in [i, j] {
@@ -492,6 +873,7 @@ impl EventSimulation {
         if let Some(spectrum) = self.spectrum.as_mut() {
             let x: Vec<f64> = self.disks.iter().map(|d| d.x).collect();
             let y: Vec<f64> = self.disks.iter().map(|d| d.y).collect();
+            // sizes: pass d
             spectrum.add_snapshot(&x, &y);
         }
         let p = self.period_end;
@@ -508,15 +890,26 @@ impl EventSimulation {
         self.predict_all()
     }
 
-    /// Fly disk i from its last event to now, adding its flight to the kinetic integral.
+    /// Fly disk i from its last event to now, adding its flight to the time integrals.
     fn advance(&mut self, i: u32) -> Result<()> {
         let (gamma, l) = (self.params.shear_rate, self.params.box_length);
         let d = &mut self.disks[i as usize];
         let h = self.now - d.t;
         if h > 0.0 {
-            let flight = kinetic_integral(d.u - self.cell.stream_velocity(d.y), d.v, gamma, h);
+            let m = mass(&self.diameters, i as usize);
+            let c = d.u - self.cell.stream_velocity(d.y);
+            let flight = kinetic_integral(c, d.v, gamma, h);
             for (s, f) in self.batch.stats.kinetic.iter_mut().zip(flight) {
-                *s += f;
+                *s += m * f;
+            }
+            if let Some(&w) = self.spins.get(i as usize) {
+                let spin = spin_integral(c, d.v, w, gamma, h);
+                for (s, f) in self.batch.stats.spin.iter_mut().zip(spin) {
+                    *s += f;
+                }
+            }
+            if let Some(p) = self.profile.as_mut() {
+                add_to_strips(&mut p.sums.sums, l, d.y, d.v, c, gamma, h, m);
             }
             d.x = wrap_coordinate(d.x + d.u * h, l);
             d.y += d.v * h;
@@ -531,18 +924,39 @@ impl EventSimulation {
         Ok(())
     }
 
-    /// The kinetic integral of every flight from its disk's last event to now.
-    fn open_flights(&self) -> [f64; 3] {
+    /// The kinetic and spin integrals of every flight from its disk's last event to now.
+    fn open_flights(&self) -> ([f64; 3], [f64; 4]) {
         let gamma = self.params.shear_rate;
-        let mut sum = [0.0; 3];
-        for d in &self.disks {
+        let (mut sum, mut spin) = ([0.0; 3], [0.0; 4]);
+        for (k, d) in self.disks.iter().enumerate() {
             let c = d.u - self.cell.stream_velocity(d.y);
-            let f = kinetic_integral(c, d.v, gamma, self.now - d.t);
-            for (s, f) in sum.iter_mut().zip(f) {
-                *s += f;
+            let h = self.now - d.t;
+            let m = mass(&self.diameters, k);
+            for (s, f) in sum.iter_mut().zip(kinetic_integral(c, d.v, gamma, h)) {
+                *s += m * f;
+            }
+            if let Some(&w) = self.spins.get(k) {
+                for (s, f) in spin.iter_mut().zip(spin_integral(c, d.v, w, gamma, h)) {
+                    *s += f;
+                }
             }
         }
-        sum
+        (sum, spin)
+    }
+
+    /// The profile's strip sums of every flight from its disk's last event to now.
+    fn open_strips(&self, strips: usize) -> Vec<[f64; 6]> {
+        let (gamma, l) = (self.params.shear_rate, self.params.box_length);
+        let mut sums = vec![[0.0; 6]; strips];
+        for (k, d) in self.disks.iter().enumerate() {
+            let h = self.now - d.t;
+            if h > 0.0 {
+                let c = d.u - self.cell.stream_velocity(d.y);
+                let m = mass(&self.diameters, k);
+                add_to_strips(&mut sums, l, d.y, d.v, c, gamma, h, m);
+            }
+        }
+        sums
     }
 
     /// Sort the disks (all at now) into cells and predict every event afresh.
@@ -586,6 +1000,9 @@ impl EventSimulation {
         let (now, end, l) = (self.now, self.period_end, self.params.box_length);
         let inv_l = 1.0 / l;
         let a = self.disks[i as usize];
+        // Equal disks touch at 1; disks of several sizes at (d_i + d_j) / 2.
+        let diameters = &self.diameters;
+        let da = diameters.get(i as usize).copied();
         let (grid, disks, queue) = (&self.grid, &self.disks, &mut self.queue);
         let mut overflow = false;
         for &(first, img) in grid.stencil(i, a.cell, now, self.cell.offset, half).lists() {
@@ -599,7 +1016,11 @@ impl EventSimulation {
                     let ry = a.y - (b.y + b.v * h + img.shift_y);
                     let ub = b.u + img.shift_u;
                     let slow = ROUNDING * (a.u.abs() + a.v.abs() + ub.abs() + b.v.abs());
-                    let t = now + contact_time(rx, ry, a.u - ub, a.v - b.v, slow);
+                    let sigma2 = match da {
+                        None => 1.0,
+                        Some(da) => (0.5 * (da + diameters[j as usize])).powi(2),
+                    };
+                    let t = now + contact_time(rx, ry, a.u - ub, a.v - b.v, slow, sigma2);
                     if t < end && t <= a.exit.min(b.exit) {
                         queue.push(Event::collision(t, i, j, a.stamp, b.stamp));
                     }

@@ -10,7 +10,7 @@ use std::collections::BinaryHeap;
 const CROSSING: u32 = u32::MAX - 3;
 
 /// A predicted event: disk `disk` collides with disk `other`, or leaves its cell.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub(super) struct Event {
     /// When it happens, >= 0 (the clock of `EventSimulation::now`).
     pub time: f64,
@@ -46,6 +46,15 @@ impl Event {
             stamp,
             other_stamp: 0,
         }
+    }
+
+    /// Whether the disks it names are below `n_disks` (for a restored checkpoint).
+    pub fn names_disks_below(&self, n_disks: usize) -> bool {
+        (self.disk as usize) < n_disks
+            && match self.kind() {
+                Kind::Collision(j) => (j as usize) < n_disks,
+                Kind::Crossing(_) => true,
+            }
     }
 
     pub fn kind(&self) -> Kind {
@@ -103,6 +112,24 @@ impl EventQueue {
     pub fn clear(&mut self) {
         self.heap.clear();
     }
+
+    /// The heap's array, in heap order (for a checkpoint).
+    pub fn to_vec(&self) -> Vec<Event> {
+        self.heap.as_slice().to_vec()
+    }
+
+    /// The queue of a heap's array from `to_vec`. None unless it is a valid heap of finite
+    /// times >= 0: rebuilding a valid heap moves nothing, so the restored queue pops the same
+    /// events in the same order (ties included) as the saved one.
+    pub fn from_vec(events: Vec<Event>) -> Option<Self> {
+        let times_ok = events.iter().all(|e| e.time >= 0.0 && e.time.is_finite());
+        let heap_ok = (1..events.len()).all(|k| events[(k - 1) / 2] >= events[k]);
+        if !(times_ok && heap_ok) {
+            return None;
+        }
+        let heap = BinaryHeap::from(events);
+        Some(Self { heap })
+    }
 }
 
 #[cfg(test)]
@@ -127,5 +154,30 @@ mod tests {
         q.push(Event::collision(1.0, 2, 0, 0, 0));
         q.clear();
         assert!(q.pop_before(f64::INFINITY).is_none());
+    }
+
+    #[test]
+    fn a_heap_rebuilt_from_its_array_pops_the_same_events_ties_included() {
+        let mut q = EventQueue::default();
+        for k in 0..200u32 {
+            // Many equal times: their order is the heap's, which must survive.
+            let t = ((k * 37) % 11) as f64 * 0.25;
+            q.push(Event::collision(t, k, k + 1, k, 0));
+        }
+        for _ in 0..50 {
+            q.pop_before(f64::INFINITY);
+        }
+        let v = q.to_vec();
+        let mut r = EventQueue::from_vec(v.clone()).unwrap();
+        assert!(r.to_vec().iter().zip(&v).all(|(a, b)| a.disk == b.disk));
+        while let Some(a) = q.pop_before(f64::INFINITY) {
+            let b = r.pop_before(f64::INFINITY).unwrap();
+            assert_eq!((a.time, a.disk, a.stamp), (b.time, b.disk, b.stamp));
+        }
+        assert!(r.pop_before(f64::INFINITY).is_none());
+        // Not a heap: refused.
+        let mut bad = v;
+        bad[0].time = 1e9;
+        assert!(EventQueue::from_vec(bad).is_none());
     }
 }

@@ -33,7 +33,7 @@ fn next_collision(sim: &mut EventSimulation) -> f64 {
 }
 
 fn velocities(sim: &EventSimulation) -> Vec<[f64; 2]> {
-    let s = sim.synchronised();
+    let s = sim.wrapped_state();
     (0..s.len()).map(|k| [s.u[k], s.v[k]]).collect()
 }
 
@@ -49,7 +49,7 @@ fn sheared(nu: f64, e: f64, l: f64, seed: u64) -> EventSimulation {
 
 /// Smallest centre distance over all pairs (nearest images) of the present state.
 fn min_distance(sim: &EventSimulation) -> f64 {
-    let s = sim.synchronised();
+    let s = sim.wrapped_state();
     let mut le = LeesEdwards::new(sim.params().box_length, sim.params().shear_rate);
     le.offset = sim.offset();
     let mut m = f64::INFINITY;
@@ -164,7 +164,7 @@ fn a_disk_through_the_top_comes_back_shifted_with_its_peculiar_velocity() {
     while sim.time() < 0.5 {
         assert!(sim.step().unwrap());
     }
-    let s = sim.synchronised();
+    let s = sim.wrapped_state();
     let t = sim.time();
     assert!(s.y[0] < 1.0 && close(s.y[0], y0 + cy * t - l));
     // C_x drifts by -gamma v t in flight (u is constant while y changes); the wrap adds nothing.
@@ -220,7 +220,7 @@ fn peculiar_momentum_is_conserved_and_disks_never_overlap() {
         let mut sim = sheared(nu, e, l, 7);
         for _ in 0..8 {
             sim.run_steps(20_000).unwrap();
-            let s = sim.synchronised();
+            let s = sim.wrapped_state();
             let scale: f64 = (0..s.len())
                 .map(|k| (s.u[k] - sim.cell.stream_velocity(s.y[k])).abs() + s.v[k].abs())
                 .sum();
@@ -288,7 +288,7 @@ fn kinetic_sums_are_the_time_integral_of_the_present_state() {
     let t_start = sim.time();
     let mut integral = [0.0; 3];
     for _ in 0..20_000 {
-        let (s, t) = (sim.synchronised(), sim.time());
+        let (s, t) = (sim.wrapped_state(), sim.time());
         sim.step().unwrap();
         let h = sim.time() - t;
         for (part, w) in [(0.0, 1.0), (0.5, 4.0), (1.0, 1.0)] {
@@ -331,13 +331,13 @@ fn runs_are_reproducible_and_reading_changes_nothing() {
         for k in 0..10 {
             if read && k % 3 == 0 {
                 batches.push(sim.take_batch());
-                sim.synchronised();
+                sim.wrapped_state();
                 sim.peculiar_energy();
             }
             // Uneven chunks, as the Python binding may use.
             sim.run_collisions(u64::MAX, 3001 + 17 * k).unwrap();
         }
-        let s = sim.synchronised();
+        let s = sim.wrapped_state();
         (
             s,
             sim.time(),
@@ -374,7 +374,7 @@ fn spectrum_snapshots_are_the_overlap_methods_at_the_zeros_of_the_offset() {
     let mut overlap = crate::engine::overlap::Simulation::with_state(
         sim.params().clone(),
         crate::physics::laws::Smooth { restitution: 0.5 },
-        sim.synchronised(),
+        sim.wrapped_state(),
         0.0,
     )
     .unwrap();
@@ -426,4 +426,470 @@ fn bad_input_is_an_error_not_a_panic() {
     still.shear_rate = 0.0;
     let mut sim = EventSimulation::with_state(still, None, ok, 0.0).unwrap();
     assert!(!sim.run_collisions(1, u64::MAX).unwrap());
+}
+
+/// A fingerprint of a run: the bits of its batch sums and of its final state.
+fn fingerprint(sim: &mut EventSimulation) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    let b = sim.take_batch();
+    let s = &b.stats;
+    let mut bits = vec![s.duration, s.dt_min, s.dt_max, sim.time()];
+    bits.extend(s.kinetic);
+    bits.extend(s.collisions.impulse_moment);
+    bits.push(s.collisions.impact_speed);
+    let st = sim.wrapped_state();
+    for v in [&st.x, &st.y, &st.u, &st.v] {
+        bits.extend(v.iter());
+    }
+    bits.iter().for_each(|b| b.to_bits().hash(&mut h));
+    (
+        s.steps,
+        s.collisions.count,
+        s.zero_offset_instants,
+        b.tc_fired,
+    )
+        .hash(&mut h);
+    h.finish()
+}
+
+/// Equal disks give bit for bit the results they gave before sizes, spins, observers and
+/// checkpoints came in (fingerprints recorded then, with the standard library's SipHash).
+#[test]
+fn equal_disks_give_the_results_they_gave_before_the_effects() {
+    let mut a = sheared(0.45, 0.7, 12.0, 9);
+    a.run_steps(30_000).unwrap();
+    let mut b = sheared(0.6, 0.1, 12.0, 2);
+    b.run_steps(30_000).unwrap();
+    assert_eq!(
+        (fingerprint(&mut a), fingerprint(&mut b)),
+        (0x63b84871b4dafbed, 0xdfee088d4cf50e2d)
+    );
+}
+
+fn bidisperse(nu: f64, e: f64, l: f64, seed: u64) -> Params {
+    let mut p = Params::new(nu, e, l);
+    p.seed = seed;
+    p.sizes = crate::params::Sizes::Bidisperse {
+        ratio: 1.4,
+        fraction: 0.5,
+    };
+    p
+}
+
+/// Smallest gap |r| - (d_i + d_j) / 2 over all pairs of the present state.
+fn min_gap(sim: &EventSimulation) -> f64 {
+    let s = sim.wrapped_state();
+    let mut le = LeesEdwards::new(sim.params().box_length, sim.params().shear_rate);
+    le.offset = sim.offset();
+    let d = |k: usize| if s.d.is_empty() { 1.0 } else { s.d[k] };
+    let mut m = f64::INFINITY;
+    for i in 0..s.len() {
+        for j in 0..i {
+            let r = le.separation(s.x[i], s.y[i], s.x[j], s.y[j]);
+            m = m.min((r.dx * r.dx + r.dy * r.dy).sqrt() - 0.5 * (d(i) + d(j)));
+        }
+    }
+    m
+}
+
+/// sum_i m_i |C_i|^2 / 2 + I_i w_i^2 / 2 with I = m d^2 / 8.
+fn total_energy(sim: &EventSimulation) -> f64 {
+    let s = sim.wrapped_state();
+    let rot: f64 = (0..s.w.len())
+        .map(|k| {
+            let d2 = if s.d.is_empty() { 1.0 } else { s.d[k] * s.d[k] };
+            0.5 * s.mass(k) * d2 / 8.0 * s.w[k] * s.w[k]
+        })
+        .sum();
+    sim.peculiar_energy() + rot
+}
+
+#[test]
+fn unequal_disks_meet_at_the_sum_of_their_radii_with_the_reduced_mass() {
+    // d = 1 and 2 (masses 1 and 4): they touch 1.5 apart, so the gap 2.5 closes at 2.5 at
+    // t = 1. e = 0.5: p = (4/5) 1.5 2.5 = 3; A: 1 - 3 = -2, B: -1.5 + 3/4 = -0.75.
+    let mut p = Params::new(0.05, 0.5, 10.0);
+    p.shear_rate = 0.0;
+    let mut state = DiskState::new(
+        vec![3.0, 7.0],
+        vec![5.0, 5.0],
+        vec![1.0, -1.5],
+        vec![0.0; 2],
+    );
+    state.d = vec![1.0, 2.0];
+    let mut sim = EventSimulation::with_state(p, None, state, 0.0).unwrap();
+    let m0 = sim.peculiar_momentum();
+    assert!(close(next_collision(&mut sim), 1.0));
+    let c = velocities(&sim);
+    assert!(close(c[0][0], -2.0) && close(c[1][0], -0.75), "{c:?}");
+    assert!(close(sim.peculiar_momentum()[0], m0[0]));
+    let b = sim.take_batch().stats.collisions;
+    // r_ij (x) P_i = sigma p k k: 1.5 * 3 along xx.
+    assert!(close(b.impulse_moment[0], 4.5) && b.impulse_moment[3] == 0.0);
+    assert!(close(b.impact_speed, 2.5));
+    assert_eq!(sim.wrapped_state().d, vec![1.0, 2.0]);
+}
+
+#[test]
+fn disks_of_several_sizes_conserve_momentum_and_never_overlap() {
+    for &(nu, e, l) in &[(0.3, 0.5, 20.0), (0.6, 0.7, 16.0)] {
+        let mut sim = EventSimulation::new(bidisperse(nu, e, l, 5), None).unwrap();
+        assert_eq!(sim.wrapped_state().d.len(), sim.n_disks());
+        for _ in 0..5 {
+            sim.run_steps(20_000).unwrap();
+            let s = sim.wrapped_state();
+            let scale: f64 = (0..s.len())
+                .map(|k| {
+                    s.mass(k) * ((s.u[k] - sim.cell.stream_velocity(s.y[k])).abs() + s.v[k].abs())
+                })
+                .sum();
+            let pm = sim.peculiar_momentum();
+            assert!(
+                pm[0].abs() < 1e-12 * scale && pm[1].abs() < 1e-12 * scale,
+                "{pm:?}"
+            );
+            assert!(min_gap(&sim) > -1e-9, "nu {nu}: gap {}", min_gap(&sim));
+        }
+        assert!(sim.total_collisions() > 1000);
+    }
+    // Elastic and unsheared: energy (with the masses) is conserved.
+    let mut p = bidisperse(0.4, 1.0, 20.0, 3);
+    p.shear_rate = 0.0;
+    p.initial_fluctuation = 1.0;
+    let mut sim = EventSimulation::new(p, None).unwrap();
+    let e0 = sim.peculiar_energy();
+    sim.run_collisions(100_000, u64::MAX).unwrap();
+    assert!((sim.peculiar_energy() / e0 - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn disks_too_large_for_three_cells_or_of_no_size_are_errors() {
+    let p = Params::new(0.05, 0.5, 10.0);
+    let st = |d: Vec<f64>| {
+        let mut s = DiskState::new(vec![1.0, 5.0], vec![1.0, 5.0], vec![0.0; 2], vec![0.0; 2]);
+        s.d = d;
+        s
+    };
+    for d in [
+        vec![1.0, 3.5],
+        vec![1.0, 0.0],
+        vec![1.0, f64::NAN],
+        vec![1.0],
+    ] {
+        assert!(EventSimulation::with_state(p.clone(), None, st(d), 0.0).is_err());
+    }
+    // Spins for smooth disks, or none for rough ones.
+    let mut w = st(Vec::new());
+    w.w = vec![0.0; 2];
+    assert!(EventSimulation::with_state(p.clone(), None, w, 0.0).is_err());
+    let law = Rough::new(0.5, 0.5, 0.3).unwrap();
+    assert!(EventSimulation::with_law(p.clone(), None, Some(law), st(Vec::new()), 0.0).is_err());
+    assert!(EventSimulation::new_rough(p, None, -1.0, 0.3).is_err());
+}
+
+#[test]
+fn rough_disks_meet_head_on_with_the_slip_reversed() {
+    // A (spin 1) and B (spin 0) head on, gap 1 closing at 2: contact at t = 0.5. e = 1,
+    // beta0 = 1, sticking (mu large): g_t = a (w_A + w_B) = 0.5, K = 1/2, p_t = -1/6,
+    // p_n = -2; A: (-1, -1/6), B: (1, 1/6); both spins change by a p_t / I = -2/3.
+    let mut p = Params::new(0.05, 1.0, 10.0);
+    p.shear_rate = 0.0;
+    let mut state = DiskState::new(
+        vec![3.0, 5.0],
+        vec![5.0, 5.0],
+        vec![1.0, -1.0],
+        vec![0.0; 2],
+    );
+    state.w = vec![1.0, 0.0];
+    let law = Rough::new(1.0, 1e6, 1.0).unwrap();
+    let mut sim = EventSimulation::with_law(p, None, Some(law), state, 0.0).unwrap();
+    let e0 = total_energy(&sim);
+    assert!(close(next_collision(&mut sim), 0.5));
+    let s = sim.wrapped_state();
+    assert!(close(s.u[0], -1.0) && close(s.v[0], -1.0 / 6.0), "{s:?}");
+    assert!(close(s.u[1], 1.0) && close(s.v[1], 1.0 / 6.0), "{s:?}");
+    assert!(
+        close(s.w[0], 1.0 / 3.0) && close(s.w[1], -2.0 / 3.0),
+        "{s:?}"
+    );
+    assert!(close(total_energy(&sim), e0));
+    // r_ij (x) P_i with r_ij = -k = (-1, 0), P_i = (-2, -1/6): [2, 1/6, 0, 0].
+    let m = sim.take_batch().stats.collisions.impulse_moment;
+    assert!(
+        close(m[0], 2.0) && close(m[1], 1.0 / 6.0) && m[2] == 0.0 && m[3] == 0.0,
+        "{m:?}"
+    );
+}
+
+#[test]
+fn perfectly_rough_elastic_disks_conserve_energy_and_rough_flows_conserve_momentum() {
+    let mut p = Params::new(0.4, 1.0, 20.0);
+    p.shear_rate = 0.0;
+    p.initial_fluctuation = 1.0;
+    p.seed = 2;
+    let mut state = initial_state(&p.clone().validate().unwrap()).unwrap();
+    state.w = (0..state.len()).map(|k| (k as f64 * 0.7).sin()).collect();
+    let law = Rough::new(1.0, 1e6, 1.0).unwrap();
+    let mut sim = EventSimulation::with_law(p, None, Some(law), state, 0.0).unwrap();
+    let e0 = total_energy(&sim);
+    sim.run_collisions(100_000, u64::MAX).unwrap();
+    assert!((total_energy(&sim) / e0 - 1.0).abs() < 1e-11);
+    assert_eq!(sim.tc_fired(), 0);
+
+    for sizes in [false, true] {
+        let mut p = if sizes {
+            bidisperse(0.5, 0.6, 16.0, 4)
+        } else {
+            Params::new(0.5, 0.6, 16.0)
+        };
+        p.seed = 4;
+        let mut sim = EventSimulation::new_rough(p, None, 0.5, 0.3).unwrap();
+        assert!(sim.wrapped_state().w.iter().all(|&w| w == -0.5));
+        sim.run_steps(100_000).unwrap();
+        let s = sim.wrapped_state();
+        let scale: f64 = (0..s.len()).map(|k| s.mass(k) * s.v[k].abs()).sum();
+        let pm = sim.peculiar_momentum();
+        assert!(
+            pm[0].abs() < 1e-12 * scale && pm[1].abs() < 1e-12 * scale,
+            "{pm:?}"
+        );
+        assert!(min_gap(&sim) > -1e-9);
+        assert!(sim.total_collisions() > 10_000);
+    }
+}
+
+#[test]
+fn kinetic_and_spin_sums_are_the_time_integrals_of_the_present_state() {
+    // As for equal smooth disks, on a rough scene of two sizes: the kinetic sums weigh by the
+    // mass, the spin sums do not. Simpson's rule is exact per interval between events.
+    let mut p = bidisperse(0.35, 0.5, 12.0, 6);
+    p.seed = 6;
+    let mut sim = EventSimulation::new_rough(p, None, 0.4, 0.2).unwrap();
+    sim.run_steps(2000).unwrap();
+    sim.take_batch();
+    let (gamma, l) = (sim.params().shear_rate, sim.params().box_length);
+    let sample = |s: &DiskState, h: f64, kin: &mut [f64; 3], spin: &mut [f64; 4], w: f64| {
+        for k in 0..s.len() {
+            let cx = s.u[k] - gamma * (s.y[k] + s.v[k] * h - 0.5 * l);
+            let (m, cy, om) = (s.mass(k), s.v[k], s.w[k]);
+            kin[0] += w * m * cx * cx;
+            kin[1] += w * m * cx * cy;
+            kin[2] += w * m * cy * cy;
+            spin[0] += w * om;
+            spin[1] += w * om * om;
+            spin[2] += w * cx * om;
+            spin[3] += w * cy * om;
+        }
+    };
+    let (mut kin, mut spin) = ([0.0; 3], [0.0; 4]);
+    let mut halfway = None;
+    for step in 0..20_000 {
+        let (s, t) = (sim.wrapped_state(), sim.time());
+        sim.step().unwrap();
+        let h = sim.time() - t;
+        for (part, w) in [(0.0, 1.0), (0.5, 4.0), (1.0, 1.0)] {
+            sample(&s, part * h, &mut kin, &mut spin, w * h / 6.0);
+        }
+        if step == 9_999 {
+            // A take in the middle only splits the sums.
+            halfway = Some(sim.take_batch().stats);
+        }
+    }
+    let (a, b) = (halfway.unwrap(), sim.take_batch().stats);
+    let scale = kin[0] + kin[2];
+    for k in 0..3 {
+        let got = a.kinetic[k] + b.kinetic[k];
+        assert!((got - kin[k]).abs() < 1e-10 * scale, "{k}: {got} {kin:?}");
+    }
+    let scale = spin[1] + scale;
+    for k in 0..4 {
+        let got = a.spin[k] + b.spin[k];
+        assert!((got - spin[k]).abs() < 1e-10 * scale, "{k}: {got} {spin:?}");
+    }
+    assert!(b.spin[1] > 0.0);
+    // Smooth scenes store and integrate no spins.
+    let mut sim = sheared(0.3, 0.5, 12.0, 1);
+    sim.run_steps(5000).unwrap();
+    assert!(sim.wrapped_state().w.is_empty());
+    assert_eq!(sim.take_batch().stats.spin, [0.0; 4]);
+}
+
+#[test]
+fn profile_strips_add_up_to_the_kinetic_sums_and_impacts_to_the_collisions() {
+    let mut p = bidisperse(0.4, 0.6, 14.0, 8);
+    p.seed = 8;
+    let mut sim = EventSimulation::new(p, None).unwrap();
+    sim.run_steps(3000).unwrap();
+    sim.take_batch();
+    sim.measure_profile(7).unwrap();
+    sim.measure_impacts();
+    let mass: f64 = {
+        let s = sim.wrapped_state();
+        (0..s.len()).map(|k| s.mass(k)).sum()
+    };
+    let mut strips = vec![[0.0; 6]; 7];
+    for _ in 0..6 {
+        sim.run_steps(7_777).unwrap();
+        for (a, b) in strips.iter_mut().zip(sim.take_profile().unwrap().sums) {
+            for f in 0..6 {
+                a[f] += b[f];
+            }
+        }
+    }
+    let b = sim.take_batch().stats;
+    let total = |f: usize| strips.iter().map(|s| s[f]).sum::<f64>();
+    assert!((total(0) - mass * b.duration).abs() < 1e-10 * mass * b.duration);
+    let scale = b.kinetic[0] + b.kinetic[2];
+    for (f, k) in [(3, 0), (4, 1), (5, 2)] {
+        assert!((total(f) - b.kinetic[k]).abs() < 1e-10 * scale, "{f}");
+    }
+    // The total peculiar momentum is zero at all times.
+    assert!(total(1).abs() < 1e-9 * scale && total(2).abs() < 1e-9 * scale);
+    // Every strip is visited, the middle ones about as much as the others.
+    assert!(strips.iter().all(|s| s[0] > 0.05 * total(0)));
+    let h = sim.take_impacts().unwrap();
+    let counted = h.under + h.over + h.counts.iter().sum::<u64>();
+    assert_eq!(counted, b.collisions.count);
+    assert!(b.collisions.count > 1000);
+    assert_eq!(sim.take_impacts().unwrap().counts.iter().sum::<u64>(), 0);
+}
+
+#[test]
+fn a_run_can_stop_at_every_zero_of_the_offset_without_changing_it() {
+    let mut a = sheared(0.4, 0.7, 12.0, 3);
+    let mut b = sheared(0.4, 0.7, 12.0, 3);
+    let mut stops = 0;
+    while a.steps() < 60_000 {
+        let left = 60_000 - a.steps();
+        assert!(!a.run_collisions_until(u64::MAX, left, true).unwrap());
+        if a.steps() < 60_000 {
+            stops += 1;
+            assert_eq!(a.offset(), 0.0);
+            let t = a.time() * a.params().shear_rate;
+            assert!(
+                (t - t.round()).abs() < 1e-9 && t.round() as u64 == stops,
+                "{t}"
+            );
+        }
+    }
+    b.run_collisions(u64::MAX, 60_000).unwrap();
+    assert!(stops >= 2);
+    let batch = a.take_batch();
+    assert_eq!(batch.stats.zero_offset_instants, stops);
+    assert_eq!(batch, b.take_batch());
+    assert_eq!(a.wrapped_state(), b.wrapped_state());
+    // Without shear D never returns to zero: the run goes on to its step limit.
+    let mut p = Params::new(0.3, 0.9, 12.0);
+    p.shear_rate = 0.0;
+    p.initial_fluctuation = 1.0;
+    let mut sim = EventSimulation::new(p, None).unwrap();
+    sim.run_collisions_until(u64::MAX, 5000, true).unwrap();
+    assert_eq!(sim.steps(), 5000);
+}
+
+/// A checkpoint after `n` events, through bytes, continued for `m` events, against the run
+/// that was never interrupted: the same batches, observers and state, bit for bit.
+fn check_checkpoint(make: &dyn Fn() -> EventSimulation, n: u64, m: u64) {
+    let observe = |sim: &mut EventSimulation| {
+        sim.measure_profile(5).unwrap();
+        sim.measure_impacts();
+        sim.measure_spectrum(SpectrumConfig::new(16)).unwrap();
+    };
+    let finish = |sim: &mut EventSimulation| {
+        (
+            sim.take_batch(),
+            sim.take_profile(),
+            sim.take_impacts(),
+            sim.take_spectrum(),
+            sim.wrapped_state(),
+            sim.time(),
+            (sim.steps(), sim.total_collisions(), sim.tc_fired()),
+        )
+    };
+    let mut straight = make();
+    observe(&mut straight);
+    straight.run_steps(n / 2).unwrap();
+    straight.take_batch();
+    straight.take_profile();
+    straight.run_steps(n - n / 2 + m).unwrap();
+
+    let mut first = make();
+    observe(&mut first);
+    first.run_steps(n / 2).unwrap();
+    first.take_batch();
+    first.take_profile();
+    first.run_steps(n - n / 2).unwrap();
+    let bytes = first.checkpoint().to_bytes();
+    let mut resumed =
+        EventSimulation::from_checkpoint(EventCheckpoint::from_bytes(&bytes).unwrap()).unwrap();
+    assert_eq!(resumed.checkpoint().to_bytes(), bytes, "restored as saved");
+    resumed.run_steps(m).unwrap();
+    let (a, b) = (finish(&mut straight), finish(&mut resumed));
+    assert_eq!(a, b);
+    assert!(a.0.stats.collisions.count > 0);
+    // The interrupted run itself goes on as if never read.
+    first.run_steps(m).unwrap();
+    assert_eq!(finish(&mut first), a);
+}
+
+#[test]
+fn checkpoints_continue_bit_for_bit() {
+    check_checkpoint(&|| sheared(0.45, 0.7, 12.0, 9), 20_000, 20_000);
+    check_checkpoint(&|| sheared(0.6, 0.1, 12.0, 2), 30_000, 10_000);
+    check_checkpoint(
+        &|| EventSimulation::new_rough(Params::new(0.5, 0.6, 12.0), None, 0.5, 0.3).unwrap(),
+        20_000,
+        20_000,
+    );
+    check_checkpoint(
+        &|| EventSimulation::new(bidisperse(0.4, 0.5, 14.0, 1), None).unwrap(),
+        20_000,
+        20_000,
+    );
+    check_checkpoint(
+        &|| EventSimulation::new_rough(bidisperse(0.4, 0.5, 14.0, 1), None, 0.2, -0.5).unwrap(),
+        10_000,
+        20_000,
+    );
+    // Without shear, at a fixed offset.
+    check_checkpoint(
+        &|| {
+            let mut p = Params::new(0.3, 0.8, 12.0);
+            p.shear_rate = 0.0;
+            p.initial_fluctuation = 1.0;
+            let state = initial_state(&p).unwrap();
+            EventSimulation::with_state(p, None, state, 3.3).unwrap()
+        },
+        10_000,
+        10_000,
+    );
+}
+
+#[test]
+fn bad_checkpoints_are_errors_not_panics() {
+    let mut sim = sheared(0.3, 0.5, 12.0, 1);
+    sim.run_steps(1000).unwrap();
+    let bytes = sim.checkpoint().to_bytes();
+    assert!(EventCheckpoint::from_bytes(&bytes[1..]).is_err());
+    assert!(EventCheckpoint::from_bytes(&bytes[..bytes.len() - 3]).is_err());
+    let mut longer = bytes.clone();
+    longer.push(0);
+    assert!(EventCheckpoint::from_bytes(&longer).is_err());
+    // Flipped bytes: a read error, a restore error, or a scene that runs; never a panic.
+    for k in (8..bytes.len()).step_by(bytes.len() / 300 + 1) {
+        let mut b = bytes.clone();
+        b[k] ^= 0x5a;
+        if let Ok(cp) = EventCheckpoint::from_bytes(&b) {
+            if let Ok(mut s) = EventSimulation::from_checkpoint(cp) {
+                let _ = s.run_steps(100);
+            }
+        }
+    }
+    let mut cp = sim.checkpoint();
+    cp.queue[0].time = 1e9;
+    assert!(EventSimulation::from_checkpoint(cp).is_err());
+    let mut cp = sim.checkpoint();
+    cp.disks.pop();
+    assert!(EventSimulation::from_checkpoint(cp).is_err());
 }
