@@ -405,13 +405,14 @@ mod tests {
         phase: f64,
         fixed: f64,
         pts: &[(f64, f64)],
+        d_max: f64,
     ) -> (SlidingGrid, f64, f64) {
         let (now, offset, static_offset) = if gamma > 0.0 {
             (phase / gamma, phase * l, 0.0)
         } else {
             (phase, fixed, fixed)
         };
-        let mut g = SlidingGrid::new(l, gamma, static_offset, pts.len(), 1.0);
+        let mut g = SlidingGrid::new(l, gamma, static_offset, pts.len(), d_max);
         for (k, &(x, y)) in pts.iter().enumerate() {
             g.insert(g.locate(x * l, y * l, now), k as u32);
         }
@@ -420,23 +421,26 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(2000))]
-        /// Every pair closer than 1 + 1e-6 (through the nearest image of `LeesEdwards`) is found
-        /// by the full stencil of either disk exactly once with that image, and by the half
-        /// stencils of the two exactly once, at any moment of the period.
+        /// Every pair closer than d_max (1 + 1e-6) (through the nearest image of `LeesEdwards`)
+        /// is found by the full stencil of either disk exactly once with that image, and by the
+        /// half stencils of the two exactly once, at any moment of the period.
         #[test]
         fn prop_stencil_finds_every_close_pair(
             l in 4.0f64..14.0, gamma in prop_oneof![Just(0.0), 0.1f64..3.0],
             phase in 0.0f64..0.999_999, fixed in 0.0f64..0.999_999,
+            d_max in prop_oneof![Just(1.0), 1.0f64..3.0],
             pairs in proptest::collection::vec(
                 (0.0f64..1.0, 0.0f64..1.0, 0.0f64..std::f64::consts::TAU, 0.2f64..1.0), 1..30),
         ) {
-            // Pairs of points 0.2 to 1 apart, anywhere (through the boundaries too).
+            prop_assume!(fits(l, d_max));
+            // Pairs of points 0.2 to 1 d_max apart, anywhere (through the boundaries too).
             let mut pts = Vec::new();
             for &(x, y, a, r) in &pairs {
+                let r = r * d_max;
                 pts.push((x, y));
                 pts.push(((x + r * a.cos() / l).rem_euclid(1.0), (y + r * a.sin() / l).rem_euclid(1.0)));
             }
-            let (g, now, offset) = scene(l, gamma, phase, fixed * l, &pts);
+            let (g, now, offset) = scene(l, gamma, phase, fixed * l, &pts, d_max);
             let mut le = LeesEdwards::new(l, gamma);
             le.offset = offset;
             let pos: Vec<(f64, f64)> = pts.iter().map(|&(x, y)| (x * l, y * l)).collect();
@@ -460,7 +464,7 @@ mod tests {
             for i in 0..pos.len() {
                 for j in 0..pos.len() {
                     let s = le.separation(pos[i].0, pos[i].1, pos[j].0, pos[j].1);
-                    if i == j || s.dx * s.dx + s.dy * s.dy > (1.0 + 1e-6f64).powi(2) {
+                    if i == j || s.dx * s.dx + s.dy * s.dy > (d_max * (1.0 + 1e-6)).powi(2) {
                         continue;
                     }
                     prop_assert_eq!(visits(i, j, false, &s), 1, "pair {} {} at {:?}", i, j, s);

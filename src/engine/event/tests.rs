@@ -893,3 +893,47 @@ fn bad_checkpoints_are_errors_not_panics() {
     cp.disks.pop();
     assert!(EventSimulation::from_checkpoint(cp).is_err());
 }
+
+#[test]
+fn profile_strips_are_the_time_average_at_fixed_times() {
+    // A lattice moving with the mean flow plus C = (0.1, 0.05): nothing collides, every disk
+    // drifts up through the strips (and through the top, where it comes back shifted) with
+    // C_x(t) = 0.1 - 0.05 t. Fixed-time sampling of that motion against the exact strip sums.
+    let (l, strips) = (12.0, 5);
+    let mut disks = Vec::new();
+    for i in 0..6 {
+        for j in 0..6 {
+            let (x, y) = (0.5 + 2.0 * i as f64, 0.5 + 2.0 * j as f64);
+            disks.push(([x, y], [0.1 + y - l / 2.0, 0.05]));
+        }
+    }
+    let mut sim = scene(l, 1.0, 0.5, 0.0, &disks);
+    sim.measure_profile(strips).unwrap();
+    while sim.time() < 30.0 {
+        sim.step().unwrap();
+    }
+    let t_end = sim.time();
+    let got = sim.take_profile().unwrap().sums;
+    assert_eq!(sim.total_collisions(), 0);
+    let k = 200_000;
+    let mut want = vec![[0.0; 6]; strips];
+    for q in 0..k {
+        let t = (q as f64 + 0.5) * t_end / k as f64;
+        let (cx, cy) = (0.1 - 0.05 * t, 0.05);
+        for d in &disks {
+            let y = (d.0[1] + cy * t).rem_euclid(l);
+            let s = &mut want[((y / l * strips as f64) as usize).min(strips - 1)];
+            for (o, f) in s.iter_mut().zip([1.0, cx, cy, cx * cx, cx * cy, cy * cy]) {
+                *o += f * t_end / k as f64;
+            }
+        }
+    }
+    for (a, b) in got.iter().zip(&want) {
+        for f in 0..6 {
+            assert!(
+                (a[f] - b[f]).abs() < 1e-4 * (1.0 + b[f].abs()),
+                "{a:?} {b:?}"
+            );
+        }
+    }
+}
