@@ -407,25 +407,19 @@ impl EventSimulation {
         if !(2..=MAX_DISKS).contains(&n) {
             return bad("the disks");
         }
-        // A fresh scene of the stored disks checks the parameters and gives the derived fields.
+        // A fresh scene of the stored disks checks the rest and gives the derived fields.
+        let params = cp.params.validate()?;
+        let l = params.box_length;
         let state = DiskState {
-            x: cp
-                .disks
-                .iter()
-                .map(|d| d.x.rem_euclid(cp.params.box_length))
-                .collect(),
-            y: cp
-                .disks
-                .iter()
-                .map(|d| d.y.clamp(0.0, cp.params.box_length))
-                .collect(),
+            x: cp.disks.iter().map(|d| d.x.rem_euclid(l)).collect(),
+            y: cp.disks.iter().map(|d| d.y.max(0.0).min(l)).collect(),
             u: cp.disks.iter().map(|d| d.u).collect(),
             v: cp.disks.iter().map(|d| d.v).collect(),
             w: cp.spins.clone(),
             d: cp.diameters.clone(),
         };
         let offset = cp.offset;
-        let mut sim = Self::with_law(cp.params, Some(cp.tc), cp.rough, state, offset)?;
+        let mut sim = Self::with_law(params, Some(cp.tc), cp.rough, state, offset)?;
         let nx = sim.grid.rows() as u32;
         let cells_ok = cp.disks.iter().all(|d| d.cell.row < nx && d.cell.col < nx);
         let lists_ok = || cp.grid.lists_hold(|k| cp.disks[k].cell);

@@ -892,6 +892,9 @@ fn bad_checkpoints_are_errors_not_panics() {
     let mut cp = sim.checkpoint();
     cp.disks.pop();
     assert!(EventSimulation::from_checkpoint(cp).is_err());
+    let mut cp = sim.checkpoint();
+    cp.params.box_length = f64::NAN;
+    assert!(EventSimulation::from_checkpoint(cp).is_err());
 }
 
 #[test]
@@ -935,5 +938,76 @@ fn profile_strips_are_the_time_average_at_fixed_times() {
                 "{a:?} {b:?}"
             );
         }
+    }
+}
+
+/// Kinetic stress (xx, yy), collisional stress (xx, yy), mean spin and mean w^2 per disk over
+/// a batch, in units of the cell: sum / (L^2 duration) and / (n duration).
+fn stresses(b: &BatchStats, n: usize, l: f64) -> [f64; 6] {
+    let (a, t) = (l * l * b.duration, b.duration * n as f64);
+    let m = &b.collisions.impulse_moment;
+    [
+        b.kinetic[0] / a,
+        b.kinetic[2] / a,
+        m[0] / a,
+        m[3] / a,
+        b.spin[0] / t,
+        b.spin[1] / t,
+    ]
+}
+
+/// The batch of an overlap run over [20, 220] (after 20 units of warm-up).
+fn overlap_batch<L: crate::physics::laws::ContactLaw>(
+    mut ov: crate::engine::overlap::Simulation<L>,
+) -> BatchStats {
+    for t in [20.0, 220.0] {
+        ov.take_batch();
+        while ov.time() < t {
+            ov.step().unwrap();
+        }
+    }
+    ov.take_batch()
+}
+
+#[test]
+fn rough_and_sized_flows_agree_with_the_overlap_method() {
+    // Kinetic and collisional stresses and the spin moments of the two strategies on the same
+    // scene and initial state, the overlap method with a fine tolerance (0.002 d), over 200 /
+    // gamma: within 10% (they differed by 0.5 to 7%; both runs are deterministic).
+    use crate::engine::overlap::Simulation;
+    for rough in [false, true] {
+        let mut p = if rough {
+            Params::new(0.3, 0.7, 20.0)
+        } else {
+            bidisperse(0.3, 0.7, 20.0, 0)
+        };
+        p.seed = 11;
+        p.tolerance = 0.002;
+        let (n, l) = (p.n_disks(), p.box_length);
+        let (mut ev, ov) = if rough {
+            (
+                EventSimulation::new_rough(p.clone(), None, 0.5, 0.3).unwrap(),
+                overlap_batch(Simulation::new_rough(p.clone(), 0.5, 0.3).unwrap()),
+            )
+        } else {
+            (
+                EventSimulation::new(p.clone(), None).unwrap(),
+                overlap_batch(Simulation::new(p.clone()).unwrap()),
+            )
+        };
+        for t in [20.0, 220.0] {
+            ev.take_batch();
+            while ev.time() < t {
+                ev.step().unwrap();
+            }
+        }
+        let (a, b) = (stresses(&ev.take_batch().stats, n, l), stresses(&ov, n, l));
+        for k in 0..6 {
+            assert!(
+                (a[k] - b[k]).abs() <= 0.1 * b[k].abs(),
+                "rough {rough}, {k}: {a:?} {b:?}"
+            );
+        }
+        assert_eq!(a[4] == 0.0, !rough);
     }
 }
