@@ -286,6 +286,7 @@ impl EventSimulation {
             Rough::new(law.restitution, law.friction, law.tangential_restitution)?;
         }
         let (l, gamma) = (params.box_length, params.shear_rate);
+        // Cells at least as wide as the largest disk (and as equal disks of diameter 1).
         let d_max = state.d.iter().fold(1.0f64, |m, &d| m.max(d));
         let bad_d = state.d.iter().find(|&&d| !(d > 0.0 && d.is_finite()));
         if let Some(&d) = bad_d.or((!grid::fits(l, d_max)).then_some(&d_max)) {
@@ -558,7 +559,7 @@ impl EventSimulation {
     }
 
     /// The sums gathered since the last call, and a fresh batch. Flights in progress count up
-    /// to the present (the rest goes to the next batch).
+    /// to the present in the kinetic and spin sums (the rest goes to the next batch).
     pub fn take_batch(&mut self) -> EventBatch {
         let (open, open_spins) = self.open_flights();
         let mut b = std::mem::take(&mut self.batch);
