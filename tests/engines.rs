@@ -107,7 +107,11 @@ fn every_combination_runs_or_is_refused_with_a_reason() {
                 let batches = run(engine.as_mut(), 5);
                 let total = batches.iter().fold(BatchStats::default(), |a, b| a + *b);
                 assert!(batches.iter().all(finite), "{what}");
-                assert!(total.collisions.count > 50, "{what}: {}", total.collisions.count);
+                assert!(
+                    total.collisions.count > 50,
+                    "{what}: {}",
+                    total.collisions.count
+                );
                 assert_eq!(total.zero_offset_instants, 5, "{what}");
                 let state = engine.state();
                 assert_eq!(state.w.is_empty(), law == Law::Smooth, "{what}");
@@ -115,12 +119,11 @@ fn every_combination_runs_or_is_refused_with_a_reason() {
                 if law != Law::Smooth {
                     assert!(total.spin[1] > 0.0, "{what}: spins integrated");
                 }
-                let obs = engine.observers();
-                assert_eq!(obs.take_spectrum().unwrap().n_snapshots, 5, "{what}");
-                let impacts = obs.take_impacts().unwrap();
+                assert_eq!(engine.take_spectrum().unwrap().n_snapshots, 5, "{what}");
+                let impacts = engine.take_impacts().unwrap();
                 let seen: u64 = impacts.counts.iter().sum::<u64>() + impacts.under + impacts.over;
                 assert!(seen > 0, "{what}: impacts recorded");
-                let profile = obs.take_profile().unwrap();
+                let profile = engine.take_profile().unwrap();
                 let held: f64 = profile.sums.iter().map(|s| s[0]).sum();
                 // The strips hold every disk's mass for the whole time.
                 let mass: f64 = (0..state.len()).map(|k| state.mass(k)).sum();
@@ -154,7 +157,9 @@ fn every_engine_resumes_bit_for_bit() {
             let what = format!("{} {law:?}", strategy.name());
             assert_eq!(a.take_batch(), b.take_batch(), "{what}");
             assert_eq!(a.state(), b.state(), "{what}");
-            assert_eq!(a.observers().sums(), b.observers().sums(), "{what}");
+            assert_eq!(a.take_spectrum(), b.take_spectrum(), "{what}");
+            assert_eq!(a.take_impacts(), b.take_impacts(), "{what}");
+            assert_eq!(a.take_profile(), b.take_profile(), "{what}");
             assert_eq!(a.diagnostics(), b.diagnostics(), "{what}");
         }
     }
@@ -175,7 +180,7 @@ fn small_scenes_on_the_parallel_paths_give_the_same_bits_on_one_to_three_threads
                     .unwrap();
                 let mut e = build(&s, Start::default(), &every_observer()).unwrap();
                 let batches = pool.install(|| run(e.as_mut(), 2));
-                (batches, e.state(), e.observers().sums())
+                (batches, e.state(), e.take_impacts(), e.take_profile())
             };
             let one = outcome(1);
             assert!(

@@ -10,7 +10,10 @@ use self::event::EventSimulation;
 use self::overlap::{Checkpoint, Simulation};
 use crate::error::{Error, Result};
 use crate::init::initial_state;
-use crate::observe::{ObserveSpec, Observers};
+use crate::observe::histogram::LogHistogram;
+use crate::observe::profile::StripSums;
+use crate::observe::spectrum::SpectrumSums;
+use crate::observe::ObserveSpec;
 use crate::physics::laws::{ContactLaw, Rough, Smooth, SpringDashpot};
 use crate::physics::sums::BatchStats;
 use crate::scene::{Law, Scene, Strategy};
@@ -78,7 +81,13 @@ pub trait Engine: Send + Sync {
     fn offset(&self) -> f64;
     /// The shear rate gamma and the cell side L (the stream velocity is gamma (y - L/2)).
     fn frame(&self) -> (f64, f64);
-    fn observers(&mut self) -> &mut Observers;
+    /// Measure what `spec` asks for from now on (and nothing else).
+    fn observe(&mut self, spec: &ObserveSpec) -> Result<()>;
+    /// The observers' sums since the last call (and fresh ones), where measured; flights in
+    /// progress count up to the present.
+    fn take_spectrum(&mut self) -> Option<SpectrumSums>;
+    fn take_impacts(&mut self) -> Option<LogHistogram>;
+    fn take_profile(&mut self) -> Option<StripSums>;
     /// Everything needed to go on bit for bit (`restore`).
     fn checkpoint(&self) -> Vec<u8>;
     /// The strategy's own diagnostics (histories since the last call).
@@ -135,7 +144,18 @@ pub fn build(scene: &Scene, start: Start, observe: &ObserveSpec) -> Result<Box<d
             offset,
         )?),
         (Strategy::Event { tc }, Law::Smooth) => {
-            Box::new(EventSimulation::with_state(p, tc, state, offset)?)
+            Box::new(EventSimulation::with_law(p, tc, None, state, offset)?)
+        }
+        (
+            Strategy::Event { tc },
+            Law::Rough {
+                friction,
+                tangential_restitution,
+            },
+        ) => {
+            let law = Rough::new(e, friction, tangential_restitution)?;
+            let state = with_spins(state, p.shear_rate);
+            Box::new(EventSimulation::with_law(p, tc, Some(law), state, offset)?)
         }
         (strategy, law) => {
             return Err(Error::Unsupported {
@@ -144,7 +164,7 @@ pub fn build(scene: &Scene, start: Start, observe: &ObserveSpec) -> Result<Box<d
             })
         }
     };
-    *engine.observers() = Observers::new(observe, scene.params.box_length)?;
+    engine.observe(observe)?;
     Ok(engine)
 }
 
@@ -162,6 +182,10 @@ pub fn restore(bytes: &[u8]) -> Result<Box<dyn Engine>> {
         Ok(Box::new(Simulation::<L>::from_checkpoint(
             Checkpoint::from_bytes(bytes)?,
         )?))
+    }
+    if bytes.starts_with(event::EventCheckpoint::MAGIC) {
+        let cp = event::EventCheckpoint::from_bytes(bytes)?;
+        return Ok(Box::new(EventSimulation::from_checkpoint(cp)?));
     }
     match Checkpoint::<Smooth>::tag(bytes)? {
         Smooth::TAG => overlap::<Smooth>(bytes),
@@ -236,8 +260,17 @@ impl<L: OverlapLaw> Engine for Simulation<L> {
     fn frame(&self) -> (f64, f64) {
         (self.cell.shear_rate, self.cell.box_length)
     }
-    fn observers(&mut self) -> &mut Observers {
-        Simulation::observers(self)
+    fn observe(&mut self, spec: &ObserveSpec) -> Result<()> {
+        Simulation::observe(self, spec)
+    }
+    fn take_spectrum(&mut self) -> Option<SpectrumSums> {
+        self.observers().take_spectrum()
+    }
+    fn take_impacts(&mut self) -> Option<LogHistogram> {
+        self.observers().take_impacts()
+    }
+    fn take_profile(&mut self) -> Option<StripSums> {
+        self.observers().take_profile()
     }
     fn checkpoint(&self) -> Vec<u8> {
         Simulation::checkpoint(self).to_bytes(L::TAG)
@@ -264,12 +297,20 @@ impl Engine for EventSimulation {
         "event"
     }
     fn advance(&mut self, stop: Stop) -> Result<Stopped> {
-        let before = self.steps();
-        let reached = self.run_collisions(stop.collisions, stop.max_steps)?;
-        Ok(if reached {
+        for _ in 0..stop.max_steps {
+            if self.batch_collisions() >= stop.collisions {
+                return Ok(Stopped::Collisions);
+            }
+            let zeros = self.zero_offset_instants();
+            if !self.step()? {
+                return Ok(Stopped::Idle);
+            }
+            if stop.at_zero_offset && self.zero_offset_instants() != zeros {
+                return Ok(Stopped::ZeroOffset);
+            }
+        }
+        Ok(if self.batch_collisions() >= stop.collisions {
             Stopped::Collisions
-        } else if self.steps() - before < stop.max_steps {
-            Stopped::Idle
         } else {
             Stopped::Steps
         })
@@ -278,7 +319,7 @@ impl Engine for EventSimulation {
         EventSimulation::take_batch(self).stats
     }
     fn state(&self) -> DiskState {
-        self.synchronised()
+        self.wrapped_state()
     }
     fn n_disks(&self) -> usize {
         EventSimulation::n_disks(self)
@@ -298,16 +339,25 @@ impl Engine for EventSimulation {
     fn frame(&self) -> (f64, f64) {
         (self.params().shear_rate, self.params().box_length)
     }
-    fn observers(&mut self) -> &mut Observers {
-        unimplemented!("merged from the event branch")
+    fn observe(&mut self, spec: &ObserveSpec) -> Result<()> {
+        EventSimulation::observe(self, spec)
+    }
+    fn take_spectrum(&mut self) -> Option<SpectrumSums> {
+        EventSimulation::take_spectrum(self)
+    }
+    fn take_impacts(&mut self) -> Option<LogHistogram> {
+        EventSimulation::take_impacts(self)
+    }
+    fn take_profile(&mut self) -> Option<StripSums> {
+        EventSimulation::take_profile(self)
     }
     fn checkpoint(&self) -> Vec<u8> {
-        unimplemented!("merged from the event branch")
+        EventSimulation::checkpoint(self).to_bytes()
     }
     fn diagnostics(&mut self) -> Diagnostics {
         Diagnostics::Event {
             tc: self.tc(),
-            tc_fired: 0,
+            tc_fired: self.tc_fired(),
             events: self.steps(),
         }
     }

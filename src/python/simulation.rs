@@ -171,7 +171,7 @@ impl PySimulation {
         &mut self,
         py: Python<'py>,
     ) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, f64, u64)>> {
-        let Some(sums) = self.engine.observers().take_spectrum() else {
+        let Some(sums) = self.engine.take_spectrum() else {
             return Ok(None);
         };
         let n = (sums.power_sum.len() as f64).sqrt().round() as usize;
@@ -186,7 +186,7 @@ impl PySimulation {
         &mut self,
         py: Python<'py>,
     ) -> Option<(f64, u32, u64, Bound<'py, PyArray1<u64>>, u64)> {
-        let h = self.engine.observers().take_impacts()?;
+        let h = self.engine.take_impacts()?;
         Some((h.lo, h.per_decade, h.under, h.counts.to_pyarray(py), h.over))
     }
 
@@ -196,7 +196,7 @@ impl PySimulation {
         &mut self,
         py: Python<'py>,
     ) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
-        let Some(p) = self.engine.observers().take_profile() else {
+        let Some(p) = self.engine.take_profile() else {
             return Ok(None);
         };
         let flat: Vec<f64> = p.sums.iter().flatten().copied().collect();

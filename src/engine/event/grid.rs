@@ -1,5 +1,5 @@
-//! The cell grid of the event-driven method: square cells of width w >= d (so touching disks
-//! are in neighbouring cells) in rows that move with the mean flow, and the stencil of cells
+//! The cell grid of the event-driven method: square cells of width w >= the largest diameter
+//! (so touching disks are in neighbouring cells) in rows that move with the mean flow, and the stencil of cells
 //! that can hold a disk's collision partners.
 //!
 //! Why moving rows: in a fixed grid a disk crosses about gamma L / (4 w) cells per unit time
@@ -22,9 +22,16 @@ use super::flight::leave_time;
 /// End of a cell's list of disks.
 pub(super) const NO_DISK: u32 = u32::MAX;
 
-/// Smallest cell width: d plus a margin far above rounding, so that a disk counted in a cell
-/// a rounding error away from its centre still finds every disk it can touch.
+/// Smallest cell width over the largest diameter: 1 plus a margin far above rounding, so that
+/// a disk counted in a cell a rounding error away from its centre still finds every disk it
+/// can touch.
 const MIN_WIDTH: f64 = 1.0 + 1e-9;
+
+/// Whether a cell of side `box_length` holds at least 3 x 3 cells for disks of diameter up to
+/// `d_max` (the stencil needs 3 distinct columns and rows).
+pub(super) fn fits(box_length: f64, d_max: f64) -> bool {
+    (box_length / (d_max * MIN_WIDTH)).floor() >= 3.0
+}
 
 /// The integer nearest to q, for |q| < 2^51, in two additions (`f64::round` is a library call
 /// on baseline x86-64, and this is in the innermost loop).
@@ -71,13 +78,13 @@ pub(super) struct Image {
 }
 
 /// A cell of the grid: row (from the bottom) and column (in the row's moving frame).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub(super) struct Cell {
     pub row: u32,
     pub col: u32,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(super) struct SlidingGrid {
     nx: usize,
     width: f64,
@@ -93,11 +100,18 @@ pub(super) struct SlidingGrid {
 }
 
 impl SlidingGrid {
-    /// The grid of a cell of side `box_length` >= 4 (so at least 3 x 3 cells) for `n_disks`.
-    pub fn new(box_length: f64, shear_rate: f64, static_offset: f64, n_disks: usize) -> Self {
+    /// The grid of a cell of side `box_length` for `n_disks` of diameter up to `d_max`, with
+    /// at least 3 x 3 cells (`fits` must hold).
+    pub fn new(
+        box_length: f64,
+        shear_rate: f64,
+        static_offset: f64,
+        n_disks: usize,
+        d_max: f64,
+    ) -> Self {
         let most = ((CELLS_PER_DISK * n_disks as f64).sqrt() as usize).max(3);
-        let nx = ((box_length / MIN_WIDTH).floor() as usize).min(most);
-        debug_assert!(nx >= 3, "L >= 4 is validated");
+        let nx = ((box_length / (d_max * MIN_WIDTH)).floor() as usize).min(most);
+        debug_assert!(nx >= 3, "`fits` is checked");
         let width = box_length / nx as f64;
         Self {
             nx,
@@ -113,6 +127,41 @@ impl SlidingGrid {
 
     pub fn rows(&self) -> usize {
         self.nx
+    }
+
+    /// Whether the grid is one for these parameters and `n_disks` with well-formed lists (for a
+    /// restored checkpoint: every link names a disk or the end).
+    pub fn is_consistent(&self, like: &SlidingGrid, n_disks: usize) -> bool {
+        let links = |v: &[u32]| v.iter().all(|&k| k == NO_DISK || (k as usize) < n_disks);
+        self.nx == like.nx
+            && self.width.to_bits() == like.width.to_bits()
+            && self.box_length.to_bits() == like.box_length.to_bits()
+            && self.shear_rate.to_bits() == like.shear_rate.to_bits()
+            && self.static_offset.to_bits() == like.static_offset.to_bits()
+            && self.top_cells == like.top_cells
+            && self.head.len() == self.nx * self.nx
+            && self.next.len() == n_disks
+            && links(&self.head)
+            && links(&self.next)
+    }
+
+    /// Whether every disk is in exactly one list, that of its cell `cell_of(disk)` (whose rows
+    /// and columns must be in the grid).
+    pub fn lists_hold(&self, cell_of: impl Fn(usize) -> Cell) -> bool {
+        let n = self.next.len();
+        let mut seen = vec![false; n];
+        for (c, &first) in self.head.iter().enumerate() {
+            let mut k = first;
+            while k != NO_DISK {
+                let disk = k as usize;
+                if disk >= n || seen[disk] || self.index(cell_of(disk)) != c {
+                    return false;
+                }
+                seen[disk] = true;
+                k = self.next[disk];
+            }
+        }
+        seen.iter().all(|&s| s)
     }
 
     #[inline]
@@ -356,13 +405,14 @@ mod tests {
         phase: f64,
         fixed: f64,
         pts: &[(f64, f64)],
+        d_max: f64,
     ) -> (SlidingGrid, f64, f64) {
         let (now, offset, static_offset) = if gamma > 0.0 {
             (phase / gamma, phase * l, 0.0)
         } else {
             (phase, fixed, fixed)
         };
-        let mut g = SlidingGrid::new(l, gamma, static_offset, pts.len());
+        let mut g = SlidingGrid::new(l, gamma, static_offset, pts.len(), d_max);
         for (k, &(x, y)) in pts.iter().enumerate() {
             g.insert(g.locate(x * l, y * l, now), k as u32);
         }
@@ -371,23 +421,26 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(2000))]
-        /// Every pair closer than 1 + 1e-6 (through the nearest image of `LeesEdwards`) is found
-        /// by the full stencil of either disk exactly once with that image, and by the half
-        /// stencils of the two exactly once, at any moment of the period.
+        /// Every pair closer than d_max (1 + 1e-6) (through the nearest image of `LeesEdwards`)
+        /// is found by the full stencil of either disk exactly once with that image, and by the
+        /// half stencils of the two exactly once, at any moment of the period.
         #[test]
         fn prop_stencil_finds_every_close_pair(
             l in 4.0f64..14.0, gamma in prop_oneof![Just(0.0), 0.1f64..3.0],
             phase in 0.0f64..0.999_999, fixed in 0.0f64..0.999_999,
+            d_max in prop_oneof![Just(1.0), 1.0f64..3.0],
             pairs in proptest::collection::vec(
                 (0.0f64..1.0, 0.0f64..1.0, 0.0f64..std::f64::consts::TAU, 0.2f64..1.0), 1..30),
         ) {
-            // Pairs of points 0.2 to 1 apart, anywhere (through the boundaries too).
+            prop_assume!(fits(l, d_max));
+            // Pairs of points 0.2 to 1 d_max apart, anywhere (through the boundaries too).
             let mut pts = Vec::new();
             for &(x, y, a, r) in &pairs {
+                let r = r * d_max;
                 pts.push((x, y));
                 pts.push(((x + r * a.cos() / l).rem_euclid(1.0), (y + r * a.sin() / l).rem_euclid(1.0)));
             }
-            let (g, now, offset) = scene(l, gamma, phase, fixed * l, &pts);
+            let (g, now, offset) = scene(l, gamma, phase, fixed * l, &pts, d_max);
             let mut le = LeesEdwards::new(l, gamma);
             le.offset = offset;
             let pos: Vec<(f64, f64)> = pts.iter().map(|&(x, y)| (x * l, y * l)).collect();
@@ -411,7 +464,7 @@ mod tests {
             for i in 0..pos.len() {
                 for j in 0..pos.len() {
                     let s = le.separation(pos[i].0, pos[i].1, pos[j].0, pos[j].1);
-                    if i == j || s.dx * s.dx + s.dy * s.dy > (1.0 + 1e-6f64).powi(2) {
+                    if i == j || s.dx * s.dx + s.dy * s.dy > (d_max * (1.0 + 1e-6)).powi(2) {
                         continue;
                     }
                     prop_assert_eq!(visits(i, j, false, &s), 1, "pair {} {} at {:?}", i, j, s);
@@ -439,7 +492,7 @@ mod tests {
 
     #[test]
     fn exit_through_the_nearest_face_in_the_moving_row() {
-        let g = SlidingGrid::new(10.0, 1.0, 0.0, 100);
+        let g = SlidingGrid::new(10.0, 1.0, 0.0, 100, 1.0);
         let w = 10.0 / 9.0;
         // Row 0 moves at U_0 = w/2 - 5; a disk moving with it only leaves through the top.
         let u0 = 0.5 * w - 5.0;
