@@ -296,8 +296,11 @@ class Result:
         """Flat, JSON-friendly: one row of a sweep's DataFrame."""
         d: dict[str, Any] = dict(
             nu=self.nu, nu_requested=self.scene.nu, e=self.e, L=self.L, seed=self.scene.seed,
-            n_disks=self.n_disks, tolerance=self.scene.tolerance, gamma=self.scene.gamma,
-            overlap_rule=self.scene.overlap_rule, strategy=self.strategy, steady=self.steady,
+            n_disks=self.n_disks, gamma=self.scene.gamma, strategy=self.strategy,
+            # The overlap method's knobs mean nothing for the other strategies.
+            tolerance=self.scene.tolerance if self.strategy == "overlap" else None,
+            overlap_rule=self.scene.overlap_rule if self.strategy == "overlap" else None,
+            steady=self.steady,
             steady_reason=self.steady_reason,
         )
         d.update(self.stress.to_dict())

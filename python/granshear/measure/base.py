@@ -105,11 +105,11 @@ class ZeroOffsetMeasurement(Measurement):
     def new_accumulator(self) -> dict[str, Any]:
         raise NotImplementedError
 
-    def sample(self, acc: dict[str, Any], pos: np.ndarray, vel: np.ndarray, time: float,
+    def sample(self, st: dict[str, Any], pos: np.ndarray, vel: np.ndarray, time: float,
                L: float, gamma: float) -> None:
         raise NotImplementedError
 
-    def summarize(self, acc: dict[str, Any], *, L: float) -> Any:
+    def summarize(self, st: dict[str, Any], *, L: float, **_: Any) -> Any:
         raise NotImplementedError
 
     def new_state(self) -> dict[str, Any]:

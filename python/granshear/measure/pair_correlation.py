@@ -57,7 +57,7 @@ class PairCorrelationMeasure(ZeroOffsetMeasurement):
         st["n"] += 1
         st["n_disks"] = len(pos)
 
-    def summarize(self, st: dict, *, L: float, **_: Any) -> PairCorrelation | None:
+    def summarize(self, st: dict[str, Any], *, L: float, **_: Any) -> PairCorrelation | None:
         if st["n"] == 0:
             return None
         rb, tb = self._bins()

@@ -38,6 +38,6 @@ class SnapshotsMeasure(ZeroOffsetMeasurement):
             st["positions"].append(pos)
             st["velocities"].append(vel)
 
-    def summarize(self, st: dict, **_: Any) -> Snapshots:
+    def summarize(self, st: dict, *, L: float = 0.0, **_: Any) -> Snapshots:
         return Snapshots(times=frozen(st["times"]), positions=frozen(st["positions"]),
                          velocities=frozen(st["velocities"]))

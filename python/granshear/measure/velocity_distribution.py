@@ -54,7 +54,7 @@ class VelocityDistributionMeasure(ZeroOffsetMeasurement):
             st["m4"][k] += float(np.mean(c[:, k] ** 4))
         st["n"] += 1
 
-    def summarize(self, st: dict, **_: Any) -> VelocityDistribution | None:
+    def summarize(self, st: dict, *, L: float = 0.0, **_: Any) -> VelocityDistribution | None:
         if st["n"] == 0:
             return None
         edges = np.linspace(-self.x_max, self.x_max, self.bins + 1)

@@ -67,16 +67,31 @@ def spin(scene: Scene, batches: Sequence[_core.Batch], n: int) -> dict[str, Any]
             "stress_antisymmetric": float(0.5 * (col[1, 0] - col[0, 1]))}
 
 
-def assemble(scene: Scene, sim: _core.Simulation, st: RunState,
-             measures: Sequence[Measurement], view: RunView, *, wall: float) -> Result:
-    """The Result of the finished run (warns ``NoSteadyStateWarning`` when not steady)."""
-    n = sim.n_disks
-    scale = stress_scale(scene.L, scene.gamma)
-    diag = diagnostics(sim.diagnostics(), st.dt_history)
-    overlaps = diag.overlaps
-    periods = [period_record(i + 1, b, scale=scale, n_disks=n, gamma=scene.gamma, wall=w,
-                             overlaps=overlaps)
-               for i, (b, w) in enumerate(zip(st.periods, st.period_walls, strict=True))]
+def overlap_counts(tot: _core.Batch, n: int, *, overlaps: bool) -> dict[str, float | None]:
+    """The step and overlap statistics of the measured period; None where the strategy has
+    no steps and no overlaps (event-driven)."""
+    if not overlaps:
+        return dict.fromkeys(("steps_per_collision", "mean_overlap", "mean_overlap_first",
+                              "max_overlap", "repeat_fraction"))
+    n_coll = tot.collisions
+    return dict(steps_per_collision=tot.steps * n / (2.0 * n_coll),
+                mean_overlap=tot.overlap_all / n_coll,
+                mean_overlap_first=tot.overlap_first / max(tot.first_contacts, 1),
+                max_overlap=float(tot.overlap_max),
+                repeat_fraction=1.0 - tot.first_contacts / n_coll)
+
+
+def strategy_fields(diag: Diagnostics) -> dict[str, Any]:
+    """``diagnostics``, and the overlap method's ``dt_history`` and ``controller`` (empty for
+    the others)."""
+    if isinstance(diag, OverlapDiagnostics):
+        return dict(diagnostics=diag, dt_history=diag.dt_history, controller=diag.controller)
+    return dict(diagnostics=diag, dt_history=_frozen(np.zeros((0, 2))), controller={})
+
+
+def steadiness(scene: Scene, st: RunState, measures: Sequence[Measurement],
+               view: RunView) -> tuple[bool, str]:
+    """Whether the run is steady and why; warns ``NoSteadyStateWarning`` when it is not."""
     drift = next((d for m in measures
                   if (d := m.drift(st.states[m.name], view)) is not None), None)
     steady, reason = verdict(st.steady_at, max_periods=st.max_periods,
@@ -84,7 +99,20 @@ def assemble(scene: Scene, sim: _core.Simulation, st: RunState,
                              drift_reason=drift.reason if drift is not None else None,
                              drifting=drift is not None and drift.drifting)
     if not steady:
-        warnings.warn(f"{scene}: {reason}", NoSteadyStateWarning, stacklevel=4)
+        warnings.warn(f"{scene}: {reason}", NoSteadyStateWarning, stacklevel=5)
+    return steady, reason
+
+
+def assemble(scene: Scene, sim: _core.Simulation, st: RunState,
+             measures: Sequence[Measurement], view: RunView, *, wall: float) -> Result:
+    """The Result of the finished run (warns ``NoSteadyStateWarning`` when not steady)."""
+    n = sim.n_disks
+    scale = stress_scale(scene.L, scene.gamma)
+    diag = diagnostics(sim.diagnostics(), st.dt_history)
+    periods = [period_record(i + 1, b, scale=scale, n_disks=n, gamma=scene.gamma, wall=w,
+                             overlaps=diag.overlaps)
+               for i, (b, w) in enumerate(zip(st.periods, st.period_walls, strict=True))]
+    steady, reason = steadiness(scene, st, measures, view)
     measurements: dict[str, Any] = {}
     for m in measures:
         measurements.update(m.result(st.states[m.name], view))
@@ -93,7 +121,6 @@ def assemble(scene: Scene, sim: _core.Simulation, st: RunState,
     temps = np.array([(b.kinetic[0] + b.kinetic[2]) / (2 * n * b.duration) for b in batches])
     kxx, kxy, kyy = tot.kinetic
     tr = kxx + kyy
-    n_coll = tot.collisions
     return Result(
         scene=scene,
         spectrum=measurements.pop("spectrum", None),
@@ -106,22 +133,15 @@ def assemble(scene: Scene, sim: _core.Simulation, st: RunState,
         anisotropy={"uu": float(kxx / tr), "vv": float(kyy / tr), "uv": float(-kxy / tr)},
         steps=int(sum(p.steps for p in periods)),
         collisions=int(sim.collisions),
-        collisions_per_disk=2.0 * n_coll / n,
-        steps_per_collision=tot.steps * n / (2.0 * n_coll) if overlaps else None,
-        mean_overlap=tot.overlap_all / n_coll if overlaps else None,
-        mean_overlap_first=tot.overlap_first / max(tot.first_contacts, 1) if overlaps else None,
-        max_overlap=float(tot.overlap_max) if overlaps else None,
-        repeat_fraction=1.0 - tot.first_contacts / n_coll if overlaps else None,
+        collisions_per_disk=2.0 * tot.collisions / n,
+        **overlap_counts(tot, n, overlaps=diag.overlaps),
         steady=steady,
         steady_reason=reason,
         measured_period=len(periods),
         wall_time=wall,
         threads=sim.threads,
         strategy=sim.strategy,
-        diagnostics=diag,
-        dt_history=(diag.dt_history if isinstance(diag, OverlapDiagnostics)
-                    else _frozen(np.zeros((0, 2)))),
-        controller=diag.controller if isinstance(diag, OverlapDiagnostics) else {},
+        **strategy_fields(diag),
         positions=_frozen(sim.positions()),
         diameters=_frozen(sim.diameters()) if scene.diameters is not None else None,
         velocities=_frozen(sim.velocities()),
