@@ -68,7 +68,10 @@ fn rough_and_soft_disks_take_sizes() {
     let mut rough = Simulation::new_rough(p.clone(), 0.5, 0.4).unwrap();
     rough.run_steps(3000).unwrap();
     let p_rough = rough.peculiar_momentum();
-    assert!(p_rough[0].abs() < 1e-10 && p_rough[1].abs() < 1e-10, "{p_rough:?}");
+    assert!(
+        p_rough[0].abs() < 1e-10 && p_rough[1].abs() < 1e-10,
+        "{p_rough:?}"
+    );
     assert!(rough.total_collisions() > 500);
     assert!(Simulation::new_soft(p, 0.01, 50.0).is_ok());
 }
