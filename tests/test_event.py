@@ -13,9 +13,6 @@ from hypothesis import strategies as st
 import granshear as gs
 from granshear import _core
 
-#: The event-driven engine panics in the core until the event branch is merged.
-pytestmark = pytest.mark.xfail(reason="event branch not merged", strict=False)
-
 
 def make(positions, velocities, *, L=10.0, tc=None, **kw):
     return from_state(positions, velocities, L=L, tc=tc, strategy="event", **kw)
@@ -228,19 +225,25 @@ def test_checkpoint_continues_bit_for_bit():
 
 
 def test_bad_input_raises_named_errors():
-    kw = dict(area_fraction=0.3, e=0.5, L=12.0)
+    kw = dict(nu=0.3, e=0.5, L=12.0, strategy="event")
     with pytest.raises(gs.ParameterError, match="tc"):
-        _core.EventSimulation(tc=-1.0, **kw)
+        core_sim(tc=-1.0, **kw)
+    with pytest.raises(gs.ParameterError, match="^tc = "):
+        gs.Scene(tc=-1.0, **kw)
     with pytest.raises(gs.ParameterError, match="nu"):
-        core_sim(strategy="event", nu=0.95, e=0.5, L=12.0)
+        core_sim(**dict(kw, nu=0.95))
     with pytest.raises(ValueError, match="threads"):
-        _core.EventSimulation(threads=0, **kw)
+        core_sim(threads=0, **kw)
     with pytest.raises(ValueError, match="together"):
-        _core.EventSimulation(positions=np.zeros((2, 2)), **kw)
+        core_sim(positions=np.zeros((2, 2)), **kw)
     with pytest.raises(gs.ParameterError, match="offset"):
         make([[1.0, 1.0], [3.0, 3.0]], [[0.0, 0.0], [0.0, 0.0]], offset=10.0)
     with pytest.raises(gs.SimulationError):
         make([[1.0, 1.0], [3.0, np.nan]], [[0.0, 0.0], [0.0, 0.0]])
-    # Nothing moves and nothing slides: no event can happen, and the call returns.
+    # Nothing moves and nothing slides: no event can happen. Waiting for collisions is an
+    # error that says so; stepping just returns.
     still = make([[1.0, 1.0], [3.0, 3.0]], [[0.0, 0.0], [0.0, 0.0]], gamma=0.0)
-    assert not still.run_collisions(1)
+    with pytest.raises(gs.SimulationError, match="nothing moves"):
+        still.run_collisions(1)
+    still.run_steps(10)
+    assert still.collisions == 0

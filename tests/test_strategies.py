@@ -24,7 +24,6 @@ def dense_reference():
     return scene, mean_total(scene, range(1, 5))
 
 
-@pytest.mark.xfail(reason="event branch not merged", strict=False)
 def test_event_strategy_runs_the_protocol(dense_reference):
     scene, (ref, err) = dense_reference
     r = gs.simulate(dataclasses.replace(scene, seed=1), **RUN)
@@ -32,7 +31,6 @@ def test_event_strategy_runs_the_protocol(dense_reference):
     assert ref[0, 0] > 0 and ref[1, 0] < 0 and np.all(err > 0)
 
 
-@pytest.mark.xfail(reason="event branch not merged", strict=False)
 def test_overlap_method_converges_to_the_event_driven_stresses(dense_reference):
     scene, (ref, err) = dense_reference
     dev = {}
@@ -45,7 +43,6 @@ def test_overlap_method_converges_to_the_event_driven_stresses(dense_reference):
     assert dev[0.001][0] < max(3 * dev[0.001][1], 0.02), dev
 
 
-@pytest.mark.xfail(reason="event branch not merged", strict=False)
 def test_soft_disks_converge_to_the_event_driven_stresses(dense_reference):
     scene, (ref, err) = dense_reference
     t_free = gs.scene.mean_free_time(scene.real_nu, scene.e)
@@ -58,7 +55,6 @@ def test_soft_disks_converge_to_the_event_driven_stresses(dense_reference):
     assert dev[0.01][0] < max(3 * dev[0.01][1], 0.03), dev
 
 
-@pytest.mark.xfail(reason="event branch not merged", strict=False)
 def test_dilute_scene_all_three_agree():
     scene = gs.Scene(nu=0.1, e=0.5, L=20.82)
     seeds, run = range(1, 7), dict(collisions_per_disk=500, max_periods=6)
@@ -70,7 +66,6 @@ def test_dilute_scene_all_three_agree():
                                                      0.03 * abs(ref[i, j])), (kw, i, j)
 
 
-@pytest.mark.xfail(reason="event branch not merged", strict=False)
 def test_accuracy_cost_table_and_plot(tmp_path):
     pytest.importorskip("matplotlib")
     cost = accuracy_cost(nu=0.3, e=0.5, L=20.82, tolerances=(0.02, 0.005),
@@ -85,7 +80,6 @@ def test_accuracy_cost_table_and_plot(tmp_path):
     assert "overlap" in str(cost)
 
 
-@pytest.mark.xfail(reason="event branch not merged", strict=False)
 def test_event_strategy_has_checkpoints_and_every_measurement(tmp_path):
     """The event-driven strategy goes through the same path as the others: measurements,
     checkpoints (bit for bit), rough disks and sizes; only its diagnostics differ."""

@@ -84,8 +84,9 @@ class Scene:
         ``granshear.Rough(e, mu, beta0)``.
     diameters : Bidisperse or UniformSizes, optional
         Disks of two sizes, ``granshear.Bidisperse(ratio=1.4, fraction=0.5)``, or an even
-        spread, ``granshear.UniformSizes(max=1.5)``; default: all of diameter d. Soft disks
-        have no rough law (the core says why).
+        spread, ``granshear.UniformSizes(max=1.5)``; default: all of diameter d. Every
+        strategy, contact law and measurement takes sizes (soft disks have no rough law: the
+        core says why).
     """
 
     nu: float
