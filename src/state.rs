@@ -1,5 +1,7 @@
 //! Disk state as a structure of arrays (f64). Velocities are lab-frame.
 
+use crate::geometry::boundary::LeesEdwards;
+
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct DiskState {
     pub x: Vec<f64>,
@@ -39,6 +41,25 @@ impl DiskState {
 
     pub fn is_empty(&self) -> bool {
         self.x.is_empty()
+    }
+
+    /// Total peculiar momentum sum_i m_i C_i against the stream velocity of `cell`.
+    pub fn peculiar_momentum(&self, cell: &LeesEdwards) -> [f64; 2] {
+        let px = (0..self.len())
+            .map(|k| self.mass(k) * (self.u[k] - cell.stream_velocity(self.y[k])))
+            .sum();
+        [px, (0..self.len()).map(|k| self.mass(k) * self.v[k]).sum()]
+    }
+
+    /// Kinetic energy of the peculiar motion, sum_i m_i |C_i|^2 / 2, against `cell`.
+    pub fn peculiar_energy(&self, cell: &LeesEdwards) -> f64 {
+        (0..self.len())
+            .map(|k| {
+                let cx = self.u[k] - cell.stream_velocity(self.y[k]);
+                self.mass(k) * (cx * cx + self.v[k] * self.v[k])
+            })
+            .sum::<f64>()
+            * 0.5
     }
 }
 

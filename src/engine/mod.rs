@@ -40,6 +40,36 @@ pub enum Stopped {
     Idle,
 }
 
+/// One step (one event) of a strategy: what the stop loop all strategies share needs.
+pub trait Stepper {
+    /// Take one step; false when nothing will ever happen again.
+    fn step_once(&mut self) -> Result<bool>;
+    /// The sums of the open batch (its collisions and zero-offset instants end a stop).
+    fn open_batch(&self) -> &BatchStats;
+}
+
+/// Step until the first of the stops: the loop of every strategy.
+pub fn advance<S: Stepper + ?Sized>(s: &mut S, stop: Stop) -> Result<Stopped> {
+    let reached = |s: &S| s.open_batch().collisions.count >= stop.collisions;
+    for _ in 0..stop.max_steps {
+        if reached(s) {
+            return Ok(Stopped::Collisions);
+        }
+        let zeros = s.open_batch().zero_offset_instants;
+        if !s.step_once()? {
+            return Ok(Stopped::Idle);
+        }
+        if stop.at_zero_offset && s.open_batch().zero_offset_instants != zeros {
+            return Ok(Stopped::ZeroOffset);
+        }
+    }
+    Ok(if reached(s) {
+        Stopped::Collisions
+    } else {
+        Stopped::Steps
+    })
+}
+
 /// What only one strategy has to say about its run.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Diagnostics {
@@ -79,8 +109,9 @@ pub trait Engine: Send + Sync {
     fn collisions(&self) -> u64;
     /// The sliding offset D now.
     fn offset(&self) -> f64;
-    /// The shear rate gamma and the cell side L (the stream velocity is gamma (y - L/2)).
-    fn frame(&self) -> (f64, f64);
+    /// Total peculiar momentum sum_i m_i C_i, and the kinetic energy of the peculiar motion.
+    fn peculiar_momentum(&self) -> [f64; 2];
+    fn peculiar_energy(&self) -> f64;
     /// Measure what `spec` asks for from now on (and nothing else).
     fn observe(&mut self, spec: &ObserveSpec) -> Result<()>;
     /// The observers' sums since the last call (and fresh ones), where measured; flights in
@@ -216,25 +247,21 @@ impl OverlapLaw for Rough {
     const STRATEGY: &'static str = "overlap";
 }
 
+impl<L: ContactLaw> Stepper for Simulation<L> {
+    fn step_once(&mut self) -> Result<bool> {
+        self.step().map(|()| true)
+    }
+    fn open_batch(&self) -> &BatchStats {
+        self.batch()
+    }
+}
+
 impl<L: OverlapLaw> Engine for Simulation<L> {
     fn strategy(&self) -> &'static str {
         L::STRATEGY
     }
     fn advance(&mut self, stop: Stop) -> Result<Stopped> {
-        for _ in 0..stop.max_steps {
-            if self.batch().collisions.count >= stop.collisions {
-                return Ok(Stopped::Collisions);
-            }
-            self.step()?;
-            if stop.at_zero_offset && self.cell.offset == 0.0 && self.params().shear_rate > 0.0 {
-                return Ok(Stopped::ZeroOffset);
-            }
-        }
-        Ok(if self.batch().collisions.count >= stop.collisions {
-            Stopped::Collisions
-        } else {
-            Stopped::Steps
-        })
+        advance(self, stop)
     }
     fn take_batch(&mut self) -> BatchStats {
         Simulation::take_batch(self)
@@ -257,8 +284,11 @@ impl<L: OverlapLaw> Engine for Simulation<L> {
     fn offset(&self) -> f64 {
         self.cell.offset
     }
-    fn frame(&self) -> (f64, f64) {
-        (self.cell.shear_rate, self.cell.box_length)
+    fn peculiar_momentum(&self) -> [f64; 2] {
+        Simulation::peculiar_momentum(self)
+    }
+    fn peculiar_energy(&self) -> f64 {
+        Simulation::peculiar_energy(self)
     }
     fn observe(&mut self, spec: &ObserveSpec) -> Result<()> {
         Simulation::observe(self, spec)
@@ -297,26 +327,10 @@ impl Engine for EventSimulation {
         "event"
     }
     fn advance(&mut self, stop: Stop) -> Result<Stopped> {
-        for _ in 0..stop.max_steps {
-            if self.batch_collisions() >= stop.collisions {
-                return Ok(Stopped::Collisions);
-            }
-            let zeros = self.zero_offset_instants();
-            if !self.step()? {
-                return Ok(Stopped::Idle);
-            }
-            if stop.at_zero_offset && self.zero_offset_instants() != zeros {
-                return Ok(Stopped::ZeroOffset);
-            }
-        }
-        Ok(if self.batch_collisions() >= stop.collisions {
-            Stopped::Collisions
-        } else {
-            Stopped::Steps
-        })
+        advance(self, stop)
     }
     fn take_batch(&mut self) -> BatchStats {
-        EventSimulation::take_batch(self).stats
+        EventSimulation::take_batch(self)
     }
     fn state(&self) -> DiskState {
         self.wrapped_state()
@@ -336,8 +350,11 @@ impl Engine for EventSimulation {
     fn offset(&self) -> f64 {
         EventSimulation::offset(self)
     }
-    fn frame(&self) -> (f64, f64) {
-        (self.params().shear_rate, self.params().box_length)
+    fn peculiar_momentum(&self) -> [f64; 2] {
+        EventSimulation::peculiar_momentum(self)
+    }
+    fn peculiar_energy(&self) -> f64 {
+        EventSimulation::peculiar_energy(self)
     }
     fn observe(&mut self, spec: &ObserveSpec) -> Result<()> {
         EventSimulation::observe(self, spec)

@@ -101,56 +101,20 @@ impl PySimulation {
         max_steps: u64,
         stop_at_zero_offset: bool,
     ) -> PyResult<bool> {
-        let chunk = self.chunk();
-        let mut left = max_steps;
-        loop {
-            let stop = Stop {
-                collisions,
-                max_steps: left.min(chunk),
-                at_zero_offset: stop_at_zero_offset,
-            };
-            let (engine, pool) = (&mut self.engine, &self.pool);
-            let stopped = py
-                .detach(|| pool.install(|| engine.advance(stop)))
-                .map_err(to_pyerr)?;
-            left -= stop.max_steps;
-            match stopped {
-                Stopped::Collisions => return Ok(true),
-                Stopped::ZeroOffset => return Ok(false),
-                Stopped::Idle => {
-                    return Err(to_pyerr(crate::Error::Stalled(
-                        "no collision will ever happen: nothing moves and nothing slides \
-                         (give a shear rate or moving disks)"
-                            .into(),
-                    )))
-                }
-                Stopped::Steps if left == 0 => return Ok(false),
-                Stopped::Steps => py.check_signals()?,
-            }
+        match self.advance(py, collisions, max_steps, stop_at_zero_offset)? {
+            Stopped::Collisions => Ok(true),
+            Stopped::Idle => Err(to_pyerr(crate::Error::Stalled(
+                "no collision will ever happen: nothing moves and nothing slides (give a shear \
+                 rate or moving disks)"
+                    .into(),
+            ))),
+            Stopped::Steps | Stopped::ZeroOffset => Ok(false),
         }
     }
 
     /// Take `steps` steps (events), fewer if nothing will ever happen again.
     fn run_steps(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
-        let chunk = self.chunk();
-        let mut left = steps;
-        while left > 0 {
-            let stop = Stop {
-                collisions: u64::MAX,
-                max_steps: left.min(chunk),
-                at_zero_offset: false,
-            };
-            let (engine, pool) = (&mut self.engine, &self.pool);
-            let stopped = py
-                .detach(|| pool.install(|| engine.advance(stop)))
-                .map_err(to_pyerr)?;
-            left -= stop.max_steps;
-            if stopped == Stopped::Idle {
-                return Ok(());
-            }
-            py.check_signals()?;
-        }
-        Ok(())
+        self.advance(py, u64::MAX, steps, false).map(|_| ())
     }
 
     /// The sums of the batch since the last call (and a fresh batch).
@@ -227,25 +191,13 @@ impl PySimulation {
 
     /// Total peculiar momentum sum_i m_i C_i (conserved by flight, wraps and collisions).
     fn peculiar_momentum(&self) -> (f64, f64) {
-        let (s, gamma, l) = self.peculiar_frame();
-        let mut p = (0.0, 0.0);
-        for k in 0..s.len() {
-            p.0 += s.mass(k) * (s.u[k] - gamma * (s.y[k] - 0.5 * l));
-            p.1 += s.mass(k) * s.v[k];
-        }
-        p
+        let [px, py] = self.engine.peculiar_momentum();
+        (px, py)
     }
 
     /// Kinetic energy of the peculiar motion, sum_i m_i |C_i|^2 / 2.
     fn peculiar_energy(&self) -> f64 {
-        let (s, gamma, l) = self.peculiar_frame();
-        (0..s.len())
-            .map(|k| {
-                let cx = s.u[k] - gamma * (s.y[k] - 0.5 * l);
-                s.mass(k) * (cx * cx + s.v[k] * s.v[k])
-            })
-            .sum::<f64>()
-            * 0.5
+        self.engine.peculiar_energy()
     }
 
     /// "overlap", "soft" or "event".
@@ -281,18 +233,36 @@ impl PySimulation {
 }
 
 impl PySimulation {
-    fn chunk(&self) -> u64 {
-        if self.engine.strategy() == "event" {
+    /// Advance to the stop in chunks, detached from Python, checking for Ctrl-C between them.
+    fn advance(
+        &mut self,
+        py: Python<'_>,
+        collisions: u64,
+        max_steps: u64,
+        at_zero_offset: bool,
+    ) -> PyResult<Stopped> {
+        let chunk = if self.engine.strategy() == "event" {
             CHUNK_EVENTS
         } else {
             (CHUNK_DISK_STEPS / self.engine.n_disks() as u64).max(1)
+        };
+        let mut left = max_steps;
+        loop {
+            let stop = Stop {
+                collisions,
+                max_steps: left.min(chunk),
+                at_zero_offset,
+            };
+            let (engine, pool) = (&mut self.engine, &self.pool);
+            let stopped = py
+                .detach(|| pool.install(|| engine.advance(stop)))
+                .map_err(to_pyerr)?;
+            left -= stop.max_steps;
+            if stopped != Stopped::Steps || left == 0 {
+                return Ok(stopped);
+            }
+            py.check_signals()?;
         }
-    }
-
-    /// The state, with the shear rate and cell side of its stream velocity gamma (y - L/2).
-    fn peculiar_frame(&self) -> (crate::state::DiskState, f64, f64) {
-        let (gamma, l) = self.engine.frame();
-        (self.engine.state(), gamma, l)
     }
 }
 

@@ -33,7 +33,7 @@
 //! Inelastic collapse (infinitely many collisions in finite time, at low e and high nu) is
 //! handled by the TC model of Luding & McNamara (1998): a collision of a disk whose previous
 //! collision was less than `tc` ago is elastic (for rough disks: e = 1 and no tangential
-//! impulse, so spins are kept). `EventBatch::tc_fired` and `tc_fired()` count how often.
+//! impulse, so spins are kept). `tc_fired()` counts how often.
 
 mod flight;
 mod grid;
@@ -42,15 +42,18 @@ mod queue;
 use self::flight::{add_to_strips, contact_time, kinetic_integral, spin_integral};
 use self::grid::{nearest_integer, Cell, Face, SlidingGrid, NO_DISK};
 use self::queue::{Event, EventQueue, Kind};
-use crate::error::{check_range, Error, Result};
+use crate::engine::{advance, Stepper, Stop};
+use crate::error::{Error, Result};
 use crate::geometry::boundary::{wrap_coordinate, LeesEdwards};
 use crate::init::initial_state;
 use crate::observe::histogram::LogHistogram;
 use crate::observe::profile::StripSums;
-use crate::observe::spectrum::{ConcentrationSpectrum, SpectrumConfig, SpectrumSums};
+use crate::observe::spectrum::SpectrumSums;
+use crate::observe::{ObserveSpec, ObserverSums, Observers};
 use crate::params::{Params, MAX_DISKS};
 use crate::physics::laws::{smooth_impulse, Rough};
 use crate::physics::sums::BatchStats;
+use crate::scene::{Law, Scene, Strategy};
 use crate::state::{mass, DiskState};
 
 /// The TC time when none is given, in units of 1/gamma (without shear: of d over the rms speed
@@ -92,23 +95,6 @@ struct Disk {
     cell: Cell,
 }
 
-/// What a batch of events adds up to: the sums of the overlap method (`steps` counts events;
-/// every collision is a first contact; the overlap fields are 0) and how often the TC rule made
-/// a collision elastic.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
-pub struct EventBatch {
-    pub stats: BatchStats,
-    pub tc_fired: u64,
-}
-
-/// The measured profile: the strip sums, and what the flights in progress at the last take
-/// had already given them (the next take subtracts it, as `take_batch` does).
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-struct Profile {
-    sums: StripSums,
-    taken: Vec<[f64; 6]>,
-}
-
 /// Everything a run needs to go on bit for bit: the lazy disk states, the queue (its heap
 /// array), the cell lists, the clock, the counters, the open batch and the observers.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
@@ -129,13 +115,12 @@ pub struct EventCheckpoint {
     steps: u64,
     collisions: u64,
     tc_fired: u64,
-    batch: EventBatch,
+    batch: BatchStats,
     batch_start: f64,
     taken_flights: [f64; 3],
     taken_spins: [f64; 4],
-    spectrum: Option<(SpectrumConfig, SpectrumSums)>,
-    impacts: Option<LogHistogram>,
-    profile: Option<Profile>,
+    observers: ObserverSums,
+    taken_strips: Vec<[f64; 6]>,
 }
 
 impl EventCheckpoint {
@@ -197,18 +182,16 @@ pub struct EventSimulation {
     collisions: u64,
     /// Collisions made elastic by the TC rule so far.
     tc_fired: u64,
-    batch: EventBatch,
+    batch: BatchStats,
     /// Run time at which the batch began, and the kinetic and spin integrals the flights then
     /// in progress had already given the batch before it.
     batch_start: f64,
     taken_flights: [f64; 3],
     taken_spins: [f64; 4],
-    /// Observer: the concentration spectrum, fed at every zero of the offset (only if asked).
-    spectrum: Option<ConcentrationSpectrum>,
-    /// Observer: the distribution of the impact speeds g . k of collisions (only if asked).
-    impacts: Option<LogHistogram>,
-    /// Observer: strip sums for the measured velocity profile (only if asked).
-    profile: Option<Profile>,
+    /// What is measured besides the batch sums (nothing unless asked), and what the flights in
+    /// progress at the last take had already given the profile's strips.
+    observers: Observers,
+    taken_strips: Vec<[f64; 6]>,
 }
 
 impl EventSimulation {
@@ -258,7 +241,21 @@ impl EventSimulation {
         mut state: DiskState,
         offset: f64,
     ) -> Result<Self> {
-        let params = params.validate()?;
+        let law = rough.map_or(Law::Smooth, |r| Law::Rough {
+            friction: r.friction,
+            tangential_restitution: r.tangential_restitution,
+        });
+        let scene = Scene {
+            params,
+            law,
+            strategy: Strategy::Event { tc },
+        }
+        .validate()?;
+        let params = scene.params;
+        let rough = rough.map(|r| Rough {
+            restitution: params.restitution,
+            ..r
+        });
         let n = state.len();
         let lens = [state.y.len(), state.u.len(), state.v.len()];
         let spins_fit = state.w.len() == if rough.is_some() { n } else { 0 };
@@ -281,10 +278,6 @@ impl EventSimulation {
                 expected: "finite spins".into(),
             });
         }
-        if let Some(law) = rough {
-            check_range("e", law.restitution, 0.0, 1.0, "0 <= e <= 1")?;
-            Rough::new(law.restitution, law.friction, law.tangential_restitution)?;
-        }
         let (l, gamma) = (params.box_length, params.shear_rate);
         // Cells at least as wide as the largest disk (and as equal disks of diameter 1).
         let d_max = state.d.iter().fold(1.0f64, |m, &d| m.max(d));
@@ -303,21 +296,10 @@ impl EventSimulation {
                 expected: format!("0 <= offset < L = {l}"),
             });
         }
-        if gamma > 0.0 && !(1.0 / gamma).is_finite() {
-            return Err(Error::InvalidParameter {
-                name: "gamma",
-                value: gamma,
-                expected: "gamma = 0 or gamma >= 1e-300 (the event-driven clock runs to 1/gamma)"
-                    .into(),
-            });
-        }
         let mut cell = LeesEdwards::new(l, gamma);
         cell.offset = offset;
         crate::geometry::boundary::wrap_state(&cell, &mut state)?;
-        let tc = match tc {
-            Some(tc) => check_range("tc", tc, 0.0, f64::MAX, "0 <= tc (0 turns the rule off)")?,
-            None => default_tc(gamma, &state),
-        };
+        let tc = tc.unwrap_or_else(|| default_tc(gamma, &state));
         // Under shear the clock starts where D = gamma L t puts the given offset.
         let (now, static_offset, period_end) = if gamma > 0.0 {
             (offset / (gamma * l), 0.0, 1.0 / gamma)
@@ -359,13 +341,12 @@ impl EventSimulation {
             steps: 0,
             collisions: 0,
             tc_fired: 0,
-            batch: EventBatch::default(),
+            batch: BatchStats::default(),
             batch_start: 0.0,
             taken_flights: [0.0; 3],
             taken_spins: [0.0; 4],
-            spectrum: None,
-            impacts: None,
-            profile: None,
+            observers: Observers::default(),
+            taken_strips: Vec::new(),
         };
         sim.cell.offset = sim.offset_at(now);
         sim.predict_all()?;
@@ -394,9 +375,8 @@ impl EventSimulation {
             batch_start: self.batch_start,
             taken_flights: self.taken_flights,
             taken_spins: self.taken_spins,
-            spectrum: self.spectrum.as_ref().map(|s| (*s.config(), s.sums())),
-            impacts: self.impacts.clone(),
-            profile: self.profile.clone(),
+            observers: self.observers.sums(),
+            taken_strips: self.taken_strips.clone(),
         }
     }
 
@@ -436,11 +416,14 @@ impl EventSimulation {
         if !queue.to_vec().iter().all(|e| e.names_disks_below(n)) {
             return bad("the events");
         }
-        if let Some(p) = &cp.profile {
-            let strips = p.sums.strips;
-            if strips == 0 || p.sums.sums.len() != strips || p.taken.len() != strips {
-                return bad("the profile strips");
-            }
+        let strips = cp.observers.profile.as_ref().map_or(0, |p| p.strips);
+        let sums_fit = cp
+            .observers
+            .profile
+            .as_ref()
+            .is_none_or(|p| p.sums.len() == strips);
+        if strips > 1_000_000 || !sums_fit || cp.taken_strips.len() != strips {
+            return bad("the profile strips");
         }
         sim.grid = cp.grid;
         sim.disks = cp.disks;
@@ -456,14 +439,8 @@ impl EventSimulation {
         sim.batch_start = cp.batch_start;
         sim.taken_flights = cp.taken_flights;
         sim.taken_spins = cp.taken_spins;
-        sim.impacts = cp.impacts;
-        sim.profile = cp.profile;
-        if let Some((config, sums)) = cp.spectrum {
-            sim.measure_spectrum(config)?;
-            if let Some(s) = sim.spectrum.as_mut() {
-                s.restore(sums)?;
-            }
-        }
+        sim.observers = Observers::restore(cp.observers, l)?;
+        sim.taken_strips = cp.taken_strips;
         Ok(sim)
     }
 
@@ -533,131 +510,70 @@ impl EventSimulation {
         s
     }
 
-    /// The same as `wrapped_state` (the name the Python binding uses).
-    pub fn synchronised(&self) -> DiskState {
-        self.wrapped_state()
-    }
-
     /// Total peculiar momentum sum_i m_i C_i (conserved by flight, wraps and collisions).
     pub fn peculiar_momentum(&self) -> [f64; 2] {
-        let s = self.wrapped_state();
-        let px = (0..s.len())
-            .map(|k| s.mass(k) * (s.u[k] - self.cell.stream_velocity(s.y[k])))
-            .sum();
-        [px, (0..s.len()).map(|k| s.mass(k) * s.v[k]).sum()]
+        self.wrapped_state().peculiar_momentum(&self.cell)
     }
 
     /// Kinetic energy of the peculiar motion, sum_i m_i |C_i|^2 / 2 (spins not included).
     pub fn peculiar_energy(&self) -> f64 {
-        let s = self.wrapped_state();
-        (0..s.len())
-            .map(|k| {
-                s.mass(k) * ((s.u[k] - self.cell.stream_velocity(s.y[k])).powi(2) + s.v[k].powi(2))
-            })
-            .sum::<f64>()
-            * 0.5
+        self.wrapped_state().peculiar_energy(&self.cell)
     }
 
     /// The sums gathered since the last call, and a fresh batch. Flights in progress count up
     /// to the present in the kinetic and spin sums (the rest goes to the next batch).
-    pub fn take_batch(&mut self) -> EventBatch {
+    pub fn take_batch(&mut self) -> BatchStats {
         let (open, open_spins) = self.open_flights();
         let mut b = std::mem::take(&mut self.batch);
-        for ((k, o), t) in b.stats.kinetic.iter_mut().zip(open).zip(self.taken_flights) {
+        for ((k, o), t) in b.kinetic.iter_mut().zip(open).zip(self.taken_flights) {
             *k += o - t;
         }
         self.taken_flights = open;
         if !self.spins.is_empty() {
-            for ((k, o), t) in b
-                .stats
-                .spin
-                .iter_mut()
-                .zip(open_spins)
-                .zip(self.taken_spins)
-            {
+            for ((k, o), t) in b.spin.iter_mut().zip(open_spins).zip(self.taken_spins) {
                 *k += o - t;
             }
             self.taken_spins = open_spins;
         }
         let t = self.time();
-        b.stats.duration = t - self.batch_start;
+        b.duration = t - self.batch_start;
         self.batch_start = t;
         b
     }
 
-    /// Record the impact speeds g . k of collisions from now on.
-    pub fn measure_impacts(&mut self) {
-        self.impacts = Some(LogHistogram::impact_speeds());
-    }
-
-    /// The impact-speed histogram since the last call (and a fresh one), if it is measured.
-    pub fn take_impacts(&mut self) -> Option<LogHistogram> {
-        self.impacts
-            .as_mut()
-            .map(|h| std::mem::replace(h, LogHistogram::impact_speeds()))
-    }
-
-    /// Sum the peculiar velocities over `strips` strips in y from now on (the measured
-    /// profile): per strip the exact time integrals of [m, m C_x, m C_y, m C_x C_x, m C_x C_y,
-    /// m C_y C_y].
-    pub fn measure_profile(&mut self, strips: usize) -> Result<()> {
-        check_range(
-            "profile_strips",
-            strips as f64,
-            1.0,
-            1e6,
-            "1 <= strips <= 1e6",
-        )?;
-        let taken = self.open_strips(strips);
-        self.profile = Some(Profile {
-            sums: StripSums::new(strips),
-            taken,
-        });
-        Ok(())
-    }
-
-    /// The strip sums since the last call (and fresh ones), if the profile is measured. Flights
-    /// in progress count up to the present (the rest goes to the next call).
-    pub fn take_profile(&mut self) -> Option<StripSums> {
-        let strips = self.profile.as_ref()?.sums.strips;
-        let open = self.open_strips(strips);
-        let p = self.profile.as_mut()?;
-        let mut out = std::mem::replace(&mut p.sums, StripSums::new(strips));
-        for ((s, o), t) in out.sums.iter_mut().zip(&open).zip(&p.taken) {
-            for f in 0..6 {
-                s[f] += o[f] - t[f];
-            }
-        }
-        p.taken = open;
-        Some(out)
-    }
-
     /// Measure what `spec` asks for from now on (and nothing else).
-    pub fn observe(&mut self, spec: &crate::observe::ObserveSpec) -> Result<()> {
-        self.spectrum = None;
-        self.impacts = None;
-        self.profile = None;
-        if let Some(config) = spec.spectrum {
-            self.measure_spectrum(config)?;
-        }
-        if spec.impacts {
-            self.measure_impacts();
-        }
-        if let Some(strips) = spec.profile_strips {
-            self.measure_profile(strips)?;
-        }
-        Ok(())
-    }
-
-    /// Measure the concentration spectrum from now on, at every zero of the offset.
-    pub fn measure_spectrum(&mut self, config: SpectrumConfig) -> Result<()> {
-        self.spectrum = Some(ConcentrationSpectrum::new(config, self.params.box_length)?);
+    pub fn observe(&mut self, spec: &ObserveSpec) -> Result<()> {
+        self.observers = Observers::new(spec, self.params.box_length)?;
+        self.taken_strips = spec
+            .profile_strips
+            .map_or_else(Vec::new, |strips| self.open_strips(strips));
         Ok(())
     }
 
     /// The spectrum's sums since the last call (and fresh ones), if it is measured.
     pub fn take_spectrum(&mut self) -> Option<SpectrumSums> {
-        self.spectrum.as_mut().map(ConcentrationSpectrum::take_sums)
+        self.observers.take_spectrum()
+    }
+
+    /// The impact-speed histogram since the last call (and a fresh one), if it is measured.
+    pub fn take_impacts(&mut self) -> Option<LogHistogram> {
+        self.observers.take_impacts()
+    }
+
+    /// The strip sums since the last call (and fresh ones), if the profile is measured: per
+    /// strip the exact time integrals of [m, m C_x, m C_y, m C_x C_x, m C_x C_y, m C_y C_y].
+    /// Flights in progress count up to the present (the rest goes to the next call).
+    pub fn take_profile(&mut self) -> Option<StripSums> {
+        let strips = self.observers.profile.as_ref()?.strips;
+        let open = self.open_strips(strips);
+        let mut out = self.observers.take_profile()?;
+        for ((s, o), t) in out.sums.iter_mut().zip(&open).zip(&self.taken_strips) {
+            for f in 0..6 {
+                s[f] += o[f] - t[f];
+            }
+        }
+        self.taken_strips = open;
+        Some(out)
     }
 
     /// Execute events until the batch holds `collisions` collisions or `max_steps` events were
@@ -674,26 +590,13 @@ impl EventSimulation {
         max_steps: u64,
         stop_at_zero_offset: bool,
     ) -> Result<bool> {
-        for _ in 0..max_steps {
-            let zeros = self.batch.stats.zero_offset_instants;
-            if self.batch.stats.collisions.count >= collisions || !self.step()? {
-                break;
-            }
-            if stop_at_zero_offset && self.batch.stats.zero_offset_instants != zeros {
-                break;
-            }
-        }
-        Ok(self.batch.stats.collisions.count >= collisions)
-    }
-
-    /// Collisions in the open batch.
-    pub fn batch_collisions(&self) -> u64 {
-        self.batch.stats.collisions.count
-    }
-
-    /// Zero-offset instants reached in the open batch.
-    pub fn zero_offset_instants(&self) -> u64 {
-        self.batch.stats.zero_offset_instants
+        let stop = Stop {
+            collisions,
+            max_steps,
+            at_zero_offset: stop_at_zero_offset,
+        };
+        advance(self, stop)?;
+        Ok(self.batch.collisions.count >= collisions)
     }
 
     /// Execute `steps` events (fewer if no event can ever happen).
@@ -728,7 +631,7 @@ impl EventSimulation {
             break;
         }
         self.steps += 1;
-        self.batch.stats.steps += 1;
+        self.batch.steps += 1;
         Ok(true)
     }
 
@@ -744,7 +647,7 @@ impl EventSimulation {
     /// Move the clock to the next event at `t` (the offset with it).
     fn set_clock(&mut self, t: f64) {
         let dt = t - self.now;
-        let b = &mut self.batch.stats;
+        let b = &mut self.batch;
         b.dt_min = b.dt_min.min(dt);
         b.dt_max = b.dt_max.max(dt);
         self.now = t;
@@ -818,17 +721,16 @@ impl EventSimulation {
             });
         }
 
-        let sums = &mut self.batch.stats.collisions;
+        let sums = &mut self.batch.collisions;
         for (m, add) in sums.impulse_moment.iter_mut().zip(moment) {
             *m += add;
         }
         sums.count += 1;
         sums.first += 1;
         sums.impact_speed += gk;
-        if let Some(h) = self.impacts.as_mut() {
+        if let Some(h) = self.observers.impacts.as_mut() {
             h.add(gk);
         }
-        self.batch.tc_fired += tc_rule as u64;
         self.tc_fired += tc_rule as u64;
         self.collisions += 1;
 
@@ -892,7 +794,7 @@ impl EventSimulation {
         for i in 0..self.disks.len() as u32 {
             self.advance(i)?;
         }
-        if let Some(spectrum) = self.spectrum.as_mut() {
+        if let Some(spectrum) = self.observers.spectrum.as_mut() {
             let x: Vec<f64> = self.disks.iter().map(|d| d.x).collect();
             let y: Vec<f64> = self.disks.iter().map(|d| d.y).collect();
             spectrum.add_snapshot(&x, &y, &self.diameters);
@@ -907,7 +809,7 @@ impl EventSimulation {
         self.time_base += p;
         self.now = 0.0;
         self.cell.offset = self.offset_at(0.0);
-        self.batch.stats.zero_offset_instants += 1;
+        self.batch.zero_offset_instants += 1;
         self.predict_all()
     }
 
@@ -920,17 +822,17 @@ impl EventSimulation {
             let m = mass(&self.diameters, i as usize);
             let c = d.u - self.cell.stream_velocity(d.y);
             let flight = kinetic_integral(c, d.v, gamma, h);
-            for (s, f) in self.batch.stats.kinetic.iter_mut().zip(flight) {
+            for (s, f) in self.batch.kinetic.iter_mut().zip(flight) {
                 *s += m * f;
             }
             if let Some(&w) = self.spins.get(i as usize) {
                 let spin = spin_integral(c, d.v, w, gamma, h);
-                for (s, f) in self.batch.stats.spin.iter_mut().zip(spin) {
+                for (s, f) in self.batch.spin.iter_mut().zip(spin) {
                     *s += f;
                 }
             }
-            if let Some(p) = self.profile.as_mut() {
-                add_to_strips(&mut p.sums.sums, l, d.y, d.v, c, gamma, h, m);
+            if let Some(p) = self.observers.profile.as_mut() {
+                add_to_strips(&mut p.sums, l, d.y, d.v, c, gamma, h, m);
             }
             d.x = wrap_coordinate(d.x + d.u * h, l);
             d.y += d.v * h;
@@ -1057,6 +959,15 @@ impl EventSimulation {
             });
         }
         Ok(())
+    }
+}
+
+impl Stepper for EventSimulation {
+    fn step_once(&mut self) -> Result<bool> {
+        self.step()
+    }
+    fn open_batch(&self) -> &BatchStats {
+        &self.batch
     }
 }
 

@@ -2,6 +2,7 @@
 //! and reproducibility.
 
 use super::*;
+use crate::observe::spectrum::SpectrumConfig;
 
 /// A scene of the given disks (lab-frame velocities) in a cell of side l.
 fn scene(
@@ -79,7 +80,7 @@ fn two_disks_meet_head_on_then_again_through_the_periodic_side() {
     assert!(close(next_collision(&mut sim), 9.0));
     let c = velocities(&sim);
     assert!(close(c[0][0], 0.25) && close(c[1][0], -0.25));
-    assert_eq!(sim.take_batch().stats.collisions.count, 2);
+    assert_eq!(sim.take_batch().collisions.count, 2);
 }
 
 #[test]
@@ -128,10 +129,7 @@ fn pair_meets_through_the_sliding_boundary() {
             "D0 = {d0}: t = {}",
             sim.time()
         );
-        assert_eq!(
-            sim.take_batch().stats.zero_offset_instants,
-            (d0 > 9.0) as u64
-        );
+        assert_eq!(sim.take_batch().zero_offset_instants, (d0 > 9.0) as u64);
         // k = (-0.8, 0.6) from A to the image, g = (-0.6, 0): g.k = 0.48.
         let p = 0.5 * (1.0 + e) * 0.48;
         let c = velocities(&sim);
@@ -206,7 +204,7 @@ fn energy_is_conserved_exactly_for_e1_without_shear() {
     sim.run_collisions(200_000, u64::MAX).unwrap();
     assert!(sim.total_collisions() >= 200_000);
     assert!((sim.peculiar_energy() / e0 - 1.0).abs() < 1e-12);
-    assert_eq!(sim.take_batch().tc_fired, 0);
+    assert_eq!(sim.tc_fired(), 0);
 }
 
 #[test]
@@ -252,7 +250,8 @@ fn tc_rule_lets_a_perfectly_inelastic_dense_flow_go_on() {
             let t0 = sim.time();
             assert!(sim.run_collisions(50 * n, 1000 * n).unwrap());
             spans.push(sim.time() - t0);
-            fired += sim.take_batch().tc_fired;
+            sim.take_batch();
+            fired = sim.tc_fired();
         }
         let m = min_distance(&sim);
         assert!(m > 1.0 - 1e-9, "min distance {m}");
@@ -295,7 +294,7 @@ fn kinetic_sums_are_the_time_integral_of_the_present_state() {
             cc(&s, part * h, &mut integral, w * h / 6.0);
         }
     }
-    let b = sim.take_batch().stats;
+    let b = sim.take_batch();
     assert!((b.duration - (sim.time() - t_start)).abs() < 1e-9 && b.duration > 1.0);
     let scale = integral[0] + integral[2];
     for k in 0..3 {
@@ -318,7 +317,7 @@ fn lattice_moving_with_the_flow_has_no_kinetic_stress() {
     }
     let mut sim = scene(l, 1.0, 0.5, 0.0, &disks);
     sim.run_steps(1000).unwrap();
-    let b = sim.take_batch().stats;
+    let b = sim.take_batch();
     assert!(b.collisions.count == 0 && b.duration > 0.5);
     assert!(b.kinetic.iter().all(|k| k.abs() < 1e-20));
 }
@@ -352,8 +351,8 @@ fn runs_are_reproducible_and_reading_changes_nothing() {
     assert_eq!(a.0, c.0);
     assert_eq!((a.1, a.2), (c.1, c.2));
     // The batches add up to the same sums (up to the rounding of the splits).
-    let split: f64 = c.4.iter().map(|b| b.stats.kinetic[0]).sum::<f64>() + c.3.stats.kinetic[0];
-    assert!((split / a.3.stats.kinetic[0] - 1.0).abs() < 1e-12);
+    let split: f64 = c.4.iter().map(|b| b.kinetic[0]).sum::<f64>() + c.3.kinetic[0];
+    assert!((split / a.3.kinetic[0] - 1.0).abs() < 1e-12);
 }
 
 #[test]
@@ -370,7 +369,11 @@ fn spectrum_snapshots_are_the_overlap_methods_at_the_zeros_of_the_offset() {
     }
     let mut sim = scene(l, 1.0, 0.5, 0.0, &disks);
     let config = SpectrumConfig::new(16);
-    sim.measure_spectrum(config).unwrap();
+    sim.observe(&ObserveSpec {
+        spectrum: Some(config),
+        ..Default::default()
+    })
+    .unwrap();
     let mut overlap = crate::engine::overlap::Simulation::with_state(
         sim.params().clone(),
         crate::physics::laws::Smooth { restitution: 0.5 },
@@ -438,7 +441,7 @@ fn fingerprint(sim: &mut EventSimulation) -> u64 {
     use std::hash::{Hash, Hasher};
     let mut h = std::collections::hash_map::DefaultHasher::new();
     let b = sim.take_batch();
-    let s = &b.stats;
+    let s = &b;
     let mut bits = vec![s.duration, s.dt_min, s.dt_max, sim.time()];
     bits.extend(s.kinetic);
     bits.extend(s.collisions.impulse_moment);
@@ -452,7 +455,7 @@ fn fingerprint(sim: &mut EventSimulation) -> u64 {
         s.steps,
         s.collisions.count,
         s.zero_offset_instants,
-        b.tc_fired,
+        sim.tc_fired(),
     )
         .hash(&mut h);
     h.finish()
@@ -529,7 +532,7 @@ fn unequal_disks_meet_at_the_sum_of_their_radii_with_the_reduced_mass() {
     let c = velocities(&sim);
     assert!(close(c[0][0], -2.0) && close(c[1][0], -0.75), "{c:?}");
     assert!(close(sim.peculiar_momentum()[0], m0[0]));
-    let b = sim.take_batch().stats.collisions;
+    let b = sim.take_batch().collisions;
     // r_ij (x) P_i = sigma p k k: 1.5 * 3 along xx.
     assert!(close(b.impulse_moment[0], 4.5) && b.impulse_moment[3] == 0.0);
     assert!(close(b.impact_speed, 2.5));
@@ -620,7 +623,7 @@ fn rough_disks_meet_head_on_with_the_slip_reversed() {
     );
     assert!(close(total_energy(&sim), e0));
     // r_ij (x) P_i with r_ij = -k = (-1, 0), P_i = (-2, -1/6): [2, 1/6, 0, 0].
-    let m = sim.take_batch().stats.collisions.impulse_moment;
+    let m = sim.take_batch().collisions.impulse_moment;
     assert!(
         close(m[0], 2.0) && close(m[1], 1.0 / 6.0) && m[2] == 0.0 && m[3] == 0.0,
         "{m:?}"
@@ -698,10 +701,10 @@ fn kinetic_and_spin_sums_are_the_time_integrals_of_the_present_state() {
         }
         if step == 9_999 {
             // A take in the middle only splits the sums.
-            halfway = Some(sim.take_batch().stats);
+            halfway = Some(sim.take_batch());
         }
     }
-    let (a, b) = (halfway.unwrap(), sim.take_batch().stats);
+    let (a, b) = (halfway.unwrap(), sim.take_batch());
     let scale = kin[0] + kin[2];
     for k in 0..3 {
         let got = a.kinetic[k] + b.kinetic[k];
@@ -717,7 +720,7 @@ fn kinetic_and_spin_sums_are_the_time_integrals_of_the_present_state() {
     let mut sim = sheared(0.3, 0.5, 12.0, 1);
     sim.run_steps(5000).unwrap();
     assert!(sim.wrapped_state().w.is_empty());
-    assert_eq!(sim.take_batch().stats.spin, [0.0; 4]);
+    assert_eq!(sim.take_batch().spin, [0.0; 4]);
 }
 
 #[test]
@@ -727,8 +730,12 @@ fn profile_strips_add_up_to_the_kinetic_sums_and_impacts_to_the_collisions() {
     let mut sim = EventSimulation::new(p, None).unwrap();
     sim.run_steps(3000).unwrap();
     sim.take_batch();
-    sim.measure_profile(7).unwrap();
-    sim.measure_impacts();
+    sim.observe(&ObserveSpec {
+        impacts: true,
+        profile_strips: Some(7),
+        ..Default::default()
+    })
+    .unwrap();
     let mass: f64 = {
         let s = sim.wrapped_state();
         (0..s.len()).map(|k| s.mass(k)).sum()
@@ -742,7 +749,7 @@ fn profile_strips_add_up_to_the_kinetic_sums_and_impacts_to_the_collisions() {
             }
         }
     }
-    let b = sim.take_batch().stats;
+    let b = sim.take_batch();
     let total = |f: usize| strips.iter().map(|s| s[f]).sum::<f64>();
     assert!((total(0) - mass * b.duration).abs() < 1e-10 * mass * b.duration);
     let scale = b.kinetic[0] + b.kinetic[2];
@@ -781,7 +788,7 @@ fn a_run_can_stop_at_every_zero_of_the_offset_without_changing_it() {
     b.run_collisions(u64::MAX, 60_000).unwrap();
     assert!(stops >= 2);
     let batch = a.take_batch();
-    assert_eq!(batch.stats.zero_offset_instants, stops);
+    assert_eq!(batch.zero_offset_instants, stops);
     assert_eq!(batch, b.take_batch());
     assert_eq!(a.wrapped_state(), b.wrapped_state());
     // Without shear D never returns to zero: the run goes on to its step limit.
@@ -797,9 +804,12 @@ fn a_run_can_stop_at_every_zero_of_the_offset_without_changing_it() {
 /// that was never interrupted: the same batches, observers and state, bit for bit.
 fn check_checkpoint(make: &dyn Fn() -> EventSimulation, n: u64, m: u64) {
     let observe = |sim: &mut EventSimulation| {
-        sim.measure_profile(5).unwrap();
-        sim.measure_impacts();
-        sim.measure_spectrum(SpectrumConfig::new(16)).unwrap();
+        sim.observe(&ObserveSpec {
+            spectrum: Some(SpectrumConfig::new(16)),
+            impacts: true,
+            profile_strips: Some(5),
+        })
+        .unwrap();
     };
     let finish = |sim: &mut EventSimulation| {
         (
@@ -832,7 +842,7 @@ fn check_checkpoint(make: &dyn Fn() -> EventSimulation, n: u64, m: u64) {
     resumed.run_steps(m).unwrap();
     let (a, b) = (finish(&mut straight), finish(&mut resumed));
     assert_eq!(a, b);
-    assert!(a.0.stats.collisions.count > 0);
+    assert!(a.0.collisions.count > 0);
     // The interrupted run itself goes on as if never read.
     first.run_steps(m).unwrap();
     assert_eq!(finish(&mut first), a);
@@ -916,7 +926,11 @@ fn profile_strips_are_the_time_average_at_fixed_times() {
         }
     }
     let mut sim = scene(l, 1.0, 0.5, 0.0, &disks);
-    sim.measure_profile(strips).unwrap();
+    sim.observe(&ObserveSpec {
+        profile_strips: Some(strips),
+        ..Default::default()
+    })
+    .unwrap();
     while sim.time() < 30.0 {
         sim.step().unwrap();
     }
@@ -1006,7 +1020,7 @@ fn rough_and_sized_flows_agree_with_the_overlap_method() {
                 ev.step().unwrap();
             }
         }
-        let (a, b) = (stresses(&ev.take_batch().stats, n, l), stresses(&ov, n, l));
+        let (a, b) = (stresses(&ev.take_batch(), n, l), stresses(&ov, n, l));
         for k in 0..6 {
             assert!(
                 (a[k] - b[k]).abs() <= 0.1 * b[k].abs(),

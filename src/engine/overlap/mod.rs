@@ -7,6 +7,7 @@ pub mod resolve;
 
 use crate::engine::overlap::controller::DtController;
 use crate::engine::overlap::neighbours::NeighbourList;
+use crate::engine::{advance, Stop};
 use crate::error::{Error, Result};
 use crate::geometry::boundary::LeesEdwards;
 use crate::init::initial_state;
@@ -365,22 +366,12 @@ impl<L: ContactLaw> Simulation<L> {
 
     /// Total peculiar momentum sum_i m_i C_i (conserved by flight, wraps and collisions).
     pub fn peculiar_momentum(&self) -> [f64; 2] {
-        let s = &self.state;
-        let px = (0..s.len())
-            .map(|k| s.mass(k) * (s.u[k] - self.cell.stream_velocity(s.y[k])))
-            .sum();
-        [px, (0..s.len()).map(|k| s.mass(k) * s.v[k]).sum()]
+        self.state.peculiar_momentum(&self.cell)
     }
 
-    /// Kinetic energy of the peculiar motion, sum_i |C_i|^2 / 2.
+    /// Kinetic energy of the peculiar motion, sum_i m_i |C_i|^2 / 2.
     pub fn peculiar_energy(&self) -> f64 {
-        let s = &self.state;
-        (0..s.len())
-            .map(|k| {
-                s.mass(k) * ((s.u[k] - self.cell.stream_velocity(s.y[k])).powi(2) + s.v[k].powi(2))
-            })
-            .sum::<f64>()
-            * 0.5
+        self.state.peculiar_energy(&self.cell)
     }
 
     /// Step until the batch holds `collisions` collisions or `max_steps` steps were taken;
@@ -397,15 +388,12 @@ impl<L: ContactLaw> Simulation<L> {
         max_steps: u64,
         stop_at_zero_offset: bool,
     ) -> Result<bool> {
-        for _ in 0..max_steps {
-            if self.batch.collisions.count >= collisions {
-                return Ok(true);
-            }
-            self.step()?;
-            if stop_at_zero_offset && self.cell.offset == 0.0 && self.params.shear_rate > 0.0 {
-                break;
-            }
-        }
+        let stop = Stop {
+            collisions,
+            max_steps,
+            at_zero_offset: stop_at_zero_offset,
+        };
+        advance(self, stop)?;
         Ok(self.batch.collisions.count >= collisions)
     }
 
