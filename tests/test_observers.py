@@ -113,3 +113,8 @@ def test_profile_and_the_kinetic_stress_against_it():
     assert p.kinetic_stress[1, 1] <= p.kinetic_stress_imposed[1, 1]
     # The measured profile follows the imposed one (to a fraction of gamma L here).
     assert np.abs(p.u - p.u_imposed).max() < 0.1 * r.L
+
+
+def test_a_pair_correlation_wider_than_half_the_cell_is_refused_before_the_run():
+    with pytest.raises(gs.ParameterError, match="r_max = 5.0 is out of range"):
+        gs.simulate(nu=0.3, e=0.5, L=8.0, measure=("pair_correlation",), progress=False)

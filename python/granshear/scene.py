@@ -6,6 +6,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from . import _core
 from .contact import Bidisperse, Rough, Smooth, UniformSizes
 from .errors import ParameterError
@@ -184,32 +186,36 @@ _FIELD_OF = {"mu": "contact", "beta0": "contact", "size_ratio": "diameters",
              "large_fraction": "diameters", "size_max": "diameters"}
 
 
-def _default_contact_time(real_nu: float, e: Any, gamma: Any) -> float:
-    """SOFT_CONTACT_FRACTION of the kinetic theory's mean free time; for values the theory
-    refuses, a placeholder the core then refuses by name."""
+def _default_contact_time(real_nu: float, e: float, gamma: float) -> float:
+    """SOFT_CONTACT_FRACTION of the kinetic theory's mean free time (of a scene the core has
+    already accepted)."""
     try:
-        return SOFT_CONTACT_FRACTION * mean_free_time(real_nu, min(float(e), 0.99)) / float(gamma)
-    except (TypeError, ValueError, ZeroDivisionError, ArithmeticError):
-        return 1.0
+        return SOFT_CONTACT_FRACTION * mean_free_time(real_nu, min(e, 0.99)) / gamma
+    except (ValueError, ArithmeticError) as err:
+        raise ParameterError(f"contact_time: the kinetic theory gives no mean free time for "
+                             f"nu = {real_nu}, e = {e} ({err}); give contact_time") from None
 
 
 def _new_core_scene(kw: dict[str, Any]) -> _core.Scene:
-    """``_core.Scene(**kw)``, with pyo3's conversion errors (a string for a number, a negative
-    seed) turned into ParameterError naming the field."""
-    try:
-        return _core.Scene(**kw)
-    except (TypeError, OverflowError) as err:
-        key = next((k for k, v in kw.items() if v is not None and _refused(k, v)), "scene")
-        name = _FIELD_OF.get(key, key)
-        raise ParameterError(f"{name} = {kw.get(key)!r} has the wrong type ({err})") from None
+    """``_core.Scene(**kw)`` (which checks every range and combination), after the keywords are
+    turned into the types the core takes, so that a wrong type is a ParameterError naming its
+    field rather than pyo3's TypeError naming none."""
+    return _core.Scene(**{k: _typed(k, v) for k, v in kw.items()})
 
 
-def _refused(key: str, value: Any) -> bool:
-    """Whether the core refuses ``key = value`` by its type (tried on a plain valid scene)."""
-    try:
-        _core.Scene(**{"nu": 0.3, "e": 0.5, "L": 20.0, key: value})
-    except (TypeError, OverflowError):
-        return True
-    except ValueError:
-        pass
-    return False
+def _typed(key: str, value: Any) -> Any:
+    """``value`` as the type of core keyword ``key`` (None stays None)."""
+    if value is None:
+        return None
+    name = _FIELD_OF.get(key, key)
+    if key in ("strategy", "overlap_rule"):
+        if not isinstance(value, str):
+            raise ParameterError(f"{name} = {value!r} must be a string")
+        return value
+    if key == "seed":
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+            raise ParameterError(f"seed = {value!r} must be a non-negative integer")
+        return int(value)
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(f"{name} = {value!r} must be a real number ({key})")
+    return float(value)

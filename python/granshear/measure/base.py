@@ -1,6 +1,7 @@
 """The one protocol every measurement implements, and what the run shows it at each hook.
 
-A measurement says what it asks of the core (``core_keywords``: keywords of
+A measurement checks its options against the scene before the run (``check``), says what it
+asks of the core (``core_keywords``: keywords of
 ``_core.Simulation``), keeps its whole state in one JSON-friendly dict (``new_state()``; a
 checkpoint stores it, so runs with measurements resume bit for bit), and is called by the runner
 at three hooks: after every batch, at the end of every period, and at every instant the sliding
@@ -63,6 +64,10 @@ class Measurement:
     name: ClassVar[str] = ""
     #: Whether the runner stops at every zero of the sliding offset for ``on_zero_offset``.
     samples_at_zero_offset: ClassVar[bool] = False
+
+    def check(self, scene: Scene) -> None:
+        """Raise ParameterError, before anything is computed, if the options do not fit the
+        scene."""
 
     def core_keywords(self, scene: Scene) -> dict[str, Any]:
         """Keywords of ``_core.Simulation`` (what the core must measure itself)."""

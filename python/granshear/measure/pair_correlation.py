@@ -8,6 +8,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ..errors import ParameterError
 from .base import ZeroOffsetMeasurement, frozen
 
 
@@ -40,11 +41,14 @@ class PairCorrelationMeasure(ZeroOffsetMeasurement):
         r, t = self._bins()
         return {"n": 0, "n_disks": 0, "counts": np.zeros((len(r) - 1, len(t) - 1)).tolist()}
 
+    def check(self, scene: Any) -> None:
+        if not 0.0 < self.r_max < scene.L / 2:
+            raise ParameterError(f"r_max = {self.r_max} is out of range: 0 < r_max < L/2 = "
+                                 f"{scene.L / 2}")
+
     def sample(self, st: dict, pos, vel, time, L, gamma) -> None:
         from scipy.spatial import cKDTree
 
-        if self.r_max >= L / 2:
-            raise ValueError(f"r_max = {self.r_max} must be below L/2 = {L / 2}")
         tree = cKDTree(np.mod(pos, L), boxsize=L)
         pairs = tree.query_pairs(self.r_max, output_type="ndarray")
         d = pos[pairs[:, 0]] - pos[pairs[:, 1]]

@@ -116,6 +116,7 @@ def simulate(
     measured = parse_measure(measure)
     keywords: dict[str, Any] = {}
     for m in measured.values():
+        m.check(scene)
         keywords.update(m.core_keywords(scene))
     sim = _core.Simulation(scene.core_scene(), threads=threads, **keywords)
     state = RunState(scene_fields=scene_fields(scene), collisions_per_disk=cpd,
