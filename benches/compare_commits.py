@@ -1,15 +1,19 @@
-"""The smooth-disk step at two commits, side by side in one run:
+"""The smooth-disk step (and the event-driven collision rate) at two commits, side by side:
 
-    python benches/compare_commits.py REV_BEFORE [REV_AFTER=HEAD] [--nu 0.3 --L 166.53]
+    python benches/compare_commits.py REV_BEFORE [REV_AFTER=HEAD] [--nu 0.3 0.6 --L 162.4 513.5]
+        [--threads 1] [--event]
 
 Builds ``examples/profile_step`` of each commit in a temporary git worktree (release), then
-runs them alternately (single thread) and prints each one's best disk-steps per second and the
-ratio after / before.
+runs them alternately and prints each one's best disk-steps per second and the ratio after /
+before, for every (nu, L). With ``--event`` it also builds a small event-driven driver against
+each commit (the module path of the event strategy moved between commits, so the driver is
+written into each worktree with that commit's path) and compares collisions per second.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import re
 import subprocess
@@ -18,20 +22,47 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 
+EVENT_DRIVER = """\
+use {path}::EventSimulation;
+use granshear::Params;
 
-def build(rev: str, where: Path) -> Path:
+fn main() {{
+    let a: Vec<String> = std::env::args().collect();
+    let nu: f64 = a[1].parse().unwrap();
+    let l: f64 = a[2].parse().unwrap();
+    let per_disk: u64 = a[3].parse().unwrap();
+    let mut sim = EventSimulation::new(Params::new(nu, 0.5, l), None).unwrap();
+    let n = sim.n_disks() as u64;
+    sim.run_collisions(20 * n, u64::MAX).unwrap();
+    sim.take_batch();
+    let t = std::time::Instant::now();
+    sim.run_collisions(per_disk * n / 2, u64::MAX).unwrap();
+    let rate = (per_disk * n / 2) as f64 / t.elapsed().as_secs_f64() / 1e6;
+    println!("J = {{n}}, {{rate:.3}} M collisions/s");
+}}
+"""
+
+
+def build(rev: str, where: Path, event: bool) -> dict[str, Path]:
     subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(where), rev],
                    check=True, capture_output=True)
     env = dict(os.environ, CARGO_TARGET_DIR=str(where / "target"))
-    subprocess.run(["cargo", "build", "--release", "-q", "--example", "profile_step"],
-                   cwd=where, check=True, env=env)
-    return where / "target" / "release" / "examples" / "profile_step"
+    examples = ["profile_step"]
+    if event:
+        path = ("granshear::engine::event" if (where / "src" / "engine").is_dir()
+                else "granshear::event")
+        (where / "examples" / "profile_event_rate.rs").write_text(EVENT_DRIVER.format(path=path))
+        examples.append("profile_event_rate")
+    for ex in examples:
+        subprocess.run(["cargo", "build", "--release", "-q", "--example", ex], cwd=where,
+                       check=True, env=env)
+    return {ex: where / "target" / "release" / "examples" / ex for ex in examples}
 
 
-def speed(binary: Path, nu: float, L: float, steps: int) -> float:
-    out = subprocess.run([str(binary), str(nu), str(L), str(steps)], capture_output=True,
-                         text=True, check=True, env=dict(os.environ, RAYON_NUM_THREADS="1"))
-    return float(re.search(r"([0-9.]+) M disk-steps/s", out.stdout).group(1))
+def rate(binary: Path, args: list[str], threads: int, unit: str) -> float:
+    out = subprocess.run([str(binary), *args], capture_output=True, text=True, check=True,
+                         env=dict(os.environ, RAYON_NUM_THREADS=str(threads)))
+    return float(re.search(rf"([0-9.]+) M {unit}", out.stdout).group(1))
 
 
 def main() -> None:
@@ -39,28 +70,47 @@ def main() -> None:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("before")
     ap.add_argument("after", nargs="?", default="HEAD")
-    ap.add_argument("--nu", type=float, default=0.3)
-    ap.add_argument("--L", type=float, default=166.53)
+    ap.add_argument("--nu", type=float, nargs="+", default=[0.3])
+    ap.add_argument("--L", type=float, nargs="+", default=[166.53])
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--event", action="store_true",
+                    help="also compare the event-driven collision rate")
+    ap.add_argument("--collisions-per-disk", type=int, default=100)
     args = ap.parse_args()
+    cases = list(itertools.product(args.nu, args.L))
     with tempfile.TemporaryDirectory() as tmp:
         bins = {}
         try:
             for name, rev in (("before", args.before), ("after", args.after)):
-                bins[name] = build(rev, Path(tmp) / name)
-            best = {name: 0.0 for name in bins}
+                bins[name] = build(rev, Path(tmp) / name, args.event)
+            best: dict[tuple, float] = {}
             for _ in range(args.rounds):
-                for name, binary in bins.items():
-                    best[name] = max(best[name], speed(binary, args.nu, args.L, args.steps))
+                for (nu, L), name in itertools.product(cases, bins):
+                    key = ("step", nu, L, name)
+                    r = rate(bins[name]["profile_step"], [str(nu), str(L), str(args.steps)],
+                             args.threads, "disk-steps/s")
+                    best[key] = max(best.get(key, 0.0), r)
+                    if args.event:
+                        key = ("event", nu, L, name)
+                        r = rate(bins[name]["profile_event_rate"],
+                                 [str(nu), str(L), str(args.collisions_per_disk)], 1,
+                                 "collisions/s")
+                        best[key] = max(best.get(key, 0.0), r)
         finally:
             for name in ("before", "after"):
                 subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
                                 str(Path(tmp) / name)], capture_output=True)
-    print(f"nu = {args.nu}, L = {args.L}, 1 thread, best of {args.rounds} alternated runs")
-    for name, rev in (("before", args.before), ("after", args.after)):
-        print(f"{name:>6} {rev:>12}: {best[name]:7.2f} M disk-steps/s")
-    print(f"ratio after / before: {best['after'] / best['before']:.3f}")
+    print(f"{args.before} -> {args.after}, best of {args.rounds} alternated runs")
+    kinds = [("step", "M disk-steps/s", args.threads)]
+    if args.event:
+        kinds.append(("event", "M collisions/s", 1))
+    for kind, unit, threads in kinds:
+        for nu, L in cases:
+            b, a = best[(kind, nu, L, "before")], best[(kind, nu, L, "after")]
+            print(f"{kind:>5} nu = {nu}, L = {L}, {threads} thread(s): before {b:8.3f}, "
+                  f"after {a:8.3f} {unit}, ratio {a / b:.3f}")
 
 
 if __name__ == "__main__":
