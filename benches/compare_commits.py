@@ -1,13 +1,18 @@
 """The smooth-disk step (and the event-driven collision rate) at two commits, side by side:
 
     python benches/compare_commits.py REV_BEFORE [REV_AFTER=HEAD] [--nu 0.3 0.6 --L 162.4 513.5]
-        [--threads 1] [--event]
+        [--threads 1] [--event] [--instructions]
 
 Builds ``examples/profile_step`` of each commit in a temporary git worktree (release), then
 runs them alternately and prints each one's best disk-steps per second and the ratio after /
 before, for every (nu, L). With ``--event`` it also builds a small event-driven driver against
 each commit (the module path of the event strategy moved between commits, so the driver is
 written into each worktree with that commit's path) and compares collisions per second.
+
+With ``--instructions`` it counts instructions instead of timing (valgrind's callgrind, one
+thread): the same for the same binary and input whatever else the machine does, so it tells a
+change of the work per step from the noise of a shared machine. The count per step (per
+collision) is the difference of two runs of n and 2n steps (collisions), so the set-up cancels.
 """
 
 from __future__ import annotations
@@ -65,6 +70,18 @@ def rate(binary: Path, args: list[str], threads: int, unit: str) -> float:
     return float(re.search(rf"([0-9.]+) M {unit}", out.stdout).group(1))
 
 
+def instructions(binary: Path, args: list[str]) -> int:
+    out = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null",
+                          str(binary), *args], capture_output=True, text=True, check=True,
+                         env=dict(os.environ, RAYON_NUM_THREADS="1"))
+    return int(re.search(r"Collected : (\d+)", out.stderr).group(1))
+
+
+def per_unit(binary: Path, head: list[str], n: int) -> float:
+    """Instructions per step (or collision per disk) from runs of n and 2n."""
+    return (instructions(binary, [*head, str(2 * n)]) - instructions(binary, [*head, str(n)])) / n
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -78,8 +95,12 @@ def main() -> None:
     ap.add_argument("--event", action="store_true",
                     help="also compare the event-driven collision rate")
     ap.add_argument("--collisions-per-disk", type=int, default=100)
+    ap.add_argument("--instructions", action="store_true",
+                    help="count instructions (callgrind) instead of timing")
     args = ap.parse_args()
     cases = list(itertools.product(args.nu, args.L))
+    if args.instructions:
+        return count_instructions(args, cases)
     with tempfile.TemporaryDirectory() as tmp:
         bins = {}
         try:
@@ -111,6 +132,29 @@ def main() -> None:
             b, a = best[(kind, nu, L, "before")], best[(kind, nu, L, "after")]
             print(f"{kind:>5} nu = {nu}, L = {L}, {threads} thread(s): before {b:8.3f}, "
                   f"after {a:8.3f} {unit}, ratio {a / b:.3f}")
+
+
+def count_instructions(args: argparse.Namespace, cases: list) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            bins = {name: build(rev, Path(tmp) / name, args.event)
+                    for name, rev in (("before", args.before), ("after", args.after))}
+            print(f"{args.before} -> {args.after}: instructions (callgrind), after / before")
+            for nu, L in cases:
+                head = [str(nu), str(L)]
+                # profile_step takes its steps twice (warm-up, then timed).
+                b, a = (per_unit(bins[k]["profile_step"], head, args.steps) / 2 for k in bins)
+                print(f" step nu = {nu}, L = {L}: {b:.4g} -> {a:.4g} per step, "
+                      f"ratio {a / b:.4f}")
+                if args.event:
+                    b, a = (per_unit(bins[k]["profile_event_rate"], head,
+                                     args.collisions_per_disk) for k in bins)
+                    print(f"event nu = {nu}, L = {L}: {b:.4g} -> {a:.4g} per collision per "
+                          f"disk, ratio {a / b:.4f}")
+        finally:
+            for name in ("before", "after"):
+                subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
+                                str(Path(tmp) / name)], capture_output=True)
 
 
 if __name__ == "__main__":
