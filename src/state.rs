@@ -72,3 +72,14 @@ pub fn mass(d: &[f64], k: usize) -> f64 {
         d[k] * d[k]
     }
 }
+
+/// Moment of inertia of disk k relative to a disk of diameter 1 (I = m d^2 / 8 with m = d^2:
+/// d_k^4; 1 for all when `d` is empty: equal disks).
+#[inline]
+pub fn relative_inertia(d: &[f64], k: usize) -> f64 {
+    if d.is_empty() {
+        1.0
+    } else {
+        d[k].powi(4)
+    }
+}

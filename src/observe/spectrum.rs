@@ -1,9 +1,10 @@
 //! The power spectrum of the filtered concentration field (SPEC.md section 6).
 //!
 //! Each snapshot is deposited on an N x N grid of cells of width a = L/N (in disk diameters):
-//! a weight c0 = pi d_k^2/(4 a^2) in the cell of each disk's centre (the fast form), or the disk's
-//! true overlap area with each cell it touches over a^2 (the exact form); d_k = 1 for equal disks. The filter g, a normalised
-//! product of sincs over -M..M, is then applied as a multiplication in Fourier space, which is
+//! a weight c0 = pi d_k^2/(4 a^2) in the cell of each disk's centre (the fast form), or the
+//! disk's true overlap area with each cell it touches over a^2 (the exact form); d_k = 1 for
+//! equal disks. The filter g, a normalised product of sincs over -M..M, is then applied as a
+//! multiplication in Fourier space, which is
 //! the same circular convolution (exact to rounding) at a cost of N^2 multiplications instead of
 //! (2M+1)^2 additions per disk:
 //!

@@ -15,7 +15,8 @@ pub struct BatchStats {
     pub dt_max: f64,
     /// Instants with the offset exactly zero that were reached.
     pub zero_offset_instants: u64,
-    /// Rough disks: time integrals of sum_i w_i, w_i^2, C_x w_i, C_y w_i.
+    /// Rough disks: time integrals of sum_i r_i w_i, r_i w_i^2, r_i C_x w_i, r_i C_y w_i, with
+    /// r_i = I_i / I(d = 1) = d_i^4 the relative inertia (1 for equal disks).
     #[serde(default)]
     pub spin: [f64; 4],
 }

@@ -112,7 +112,8 @@ impl PyBatch {
     fn zero_offset_instants(&self) -> u64 {
         self.0.zero_offset_instants
     }
-    /// Rough disks: time integrals of sum_i w_i, w_i^2, C_x w_i, C_y w_i.
+    /// Rough disks: time integrals of sum_i r_i w_i, r_i w_i^2, r_i C_x w_i, r_i C_y w_i
+    /// (r_i = d_i^4, the inertia relative to a disk of diameter 1).
     #[getter]
     fn spin(&self) -> [f64; 4] {
         self.0.spin

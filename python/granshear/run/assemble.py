@@ -43,25 +43,31 @@ def diagnostics(core: Any, dt_history: list) -> Diagnostics:
     return EventDiagnostics(tc=core.tc, tc_fired=core.tc_fired, events=core.events)
 
 
-def spin(scene: Scene, batches: Sequence[_core.Batch], n: int) -> dict[str, Any] | None:
-    """Rough disks: mean spin, spin temperature and couple stresses of the measured period."""
+def spin(scene: Scene, batches: Sequence[_core.Batch], diameters: np.ndarray
+         ) -> dict[str, Any] | None:
+    """Rough disks: mean spin, spin temperature and couple stresses of the measured period.
+    The core's spin sums weigh each disk by its inertia relative to a disk of diameter 1
+    (r = d^4; 1 for equal disks): the mean spin is the inertia-weighted one, sum r w / sum r,
+    and the spin temperature (1/J) sum I (w - mean)^2."""
     if not isinstance(scene.contact, Rough):
         return None
     g, L = scene.gamma, scene.L
     tot = total(batches)
     dur = tot.duration
+    n = len(diameters)
+    weight = float((diameters**4).sum()) if scene.diameters is not None else n
     w, w2, cxw, cyw = (s / dur for s in tot.spin)
     kxx, _, kyy = tot.kinetic
     t_trans = (kxx + kyy) / (2 * n * dur)
-    inertia = 0.125  # m d^2 / 8
-    t_spin = inertia * (w2 / n - (w / n) ** 2)
+    inertia = 0.125  # m d^2 / 8 of a disk of diameter 1
+    t_spin = inertia * (w2 - w**2 / weight) / n
     # Couple stress: the flux of spin carried by the disks, (1/L^2) sum I w C, per unit
     # length and dimensionless by rho d^3 gamma^2 (rho = 4 m/(pi d^2)). Collisions add no
     # flux of spin (both disks gain the same angular impulse); they drive the spin through
     # the antisymmetric part of the collisional stress.
     scale = stress_scale(L, g)
     col = np.array(tot.impulse_moment).reshape(2, 2) * scale / dur
-    return {"mean_spin": float(w / n / g), "spin_temperature": float(t_spin / g**2),
+    return {"mean_spin": float(w / weight / g), "spin_temperature": float(t_spin / g**2),
             "spin_temperature_ratio": float(t_spin / t_trans),
             "couple_stress": [float(inertia * cxw * scale), float(inertia * cyw * scale)],
             "stress_antisymmetric": float(0.5 * (col[1, 0] - col[0, 1]))}
@@ -124,7 +130,8 @@ def assemble(scene: Scene, sim: _core.Simulation, st: RunState,
     return Result(
         scene=scene,
         spectrum=measurements.pop("spectrum", None),
-        spin=spin(scene, batches, n),
+        spin=spin(scene, batches, sim.diameters() if scene.diameters is not None
+                   else np.ones(n)),
         measurements=measurements,
         stress=periods[-1].stress,
         periods=tuple(periods),

@@ -54,7 +54,7 @@ use crate::params::{Params, MAX_DISKS};
 use crate::physics::laws::{smooth_impulse, Rough};
 use crate::physics::sums::BatchStats;
 use crate::scene::{Law, Scene, Strategy};
-use crate::state::{mass, DiskState};
+use crate::state::{mass, relative_inertia, DiskState};
 
 /// The TC time when none is given, in units of 1/gamma (without shear: of d over the rms speed
 /// of the initial state). At gamma = 1, L = 20.82 the mean free time is about 0.45 at nu = 0.3,
@@ -826,9 +826,10 @@ impl EventSimulation {
                 *s += m * f;
             }
             if let Some(&w) = self.spins.get(i as usize) {
+                let r = relative_inertia(&self.diameters, i as usize);
                 let spin = spin_integral(c, d.v, w, gamma, h);
                 for (s, f) in self.batch.spin.iter_mut().zip(spin) {
-                    *s += f;
+                    *s += r * f;
                 }
             }
             if let Some(p) = self.observers.profile.as_mut() {
@@ -859,8 +860,9 @@ impl EventSimulation {
                 *s += m * f;
             }
             if let Some(&w) = self.spins.get(k) {
+                let r = relative_inertia(&self.diameters, k);
                 for (s, f) in spin.iter_mut().zip(spin_integral(c, d.v, w, gamma, h)) {
-                    *s += f;
+                    *s += r * f;
                 }
             }
         }

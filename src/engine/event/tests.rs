@@ -670,7 +670,8 @@ fn perfectly_rough_elastic_disks_conserve_energy_and_rough_flows_conserve_moment
 #[test]
 fn kinetic_and_spin_sums_are_the_time_integrals_of_the_present_state() {
     // As for equal smooth disks, on a rough scene of two sizes: the kinetic sums weigh by the
-    // mass, the spin sums do not. Simpson's rule is exact per interval between events.
+    // mass, the spin sums by the relative inertia d^4. Simpson's rule is exact per interval
+    // between events.
     let mut p = bidisperse(0.35, 0.5, 12.0, 6);
     p.seed = 6;
     let mut sim = EventSimulation::new_rough(p, None, 0.4, 0.2).unwrap();
@@ -681,13 +682,14 @@ fn kinetic_and_spin_sums_are_the_time_integrals_of_the_present_state() {
         for k in 0..s.len() {
             let cx = s.u[k] - gamma * (s.y[k] + s.v[k] * h - 0.5 * l);
             let (m, cy, om) = (s.mass(k), s.v[k], s.w[k]);
+            let r = s.d[k].powi(4);
             kin[0] += w * m * cx * cx;
             kin[1] += w * m * cx * cy;
             kin[2] += w * m * cy * cy;
-            spin[0] += w * om;
-            spin[1] += w * om * om;
-            spin[2] += w * cx * om;
-            spin[3] += w * cy * om;
+            spin[0] += w * r * om;
+            spin[1] += w * r * om * om;
+            spin[2] += w * r * cx * om;
+            spin[3] += w * r * cy * om;
         }
     };
     let (mut kin, mut spin) = ([0.0; 3], [0.0; 4]);

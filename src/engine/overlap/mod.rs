@@ -16,7 +16,7 @@ use crate::parallel_min_disks;
 use crate::params::Params;
 use crate::physics::laws::{ContactLaw, Rough, Smooth, SpringDashpot};
 use crate::physics::sums::BatchStats;
-use crate::state::DiskState;
+use crate::state::{relative_inertia, DiskState};
 use rayon::prelude::*;
 
 /// Disks per chunk of the free-flight pass; partial sums are added in chunk order, so the
@@ -550,16 +550,19 @@ fn weighted_kinetic(s: &DiskState, le: &LeesEdwards, dt: f64) -> [f64; 3] {
     acc
 }
 
-/// Sums over disks of w, w^2, C_x w, C_y w (rough disks), after the step's collisions.
+/// Sums over disks of r w, r w^2, r C_x w, r C_y w (rough disks; r the relative inertia),
+/// after the step's collisions.
 fn spin_sums(s: &DiskState, le: &LeesEdwards) -> [f64; 4] {
     let mut acc = [0.0; 4];
     for k in 0..s.len() {
         let w = s.w[k];
         let cx = s.u[k] - le.stream_velocity(s.y[k]);
-        acc[0] += w;
-        acc[1] += w * w;
-        acc[2] += cx * w;
-        acc[3] += s.v[k] * w;
+        // Disks of several sizes weigh by their inertia relative to a disk of diameter 1.
+        let r = relative_inertia(&s.d, k);
+        acc[0] += r * w;
+        acc[1] += r * w * w;
+        acc[2] += r * cx * w;
+        acc[3] += r * s.v[k] * w;
     }
     acc
 }
