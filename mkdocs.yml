@@ -92,7 +92,7 @@ nav:
       - Scene, contact laws, sizes: reference/scene.md
       - Result: reference/result.md
       - Measurements: reference/measure.md
-      - Accuracy cost: reference/accuracy.md
+      - Accuracy cost and advisor: reference/accuracy.md
       - Sweeps and stores: reference/sweep.md
       - Size study and bands: reference/study.md
       - Theory and stability: reference/theory.md

@@ -19,6 +19,7 @@ RUN = ["run", "--nu", "0.3", "--e", "0.5", "--L", "20.82", "--collisions-per-dis
     (["table1", "--help"], ["--seeds", "--L-over-d", "examples:", "published values"]),
     (["validate", "--help"], ["--seeds", "examples:"]),
     (["sweep", "--help"], ["--scheduler", "comma-separated", "examples:", "granshear[dask]"]),
+    (["advise", "--help"], ["--target", "--run", "examples:", "--accuracy"]),
 ])
 def test_help_explains_each_command_with_examples(capsys, argv, words):
     with pytest.raises(SystemExit) as info:
@@ -27,6 +28,21 @@ def test_help_explains_each_command_with_examples(capsys, argv, words):
     out = capsys.readouterr().out
     for w in words:
         assert w in out
+
+
+def test_advise_prints_the_pick_and_runs_it(capsys):
+    argv = ["advise", "--nu", "0.3", "--e", "0.5", "--L", "10.41", "--target", "0.08",
+            "--seeds", "1", "--pilot-collisions-per-disk", "40", "--threads", "1", "--run"]
+    assert cli.main(argv) == 0
+    out = capsys.readouterr().out
+    assert "pick:" in out and "every ladder" in out and "standard error = s" in out
+    assert "granshear: nu = 0.2971" in out  # the summary of the run that followed
+
+
+def test_run_with_accuracy_takes_no_period_length(capsys):
+    assert cli.main(["run", "--nu", "0.3", "--e", "0.5", "--L", "10.41", "--accuracy",
+                     "0.05", "--collisions-per-disk", "100", "--no-progress"]) == 2
+    assert "accuracy" in capsys.readouterr().err
 
 
 def test_version_and_module_entry_point():

@@ -2,13 +2,15 @@
 (issue 14, item 2)
 
     python docs/dense_inelastic/study.py [--seeds 4] [--cpd 500] [--scenes 0.6,0.2 0.7,0.2]
-        [--out FILE.json]
+        [--soft] [--out FILE.json]
 
 For each scene, L = 20.82: the event-driven strategy over a ladder of TC times (how many
 collisions the TC rule makes elastic, and the stresses), and the overlap method over a ladder
 of tolerances with the classic rule and with the contact-time correction, each ladder
-extrapolated to a zero tolerance (granshear.accuracy.extrapolate). Total T11, T22, -T21 with
-the standard error over seeds; wall time per run.
+extrapolated to a zero tolerance (granshear.accuracy.extrapolate). With ``--soft``, instead:
+soft disks over a ladder of contact times (fractions of the mean free time of the kinetic
+theory), extrapolated to a zero contact time the same way. Total T11, T22, -T21 with the
+standard error over seeds; wall time per run.
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ from granshear.accuracy import extrapolate
 SCENES = ((0.6, 0.2), (0.7, 0.2))
 TCS = (1e-4, 1e-6, 1e-8, 1e-10)
 TOLERANCES = (0.004, 0.002, 0.001)
+#: Soft contact times, as fractions of the mean free time.
+SOFT_FRACTIONS = (0.08, 0.04, 0.02)
 
 
 def run(seeds: int, cpd: int, v0: float | None = None, **kw) -> dict:
@@ -57,6 +61,30 @@ def fmt(r: dict) -> str:
     return "  ".join(f"{m:.4f} +- {e:.4f}" for m, e in zip(r["mean"], r["err"], strict=True))
 
 
+def soft_ladder(a: argparse.Namespace, nu: float, e: float) -> list[dict]:
+    """Soft disks at SOFT_FRACTIONS of the mean free time, and the line through them to 0."""
+    t_free = gs.scene.mean_free_time(gs.Scene(nu=nu, e=e, L=gs.CLASSIC_L[32]).real_nu, e)
+    rows, ladder = [], []
+    for frac in SOFT_FRACTIONS:
+        try:
+            r = run(a.seeds, a.cpd, a.v0, nu=nu, e=e, strategy="soft",
+                    contact_time=frac * t_free)
+        except gs.ParameterError as err:
+            print(f"  soft: refused ({err})", flush=True)
+            return rows
+        print(f"  soft t_c {frac:g} t_free: {fmt(r)}  steady {r['steady']}/{a.seeds}, "
+              f"{r['wall']:.1f} s/run", flush=True)
+        rows.append(dict(nu=nu, e=e, v0=a.v0, method="soft", knob=frac, **r))
+        ladder.append(r)
+    ext = [extrapolate(SOFT_FRACTIONS, [r["mean"][q] for r in ladder],
+                       [r["err"][q] for r in ladder]) for q in range(3)]
+    print("  soft extrapolated to 0: " + "  ".join(f"{m:.4f} +- {s:.4f}" for m, s in ext),
+          flush=True)
+    rows.append(dict(nu=nu, e=e, v0=a.v0, method="soft -> 0", knob=0.0,
+                     mean=[m for m, _ in ext], err=[s for _, s in ext]))
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=4)
@@ -65,12 +93,17 @@ def main() -> None:
                     metavar="NU,E")
     ap.add_argument("--v0", type=float, default=None,
                     help="impacts slower than V0 (gamma d) are elastic: gs.Smooth(e, v0=V0)")
+    ap.add_argument("--soft", action="store_true",
+                    help="the soft-disk ladder (contact time to zero) instead")
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
     rows = []
     for nu, e in (tuple(float(x) for x in sc.split(",")) for sc in a.scenes):
         v0 = "" if a.v0 is None else f", v0 = {a.v0:g}"
         print(f"nu = {nu}, e = {e}{v0}, L = 20.82 (T11, T22, -T21)", flush=True)
+        if a.soft:
+            rows += soft_ladder(a, nu, e)
+            continue
         for tc in TCS:
             r = run(a.seeds, a.cpd, a.v0, nu=nu, e=e, strategy="event", tc=tc)
             print(f"  event tc {tc:g}: {fmt(r)}  TC-elastic per event "

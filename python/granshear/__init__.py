@@ -15,6 +15,7 @@ import importlib as _importlib
 
 from ._core import __version__
 from .accuracy import AccuracyCost, accuracy_cost
+from .advisor import Advice, advise
 from .bands import Drift, ProfileHistory, fourier_amplitudes
 from .contact import Bidisperse, Rough, Smooth, UniformSizes
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError, SimulationError
@@ -35,6 +36,7 @@ from .sweep import sweep
 
 __all__ = [
     "AccuracyCost",
+    "Advice",
     "Bidisperse",
     "CLASSIC_L",
     "CheckpointError",
@@ -63,6 +65,7 @@ __all__ = [
     "Stress",
     "__version__",
     "accuracy_cost",
+    "advise",
     "fourier_amplitudes",
     "power_spectrum",
     "resume",
@@ -74,9 +77,9 @@ __all__ = [
 
 #: Public submodules, reachable as attributes (``gs.theory``); imported on first access. The
 #: function ``gs.sweep`` keeps its name: its module is ``import granshear.sweep``.
-SUBMODULES = ("accuracy", "bands", "checkpoint", "cli", "cli_options", "comparison", "contact",
-              "errors", "measure", "observers", "plot", "result", "run", "scene", "spectrum",
-              "stability", "store", "study", "theory", "trajectory", "validate")
+SUBMODULES = ("accuracy", "advisor", "bands", "checkpoint", "cli", "cli_options", "comparison",
+              "contact", "errors", "measure", "observers", "plot", "result", "run", "scene",
+              "spectrum", "stability", "store", "study", "theory", "trajectory", "validate")
 
 
 def __getattr__(name: str):

@@ -47,6 +47,8 @@ examples:
         also writes runs/a/result.json (and figures), and measures the microstructure
   granshear run --nu 0.6 --e 0.5 --L 20.82 --tolerance 0.0025
         a finer step than the classic one: slower, and a check of convergence
+  granshear run --nu 0.6 --e 0.5 --L 41.63 --accuracy 0.01
+        pilot runs pick the strategy, knob and period length that reach 1% fastest
   granshear run --nu 0.3 --e 0.5 --L 41.63 --strategy event --tc 1e-5
         exact event-driven hard disks (the reference), with a longer TC time
   granshear run --nu 0.3 --e 0.5 --L 41.63 --strategy soft --contact-time 0.01 \\
@@ -145,8 +147,8 @@ def _seeds(text: str) -> int | list[int]:
                                          ) from err
 
 
-def _add_run_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--collisions-per-disk", type=int, default=500, metavar="N",
+def _add_run_options(p: argparse.ArgumentParser, cpd_default: int | None = 500) -> None:
+    p.add_argument("--collisions-per-disk", type=int, default=cpd_default, metavar="N",
                    help="length of a period: each disk collides N times on average "
                         "(default 500, the paper's)")
     p.add_argument("--max-periods", type=int, default=6, metavar="N",
@@ -188,6 +190,13 @@ _ACCURACY_EXAMPLES = """examples:
 """
 
 
+_ADVISE_EXAMPLES = """examples:
+  granshear advise --nu 0.3 --e 0.5 --L 41.63 --target 0.01
+  granshear advise --nu 0.6 --e 0.5 --L 41.63 --target 0.003 --run
+  granshear run --nu 0.6 --e 0.5 --L 41.63 --accuracy 0.01
+"""
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``granshear`` command."""
     fmt = argparse.RawDescriptionHelpFormatter
@@ -212,7 +221,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, default=1, metavar="N",
                      help="seed of the initial state (default 1)")
     add_scene_options(run)
-    _add_run_options(run)
+    _add_run_options(run, cpd_default=None)
+    run.add_argument("--accuracy", type=float, default=None, metavar="FRACTION",
+                     help="a relative accuracy target for T11, T22 and -T21: pilot runs pick "
+                          "the strategy, knob and period length that reach it fastest "
+                          "('granshear advise' shows the pick alone)")
     run.add_argument("--threads", type=int, default=None, metavar="N",
                      help="worker threads (default: all cores; results do not depend on it)")
     add_measure_option(run)
@@ -311,6 +324,31 @@ def build_parser() -> argparse.ArgumentParser:
                      help="write DIR/accuracy.csv, DIR/extrapolated.csv and DIR/accuracy.png")
     acc.set_defaults(func=_cmd_accuracy)
 
+    adv = sub.add_parser(
+        "advise", formatter_class=fmt, epilog=_ADVISE_EXAMPLES,
+        help="which strategy, knob and run length reach an accuracy target fastest",
+        description="Pilot a scene with short runs of every strategy (a few knobs each),\n"
+                    "fit the cost model (bias first order in the knob, standard error as\n"
+                    "1/sqrt(collisions), cost per collision) and print the pick for the\n"
+                    "target with its predicted error and wall time, beside every ladder's.")
+    adv.add_argument("--nu", type=float, required=True, help="area fraction, 0 < nu < 0.9069")
+    adv.add_argument("--e", type=float, required=True, help="restitution, 0 <= e < 1")
+    adv.add_argument("--L", type=float, required=True, dest="L", help="cell side in d")
+    adv.add_argument("--seed", type=int, default=1, metavar="N",
+                     help="first seed of the pilots and the seed of the run (default 1)")
+    add_scene_options(adv)
+    adv.add_argument("--target", type=float, default=0.01, metavar="FRACTION",
+                     help="relative accuracy target (root-mean-square error) of T11, T22 and "
+                          "-T21 (default 0.01)")
+    adv.add_argument("--seeds", type=int, default=2, metavar="N",
+                     help="pilot runs per ladder point (default 2)")
+    adv.add_argument("--pilot-collisions-per-disk", type=int, default=500, metavar="N",
+                     help="period length of the pilots, 3 periods each (default 500)")
+    adv.add_argument("--threads", type=int, default=None, metavar="N",
+                     help="threads of the pilots and of the advised run")
+    adv.add_argument("--run", action="store_true", help="then run the pick and report it")
+    adv.set_defaults(func=_cmd_advise)
+
     study = sub.add_parser(
         "study", formatter_class=fmt, help="studies over many runs: 'study size'",
         description="Studies that run many flows and report on them as a whole.")
@@ -365,13 +403,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
     measure = measure_of(args)
     kwargs: dict[str, Any] = dict(
         nu=args.nu, e=args.e, L=args.L, seed=args.seed, **scene_kwargs(args, e=args.e),
-        collisions_per_disk=args.collisions_per_disk, max_periods=args.max_periods,
+        accuracy=args.accuracy, collisions_per_disk=args.collisions_per_disk,
+        max_periods=args.max_periods,
         threads=args.threads, progress=False if args.no_progress else None, measure=measure,
         checkpoint=args.checkpoint, checkpoint_every=args.checkpoint_every,
         trajectory=args.trajectory, trajectory_every=args.trajectory_every)
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
-    return _report(simulate(**kwargs), args)
+    result = simulate(**kwargs)
+    if getattr(result, "advice", None) is not None and args.format == "text":
+        print(result.advice.explain() + "\n")
+    return _report(result, args)
 
 
 def _cmd_resume(args: argparse.Namespace) -> int:
@@ -498,6 +540,22 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
             cost.plot(path=args.out / "accuracy.png")
         except ImportError:
             print('granshear: no figure without matplotlib: pip install "granshear[plot]"')
+    return 0
+
+
+def _cmd_advise(args: argparse.Namespace) -> int:
+    from .advisor import advise
+    from .scene import Scene
+
+    scene = Scene(nu=args.nu, e=args.e, L=args.L, seed=args.seed,
+                  **scene_kwargs(args, e=args.e))
+    advice = advise(scene, target=args.target, seeds=args.seeds,
+                    pilot_collisions_per_disk=args.pilot_collisions_per_disk,
+                    threads=args.threads)
+    print(advice.explain())
+    if args.run:
+        print()
+        print(advice.run(threads=args.threads, progress=False).summary())
     return 0
 
 

@@ -196,6 +196,8 @@ class Result:
     spin: dict[str, Any] | None = field(default=None, repr=False)
     #: The measured period's other measurements, by name (see ``pair_correlation`` etc.).
     measurements: dict[str, Any] = field(default_factory=dict, repr=False)
+    #: ``simulate(..., accuracy=)``: the :class:`~granshear.advisor.Advice` that chose the run.
+    advice: Any = field(default=None, repr=False)
 
     @property
     def pair_correlation(self):

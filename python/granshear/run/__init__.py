@@ -49,7 +49,8 @@ def _check_int(name: str, value: object, lo: int, hi: int) -> int:
 def simulate(
     scene: Scene | None = None,
     *,
-    collisions_per_disk: int = 500,
+    accuracy: float | None = None,
+    collisions_per_disk: int | None = None,
     max_periods: int = 6,
     threads: int | None = None,
     progress: bool | None = None,
@@ -66,9 +67,15 @@ def simulate(
     ----------
     scene : Scene, optional
         The scene; or give its fields as keywords (``nu=0.3, e=0.5, L=41.63, seed=1``).
+    accuracy : float, optional
+        A relative accuracy target for the total T11, T22 and -T21 (root-mean-square error,
+        bias and standard error together): :func:`granshear.advise` pilots the scene and picks
+        the strategy, knob and period length that reach it in the least wall time; the run is
+        that pick, and ``Result.advice`` says why. The scene's physics is kept, its strategy
+        and knobs are chosen; ``collisions_per_disk`` must then be left out.
     collisions_per_disk : int
         Length of a period: each disk has this many collisions on average (2 N_coll / J),
-        1 <= collisions_per_disk <= 10^7. The paper used 500.
+        1 <= collisions_per_disk <= 10^7. The paper used 500 (the default).
     max_periods : int
         At most this many periods, 2 <= max_periods <= 1000. When no two successive periods
         agree by then, the result is marked not steady and a ``NoSteadyStateWarning`` is issued.
@@ -115,7 +122,13 @@ def simulate(
         raise TypeError("give either a Scene or its fields as keywords, not both")
     if not isinstance(scene, Scene):
         raise TypeError(f"scene must be a granshear.Scene, got {type(scene).__name__}")
-    cpd = _check_int("collisions_per_disk", collisions_per_disk, 1, 10**7)
+    if accuracy is not None:
+        return _simulate_advised(scene, accuracy, collisions_per_disk, threads, progress,
+                                 max_periods=max_periods, measure=measure,
+                                 checkpoint=checkpoint, checkpoint_every=checkpoint_every,
+                                 trajectory=trajectory, trajectory_every=trajectory_every)
+    cpd = _check_int("collisions_per_disk",
+                     500 if collisions_per_disk is None else collisions_per_disk, 1, 10**7)
     max_periods = _check_int("max_periods", max_periods, 2, 1000)
     if threads is not None:
         threads = _check_int("threads", threads, 1, 1024)
@@ -140,6 +153,24 @@ def simulate(
                      per_batch=max(1, math.ceil(cpd * sim.n_disks / 2 / BATCHES)),
                      measure=measure_to_json(measured))
     return Run(scene, sim, state, checkpoint, float(checkpoint_every), progress).execute()
+
+
+def _simulate_advised(scene: Scene, accuracy: Any, collisions_per_disk: int | None,
+                      threads: int | None, progress: bool | None, **kwargs: Any) -> Result:
+    """``simulate(..., accuracy=)``: the advisor's pick, run; the Advice kept on the Result."""
+    import dataclasses
+
+    from ..advisor import advise
+
+    if collisions_per_disk is not None:
+        raise ParameterError(f"collisions_per_disk = {collisions_per_disk}: accuracy= chooses "
+                             "the period length; give one or the other")
+    if isinstance(accuracy, bool) or not isinstance(accuracy, (int, float, np.floating)):
+        raise ParameterError(f"accuracy = {accuracy!r} must be a number: 1e-4 < accuracy < 0.5")
+    advice = advise(scene, target=float(accuracy), threads=threads)
+    result = simulate(advice.scene, collisions_per_disk=advice.collisions_per_disk,
+                      threads=threads, progress=progress, **kwargs)
+    return dataclasses.replace(result, advice=advice)
 
 
 def resume(path: str | os.PathLike, *, threads: int | None = None,

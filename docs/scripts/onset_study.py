@@ -1,0 +1,102 @@
+"""The finer size study of issue 17: where uniform shear stops, around each onset, 4 seeds.
+
+Runs through ``gs.size_study`` in parts that each fit a working session. Every part keeps its
+runs in a store (``--store``, one Parquet file per run the moment it finishes, running ones
+checkpointed every minute), so the same command after a crash or at the next session skips
+what is done and resumes the rest. Periods of 500 collisions per disk, the paper's protocol.
+
+Parts (the L/d ladders bracket the onsets of docs/size_study.md and the theory's scale):
+
+- A: nu = 0.1, e = 0.2, 0.35, 0.5; L/d = 208, 250, 291, 333, 416, 500; 4 seeds; 4 periods.
+- B: nu = 0.1, e = 0.7, 0.9; L/d = 500, 666, 833, 1000; 4 seeds; 4 periods.
+- C: nu = 0.3, e = 0.2, 0.35, 0.5; L/d = 333, 416, 500, 666; 4 seeds; 4 periods.
+- D: nu = 0.3, e = 0.5 and 0.9, L/d = 1000 and 2000, 1 seed, 8 periods (the undecided cells).
+- E: nu = 0.5, e = 0.2, 0.35, 0.5, 0.7, 0.9; L/d = 166.5, 333, 666; 4 seeds; 4 periods.
+
+    python docs/scripts/onset_study.py --parts A [--workers 1] [--store /tmp/onset_store]
+    python docs/scripts/onset_study.py --combine   # one report from the parts in --out
+
+Each part writes ``--out/part<K>/`` (report.md, runs.csv, table.csv, history.csv, onset.csv,
+study.pkl) and appends its wall time to ``--out/wall_times.csv``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import pickle
+import time
+from pathlib import Path
+
+import granshear as gs
+
+COMMON = dict(collisions_per_disk=500, large_from=1e9, snapshot=False)
+PARTS = {
+    "A": dict(nu=0.1, e=(0.2, 0.35, 0.5), L=(208.2, 250.0, 291.4, 333.0, 416.3, 500.0),
+              seeds=4, max_periods=4),
+    "B": dict(nu=0.1, e=(0.7, 0.9), L=(500.0, 666.0, 833.0, 1000.0), seeds=4, max_periods=4),
+    "C": dict(nu=0.3, e=(0.2, 0.35, 0.5), L=(333.0, 416.3, 500.0, 666.0), seeds=4,
+              max_periods=4),
+    "D": dict(nu=0.3, e=(0.5, 0.9), L=(1000.0, 2000.0), seeds=1, max_periods=8, threads=2,
+              max_workers=1),
+    "E": dict(nu=0.5, e=(0.2, 0.35, 0.5, 0.7, 0.9), L=(166.53, 333.0, 666.0), seeds=4,
+              max_periods=4),
+}
+
+
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return os.uname().machine
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", type=Path, default=Path("docs/stability/onset_study"))
+    ap.add_argument("--store", type=Path, default=Path("onset_store"),
+                    help="directory of the per-run store (one subdirectory per part)")
+    ap.add_argument("--workers", type=int, default=None, help="local processes")
+    ap.add_argument("--scheduler", default=None, help="Dask scheduler address")
+    ap.add_argument("--parts", nargs="+", default=[], choices=list(PARTS))
+    ap.add_argument("--combine", action="store_true",
+                    help="run nothing: combine the parts already in --out into one report")
+    args = ap.parse_args()
+    for k in args.parts:
+        kw = dict(COMMON, **PARTS[k])
+        kw.setdefault("max_workers", args.workers)
+        t0 = time.perf_counter()
+        study = gs.size_study(**kw, client=args.scheduler, store=args.store / f"part{k}")
+        wall = time.perf_counter() - t0
+        out = args.out / f"part{k}"
+        study.save(out)
+        with open(out / "study.pkl", "wb") as f:
+            pickle.dump(study, f)
+        log = args.out / "wall_times.csv"
+        new = not log.exists()
+        with open(log, "a", newline="") as f:
+            w = csv.writer(f)
+            if new:
+                w.writerow(["part", "runs", "wall_s", "workers", "cpu"])
+            w.writerow([k, len(study.runs), f"{wall:.0f}", kw["max_workers"],
+                        _cpu()])
+        print(f"part {k}: {len(study.runs)} runs in {wall:.0f} s", flush=True)
+    parts = []
+    for k in PARTS:
+        path = args.out / f"part{k}" / "study.pkl"
+        if path.exists():
+            with open(path, "rb") as f:
+                parts.append(pickle.load(f))
+    if parts:
+        study = gs.study.SizeStudy.combine(*parts)
+        study.save(args.out)
+        print(study.report())
+
+
+if __name__ == "__main__":
+    main()

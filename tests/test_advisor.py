@@ -1,0 +1,115 @@
+"""The accuracy advisor: its optimiser against the closed-form optimum, its fits on exact data,
+a short advice on a small scene (finite, within its target, runnable), and its errors."""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import granshear as gs
+from granshear import advisor
+
+
+def test_the_optimiser_finds_the_closed_form_optimum():
+    # bias a k, cost beta / k, variance s: the wall time 3 J/2 s / (t^2 - a^2 k^2) * beta / k
+    # is least at k = t / (a sqrt 3), where the bias is the target over sqrt 3.
+    a, beta, s, t, half = 2.0, 1e-8, 0.09, 0.01, 500.0
+    grid = np.geomspace(1e-4, 1e-2, 2001)
+    c = advisor._best("overlap", "tolerance", grid, lambda q, k: a * k, lambda k: beta / k,
+                      {"T11": s, "T22": s, "-T21": s}, t, half)
+    k = t / (a * math.sqrt(3))
+    least = advisor.PERIODS * half * s / (t**2 - (a * k) ** 2) * beta / k
+    # The knob and period length are rounded to two digits: within 10% of the least time.
+    assert least <= c.wall_time <= 1.1 * least
+    assert c.value == pytest.approx(k, rel=0.15)
+    assert c.bias == pytest.approx(a * c.value) and c.error <= t * 1.0001
+    cpd = s / (t**2 - (a * c.value) ** 2)
+    assert cpd <= c.collisions_per_disk <= 1.1 * cpd + 1
+    assert c.wall_time == pytest.approx(advisor.PERIODS * c.collisions_per_disk * half
+                                        * beta / c.value)
+
+
+def test_a_bias_above_the_target_everywhere_has_no_pick():
+    c = advisor._best("overlap", "tolerance", np.geomspace(0.01, 0.04, 5), lambda q, k: 1.0,
+                      lambda k: 1.0, {"T11": 1.0, "T22": 1.0, "-T21": 1.0}, 0.01, 10.0)
+    assert c.collisions_per_disk is None and c.wall_time == math.inf and "bias" in c.note
+
+
+def test_the_line_and_cost_fits_recover_exact_data():
+    x = np.array([0.0, 0.01, 0.02, 0.04])
+    c0, c1, err = advisor._line(x, 2.0 - 3.0 * x, np.full(4, 0.01))
+    assert (c0, c1) == pytest.approx((2.0, -3.0)) and err < 1.0
+    knobs = np.array([0.01, 0.02, 0.04])
+    assert advisor._cost_fit(knobs, 1e-6 + 2e-8 / knobs) == pytest.approx((1e-6, 2e-8))
+    alpha, beta = advisor._cost_fit(knobs, 3e-8 / knobs - 1e-7)  # no negative fixed cost
+    assert alpha == 0.0 and beta > 0
+
+
+def test_round_up_keeps_two_digits_and_never_rounds_down():
+    for x in (1.0, 99.2, 101.0, 1234.0, 56789.1):
+        r = advisor._round_up(x)
+        assert r >= x and len(str(r).rstrip("0")) <= 2
+
+
+@pytest.fixture(scope="module")
+def advice():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gs.NoSteadyStateWarning)
+        return gs.advise(gs.Scene(nu=0.3, e=0.5, L=10.41, seed=1), target=0.05, seeds=1,
+                         pilot_collisions_per_disk=60, threads=1)
+
+
+def test_an_advice_on_a_small_scene_meets_its_target(advice):
+    assert advice.predicted_error <= 0.05 * 1.0001
+    assert 0 < advice.predicted_wall_time < math.inf
+    assert advice.collisions_per_disk >= advisor.MIN_CPD
+    assert advice.strategy in ("overlap", "overlap+contact_time", "event", "soft")
+    assert advice.scene.nu == 0.3 and advice.scene.e == 0.5 and advice.scene.L == 10.41
+    ranked = [c.wall_time for c in advice.candidates]
+    assert ranked == sorted(ranked) and len(advice.candidates) == 4
+    assert len(advice.pilots) == 7  # the event pilot and 3 tolerances of each overlap rule
+    text = advice.explain()
+    assert advice.candidates[0].strategy in text and "standard error" in text
+
+
+def test_the_advised_run_has_about_the_predicted_standard_error(advice):
+    r = advice.run(threads=1, progress=False)
+    assert r.scene.strategy == advice.scene.strategy
+    # The model's s from the pilots' batch errors (periods of 60 collisions per disk) against
+    # the advised run's (of its own period length): the error falls as 1/sqrt(collisions).
+    for q, (i, j) in (("T11", (0, 0)), ("T22", (1, 1)), ("-T21", (1, 0))):
+        s_run = r.stress.total_err[i, j] / abs(r.stress.total[i, j]) * math.sqrt(
+            r.collisions_per_disk)
+        assert 0.5 < s_run / advice.model["s_batches"][q] < 2.0
+        assert advice.model["s"][q] >= advice.model["s_batches"][q]
+
+
+def test_simulate_accuracy_runs_the_advice():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gs.NoSteadyStateWarning)
+        r = gs.simulate(nu=0.3, e=0.5, L=10.41, seed=2, accuracy=0.08, threads=1,
+                        progress=False)
+    assert r.advice is not None and r.scene == r.advice.scene
+    assert math.isclose(r.collisions_per_disk, r.advice.collisions_per_disk, rel_tol=0.05)
+
+
+@pytest.mark.parametrize("kw, name", [
+    (dict(target=0.0), "target"), (dict(target=0.7), "target"), (dict(seeds=0), "seeds"),
+    (dict(pilot_collisions_per_disk=5), "pilot_collisions_per_disk"),
+    (dict(pilot_tolerances=(0.01,)), "pilot_tolerances")])
+def test_bad_advisor_input_names_the_parameter(kw, name):
+    with pytest.raises(gs.ParameterError, match=name):
+        gs.advise(gs.Scene(nu=0.3, e=0.5, L=10.41), **kw)
+
+
+def test_elastic_disks_have_no_steady_state_to_advise_on():
+    with pytest.raises(gs.ParameterError, match="e = 1"):
+        gs.advise(gs.Scene(nu=0.3, e=1.0, L=10.41))
+
+
+def test_accuracy_and_collisions_per_disk_exclude_each_other():
+    with pytest.raises(gs.ParameterError, match="collisions_per_disk = 100: accuracy"):
+        gs.simulate(nu=0.3, e=0.5, L=10.41, accuracy=0.01, collisions_per_disk=100)
+    with pytest.raises(gs.ParameterError, match="accuracy"):
+        gs.simulate(nu=0.3, e=0.5, L=10.41, accuracy="1%")
