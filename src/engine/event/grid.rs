@@ -125,6 +125,11 @@ impl SlidingGrid {
         }
     }
 
+    /// Heap bytes: (the per-disk links, the per-cell heads).
+    pub fn heap_bytes(&self) -> (usize, usize) {
+        (4 * self.next.capacity(), 4 * self.head.capacity())
+    }
+
     pub fn rows(&self) -> usize {
         self.nx
     }

@@ -431,6 +431,22 @@ impl EventSimulation {
     pub fn n_disks(&self) -> usize {
         self.disks.len()
     }
+
+    /// Heap bytes of the strategy: (the disks' state and links, the queue of predicted
+    /// events, stale ones included, the cell grid's heads); observers are not counted.
+    pub fn heap_bytes(&self) -> (usize, usize, usize) {
+        let (links, heads) = self.grid.heap_bytes();
+        let disks = std::mem::size_of::<Disk>() * self.disks.capacity()
+            + 8 * (self.spins.capacity()
+                + self.diameters.capacity()
+                + self.last_collision.capacity());
+        (disks + links, self.queue.heap_bytes(), heads)
+    }
+
+    /// Predicted events pending now, stale ones included.
+    pub fn queued_events(&self) -> usize {
+        self.queue.len()
+    }
     /// Time since the start of the run.
     pub fn time(&self) -> f64 {
         self.time_base + self.now

@@ -113,6 +113,16 @@ impl EventQueue {
         self.heap.clear();
     }
 
+    /// Pending events, stale ones included.
+    pub fn len(&self) -> usize {
+        self.heap.len()
+    }
+
+    /// Heap bytes (the capacity of the array).
+    pub fn heap_bytes(&self) -> usize {
+        std::mem::size_of::<Event>() * self.heap.capacity()
+    }
+
     /// The heap's array, in heap order (for a checkpoint).
     pub fn to_vec(&self) -> Vec<Event> {
         self.heap.as_slice().to_vec()
