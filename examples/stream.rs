@@ -47,7 +47,7 @@ fn main() {
     assert!(a.iter().all(|&x| x == 7.0));
     println!(
         "triad over 3 x {} MB: {:.1} GB/s on 1 thread, {:.1} GB/s on {threads} threads",
-        n * 8 >> 20,
+        (n * 8) >> 20,
         bytes / one / 1e9,
         bytes / all / 1e9
     );
