@@ -6,6 +6,8 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import granshear as gs
 from granshear import advisor
@@ -113,3 +115,24 @@ def test_accuracy_and_collisions_per_disk_exclude_each_other():
         gs.simulate(nu=0.3, e=0.5, L=10.41, accuracy=0.01, collisions_per_disk=100)
     with pytest.raises(gs.ParameterError, match="accuracy"):
         gs.simulate(nu=0.3, e=0.5, L=10.41, accuracy="1%")
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(nu=st.floats(0.05, 0.75), e=st.floats(0.0, 0.95), L=st.floats(6.0, 12.0),
+       target=st.floats(0.01, 0.3))
+def test_every_advice_is_finite_or_a_named_error(nu, e, L, target):
+    try:
+        scene = gs.Scene(nu=nu, e=e, L=L, seed=3)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", gs.NoSteadyStateWarning)
+            a = gs.advise(scene, target=target, seeds=1, pilot_collisions_per_disk=20,
+                          threads=1)
+    except (gs.ParameterError, gs.SimulationError) as err:
+        assert str(err)
+        return
+    assert math.isfinite(a.predicted_error) and a.predicted_error <= target * 1.0001
+    assert math.isfinite(a.predicted_wall_time) and a.predicted_wall_time > 0
+    assert a.collisions_per_disk >= advisor.MIN_CPD
+    for c in a.candidates:
+        assert c.collisions_per_disk is None or (math.isfinite(c.error) and c.error <= target
+                                                 * 1.0001)

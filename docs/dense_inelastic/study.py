@@ -65,7 +65,7 @@ def soft_ladder(a: argparse.Namespace, nu: float, e: float) -> list[dict]:
     """Soft disks at SOFT_FRACTIONS of the mean free time, and the line through them to 0."""
     t_free = gs.scene.mean_free_time(gs.Scene(nu=nu, e=e, L=gs.CLASSIC_L[32]).real_nu, e)
     rows, ladder = [], []
-    for frac in SOFT_FRACTIONS:
+    for frac in a.soft_fractions:
         try:
             r = run(a.seeds, a.cpd, a.v0, nu=nu, e=e, strategy="soft",
                     contact_time=frac * t_free)
@@ -76,7 +76,7 @@ def soft_ladder(a: argparse.Namespace, nu: float, e: float) -> list[dict]:
               f"{r['wall']:.1f} s/run", flush=True)
         rows.append(dict(nu=nu, e=e, v0=a.v0, method="soft", knob=frac, **r))
         ladder.append(r)
-    ext = [extrapolate(SOFT_FRACTIONS, [r["mean"][q] for r in ladder],
+    ext = [extrapolate(a.soft_fractions[:len(ladder)], [r["mean"][q] for r in ladder],
                        [r["err"][q] for r in ladder]) for q in range(3)]
     print("  soft extrapolated to 0: " + "  ".join(f"{m:.4f} +- {s:.4f}" for m, s in ext),
           flush=True)
@@ -95,6 +95,8 @@ def main() -> None:
                     help="impacts slower than V0 (gamma d) are elastic: gs.Smooth(e, v0=V0)")
     ap.add_argument("--soft", action="store_true",
                     help="the soft-disk ladder (contact time to zero) instead")
+    ap.add_argument("--soft-fractions", type=float, nargs="+", default=list(SOFT_FRACTIONS),
+                    help="soft contact times, fractions of the mean free time")
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
     rows = []

@@ -1,5 +1,5 @@
 //! The event-driven strategy's rate and memory: `cargo run --release --example
-//! profile_event_rate -- NU L COLLISIONS_PER_DISK`. Prints collisions per second (after 20
+//! profile_event -- NU L COLLISIONS_PER_DISK`. Prints collisions per second (after 20
 //! collisions per disk of start-up) and the heap bytes a disk: the disks and their cell links,
 //! the queue of predicted events (stale ones included; it is emptied at every zero of the
 //! offset, so its largest size over the run is given), and the grid's cells.
