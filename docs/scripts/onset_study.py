@@ -10,7 +10,8 @@ Parts (the L/d ladders bracket the onsets of docs/size_study.md and the theory's
 - A: nu = 0.1, e = 0.2, 0.35, 0.5; L/d = 208, 250, 291, 333, 416, 500; 4 seeds; 4 periods.
 - B: nu = 0.1, e = 0.7, 0.9; L/d = 500, 666, 833, 1000; 4 seeds; 4 periods.
 - C: nu = 0.3, e = 0.2, 0.35, 0.5; L/d = 333, 416, 500, 666; 4 seeds; 4 periods.
-- D: nu = 0.3, e = 0.5 and 0.9, L/d = 1000 and 2000, 1 seed, 8 periods (the undecided cells).
+- D1, D2: nu = 0.3, e = 0.5 and 0.9, L/d = 1000 (D1) and 2000 (D2), 1 seed, 8 periods (the
+  cells that docs/size_study.md left undecided).
 - E: nu = 0.5, e = 0.2, 0.35, 0.5, 0.7, 0.9; L/d = 166.5, 333, 666; 4 seeds; 4 periods.
 
     python docs/scripts/onset_study.py --parts A [--workers 1] [--store /tmp/onset_store]
@@ -38,8 +39,9 @@ PARTS = {
     "B": dict(nu=0.1, e=(0.7, 0.9), L=(500.0, 666.0, 833.0, 1000.0), seeds=4, max_periods=4),
     "C": dict(nu=0.3, e=(0.2, 0.35, 0.5), L=(333.0, 416.3, 500.0, 666.0), seeds=4,
               max_periods=4),
-    "D": dict(nu=0.3, e=(0.5, 0.9), L=(1000.0, 2000.0), seeds=1, max_periods=8, threads=2,
-              max_workers=1),
+    "D1": dict(nu=0.3, e=(0.5, 0.9), L=1000.0, seeds=1, max_periods=8, max_workers=1),
+    "D2": dict(nu=0.3, e=(0.5, 0.9), L=2000.0, seeds=1, max_periods=8, threads=2,
+               max_workers=1),
     "E": dict(nu=0.5, e=(0.2, 0.35, 0.5, 0.7, 0.9), L=(166.53, 333.0, 666.0), seeds=4,
               max_periods=4),
 }

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .run import simulate
-from .scene import Scene, mean_free_time
+from .scene import Scene, as_scene, mean_free_time
 
 __all__ = ["AccuracyCost", "accuracy_cost", "extrapolate", "TOLERANCES", "CONTACT_FRACTIONS",
            "CORRECTIONS"]
@@ -164,8 +164,7 @@ def accuracy_cost(scene: Scene | None = None, *, tolerances=TOLERANCES,
     """
     import pandas as pd
 
-    if scene is None:
-        scene = Scene(**scene_kwargs)
+    scene = as_scene(scene, scene_kwargs)
     run_kw = dict(collisions_per_disk=collisions_per_disk, max_periods=max_periods,
                   threads=threads)
     rows = []

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ParameterError
-from .scene import Scene, mean_free_time
+from .scene import Scene, as_scene, mean_free_time
 
 __all__ = ["advise", "Advice", "Candidate", "PILOT_TOLERANCES", "PERIODS", "MIN_CPD"]
 
@@ -280,12 +280,7 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
     """
     import pandas as pd
 
-    if scene is None:
-        scene = Scene(**scene_kwargs)
-    elif scene_kwargs:
-        raise TypeError("give either a Scene or its fields as keywords, not both")
-    if not isinstance(scene, Scene):
-        raise TypeError(f"scene must be a granshear.Scene, got {type(scene).__name__}")
+    scene = as_scene(scene, scene_kwargs)
     if not (isinstance(target, (int, float)) and 1e-4 < target < 0.5):
         raise ParameterError(f"target = {target!r} is out of range: 1e-4 < target < 0.5")
     if isinstance(seeds, bool) or not isinstance(seeds, int) or not 1 <= seeds <= 16:

@@ -147,6 +147,13 @@ def _seeds(text: str) -> int | list[int]:
                                          ) from err
 
 
+def _add_flow_options(p: argparse.ArgumentParser) -> None:
+    """--nu, --e and --L, briefly (``run`` explains them at length)."""
+    p.add_argument("--nu", type=float, required=True, help="area fraction, 0 < nu < 0.9069")
+    p.add_argument("--e", type=float, required=True, help="restitution, 0 <= e < 1")
+    p.add_argument("--L", type=float, required=True, dest="L", help="cell side in d")
+
+
 def _add_run_options(p: argparse.ArgumentParser, cpd_default: int | None = 500) -> None:
     p.add_argument("--collisions-per-disk", type=int, default=cpd_default, metavar="N",
                    help="length of a period: each disk collides N times on average "
@@ -310,9 +317,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "ladder of contact times and the exact event-driven reference on one\n"
                     "scene, several seeds each; print wall time and stresses with their\n"
                     "deviation from the reference, and draw the accuracy-cost front.")
-    acc.add_argument("--nu", type=float, required=True, help="area fraction, 0 < nu < 0.9069")
-    acc.add_argument("--e", type=float, required=True, help="restitution, 0 < e < 1")
-    acc.add_argument("--L", type=float, required=True, dest="L", help="cell side in d")
+    _add_flow_options(acc)
     acc.add_argument("--seeds", type=int, default=3, metavar="N", help="seeds per point (3)")
     acc.add_argument("--tolerances", type=_floats, default=None, metavar="LIST",
                      help="overlap tolerances, fractions of d (0.04,0.02,0.01,0.005,0.0025)")
@@ -331,9 +336,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "fit the cost model (bias first order in the knob, standard error as\n"
                     "1/sqrt(collisions), cost per collision) and print the pick for the\n"
                     "target with its predicted error and wall time, beside every ladder's.")
-    adv.add_argument("--nu", type=float, required=True, help="area fraction, 0 < nu < 0.9069")
-    adv.add_argument("--e", type=float, required=True, help="restitution, 0 <= e < 1")
-    adv.add_argument("--L", type=float, required=True, dest="L", help="cell side in d")
+    _add_flow_options(adv)
     adv.add_argument("--seed", type=int, default=1, metavar="N",
                      help="first seed of the pilots and the seed of the run (default 1)")
     add_scene_options(adv)

@@ -185,6 +185,17 @@ class Scene:
         return _default_contact_time(self.real_nu, self.e, self.gamma)
 
 
+def as_scene(scene: Scene | None, scene_kwargs: dict[str, Any]) -> Scene:
+    """The scene of an entry point that takes a Scene or its fields as keywords."""
+    if scene is None:
+        return Scene(**scene_kwargs)
+    if scene_kwargs:
+        raise TypeError("give either a Scene or its fields as keywords, not both")
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene must be a granshear.Scene, got {type(scene).__name__}")
+    return scene
+
+
 #: The fields that are numbers.
 _FLOATS = ("nu", "e", "L", "gamma", "dt_floor", "steps_per_contact", "tolerance",
            "contact_time", "tc")

@@ -30,7 +30,7 @@ from ..checkpoint import read_checkpoint
 from ..errors import CheckpointError, ParameterError
 from ..measure import TrajectoryMeasure, measure_to_json, parse_measure
 from ..result import Result
-from ..scene import Scene
+from ..scene import Scene, as_scene
 from .protocol import BATCHES, STEADY_RTOL
 from .runner import Run
 from .state import RunState, scene_fields, scene_from_fields
@@ -116,12 +116,7 @@ def simulate(
     >>> r.stress.total.shape
     (2, 2)
     """
-    if scene is None:
-        scene = Scene(**scene_kwargs)
-    elif scene_kwargs:
-        raise TypeError("give either a Scene or its fields as keywords, not both")
-    if not isinstance(scene, Scene):
-        raise TypeError(f"scene must be a granshear.Scene, got {type(scene).__name__}")
+    scene = as_scene(scene, scene_kwargs)
     if accuracy is not None:
         return _simulate_advised(scene, accuracy, collisions_per_disk, threads, progress,
                                  max_periods=max_periods, measure=measure,
