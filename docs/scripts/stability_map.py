@@ -35,6 +35,17 @@ BRACKETS = {
     (0.3, 0.9): (1000.0, None),  # undecided at 2000
 }
 CELLS = (333.0, 666.0, 1000.0, 2000.0)
+#: The finer study of issue 17 (docs/scripts/onset_study.py): one table.csv per part.
+FINER = Path("docs/stability/onset_study")
+
+
+def finer_cells() -> pd.DataFrame:
+    """(nu, e, L, runs, not_uniform) of every cell of the finer study's parts run so far."""
+    tables = [pd.read_csv(t) for t in sorted(FINER.glob("part*/table.csv"))]
+    if not tables:
+        return pd.DataFrame(columns=["nu", "e", "L", "runs", "not_uniform"])
+    t = pd.concat(tables, ignore_index=True).rename(columns={"nu_requested": "nu"})
+    return t[["nu", "e", "L", "runs", "not_uniform"]]
 
 
 def onset_table() -> pd.DataFrame:
@@ -154,6 +165,14 @@ def figure(onset: pd.DataFrame, path: Path) -> None:
             ax.plot([x, x], [low, high], "-", color=c, lw=4, alpha=0.6)
     for nu, c in colours.items():
         ax.plot([], [], "-", color=c, lw=4, alpha=0.6, label=f"simulation, nu = {nu:g}")
+    # The finer study: filled where at least half the seeds were not uniform, open where fewer.
+    finer = finer_cells()
+    for _, r in finer.iterrows():
+        c = colours.get(round(float(r["nu"]), 3), "0.4")
+        broken = r["not_uniform"] >= 0.5 * r["runs"]
+        ax.plot([r["e"]], [r["L"]], "s", ms=4, color=c, mfc=c if broken else "none")
+    if len(finer):
+        ax.plot([], [], "s", ms=4, color="0.3", label="finer study: not uniform (filled)")
     ax.set(
         xlabel="e",
         ylabel="L_c / d",
