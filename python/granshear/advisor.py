@@ -247,6 +247,47 @@ def _round_up(x: float) -> int:
     return int(math.ceil(x / p) * p)
 
 
+def _noise(near: list[dict[str, Any]]) -> tuple[dict[str, float], dict[str, Any]]:
+    """The variance term s^2 of each stress from the pilots ``near`` the exact answer: the
+    larger of their batch errors' and of the scatter of their whole periods, times the upper
+    one-sigma bound of a sample variance (relative error sqrt(2 / dof)), as the bias takes its
+    slope's: the pilots' few periods do not undersell it. Also what the model prints."""
+    s2 = {q: [x for r in near for x in r[f"{q}_s2"] if math.isfinite(x)]
+          for q, *_ in _STRESSES}
+    if not all(s2.values()):
+        raise ParameterError("the pilots measured no stress: no strategy runs this scene")
+    batch = {q: float(np.mean(v)) for q, v in s2.items()}
+    block, dof = {}, 0
+    for q, *_ in _STRESSES:
+        parts = [r[f"{q}_block"] for r in near if math.isfinite(r[f"{q}_block"][0])]
+        dof = sum(n for _, n in parts)
+        block[q] = sum(x for x, _ in parts) / dof if dof > 0 else 0.0
+    margin = 1.0 + math.sqrt(2.0 / dof) if dof > 0 else 2.0
+    s = {q: margin * max(batch[q], block[q]) for q, *_ in _STRESSES}
+    return s, {"s": {q: math.sqrt(v) for q, v in s.items()}, "margin": margin,
+               "s_batches": {q: math.sqrt(v) for q, v in batch.items()},
+               "s_periods": {q: math.sqrt(v) for q, v in block.items()}}
+
+
+def _fit_ladder(event: dict | None, pts: list, knob: str) -> dict[str, Any]:
+    """A ladder's bias slopes (relative, with their errors; through the event-driven pilot at
+    knob 0 where there is one) and its cost per collision ``alpha + beta / knob``."""
+    pts_all = ([(0.0, event)] if event is not None else []) + pts
+    x = np.array([k for k, _ in pts_all])
+    out: dict[str, Any] = {"knob": knob, "slope": {}, "slope_err": {}}
+    for q, *_ in _STRESSES:
+        y = np.array([p[q] for _, p in pts_all])
+        e = np.array([p[f"{q}_err"] for _, p in pts_all])
+        e = np.where(np.isfinite(e), e, np.nanmax(np.append(e, 1e-3 * abs(y).max())))
+        c0, c1, c1_err = _line(x, y, e)
+        out["slope"][q] = c1 / c0
+        out["slope_err"][q] = c1_err / abs(c0)
+    kx = np.array([k for k, _ in pts])
+    out["alpha"], out["beta"] = _cost_fit(kx, np.array([p["cost"] for _, p in pts]))
+    out["range"] = (float(kx.min()), float(kx.max()))
+    return out
+
+
 def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
            pilot_collisions_per_disk: int = 500, pilot_tolerances=None,
            soft: bool = True, threads: int | None = None, **scene_kwargs: Any) -> Advice:
@@ -325,41 +366,9 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
     # gives half the scatter), and the advised runs are at fine knobs.
     near = ([event] if event is not None else []) + [min(pts, key=lambda tp: tp[0])[1]
                                                      for pts in ladders.values() if pts]
-    s2 = {q: [x for r in near for x in r[f"{q}_s2"] if math.isfinite(x)]
-          for q, *_ in _STRESSES}
-    if not all(s2.values()):
-        raise ParameterError("the pilots measured no stress: no strategy runs this scene")
-    batch = {q: float(np.mean(v)) for q, v in s2.items()}
-    block, dof = {}, 0
-    for q, *_ in _STRESSES:
-        parts = [r[f"{q}_block"] for r in near if math.isfinite(r[f"{q}_block"][0])]
-        dof = sum(n for _, n in parts)
-        block[q] = sum(x for x, _ in parts) / dof if dof > 0 else 0.0
-    # The upper one-sigma bound of the variance (relative error sqrt(2 / dof) for a sample
-    # variance), as the bias takes its slope's: the pilots' few periods do not undersell it.
-    margin = 1.0 + math.sqrt(2.0 / dof) if dof > 0 else 2.0
-    s = {q: margin * max(batch[q], block[q]) for q, *_ in _STRESSES}
+    s, noise = _noise(near)
     half = scene.n_disks / 2.0
-    model: dict[str, Any] = {"s": {q: math.sqrt(v) for q, v in s.items()}, "ladders": {},
-                             "seeds": seeds, "margin": margin,
-                             "s_batches": {q: math.sqrt(v) for q, v in batch.items()},
-                             "s_periods": {q: math.sqrt(v) for q, v in block.items()}}
-
-    def fit(label: str, knob: str, pts: list) -> dict[str, Any]:
-        pts_all = ([(0.0, event)] if event is not None else []) + pts
-        x = np.array([k for k, _ in pts_all])
-        out: dict[str, Any] = {"knob": knob, "slope": {}, "slope_err": {}}
-        for q, *_ in _STRESSES:
-            y = np.array([p[q] for _, p in pts_all])
-            e = np.array([p[f"{q}_err"] for _, p in pts_all])
-            e = np.where(np.isfinite(e), e, np.nanmax(np.append(e, 1e-3 * abs(y).max())))
-            c0, c1, c1_err = _line(x, y, e)
-            out["slope"][q] = c1 / c0
-            out["slope_err"][q] = c1_err / abs(c0)
-        kx = np.array([k for k, _ in pts])
-        out["alpha"], out["beta"] = _cost_fit(kx, np.array([p["cost"] for _, p in pts]))
-        out["range"] = (float(kx.min()), float(kx.max()))
-        return out
+    model: dict[str, Any] = {"ladders": {}, "seeds": seeds, **noise}
 
     candidates: list[Candidate] = []
     for label, pts in ladders.items():
@@ -368,7 +377,7 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
                                         math.inf, math.inf,
                                         note=notes.get(label, "fewer than two pilots ran")))
             continue
-        f = model["ladders"][label] = fit(label, "tolerance", pts)
+        f = model["ladders"][label] = _fit_ladder(event, pts, "tolerance")
         lo, hi = f["range"]
         grid = np.geomspace(lo / 10, hi, 121)
         candidates.append(_best(
