@@ -113,8 +113,9 @@ def test_elastic_disks_have_no_steady_state_to_advise_on():
 def test_accuracy_and_collisions_per_disk_exclude_each_other():
     with pytest.raises(gs.ParameterError, match="collisions_per_disk = 100: accuracy"):
         gs.simulate(nu=0.3, e=0.5, L=10.41, accuracy=0.01, collisions_per_disk=100)
-    with pytest.raises(gs.ParameterError, match="accuracy"):
-        gs.simulate(nu=0.3, e=0.5, L=10.41, accuracy="1%")
+    for bad in ("1%", 0.0, 0.7, True):
+        with pytest.raises(gs.ParameterError, match="accuracy = .* 1e-4 < accuracy < 0.5"):
+            gs.simulate(nu=0.3, e=0.5, L=10.41, accuracy=bad)
 
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])

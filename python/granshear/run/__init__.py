@@ -72,7 +72,9 @@ def simulate(
         bias and standard error together): :func:`granshear.advise` pilots the scene and picks
         the strategy, knob and period length that reach it in the least wall time; the run is
         that pick, and ``Result.advice`` says why. The scene's physics is kept, its strategy
-        and knobs are chosen; ``collisions_per_disk`` must then be left out.
+        and knobs are chosen; ``collisions_per_disk`` must then be left out. The pilots
+        measure the stresses only: other measurements asked for come on top of the predicted
+        wall time.
     collisions_per_disk : int
         Length of a period: each disk has this many collisions on average (2 N_coll / J),
         1 <= collisions_per_disk <= 10^7. The paper used 500 (the default).
@@ -160,8 +162,10 @@ def _simulate_advised(scene: Scene, accuracy: Any, collisions_per_disk: int | No
     if collisions_per_disk is not None:
         raise ParameterError(f"collisions_per_disk = {collisions_per_disk}: accuracy= chooses "
                              "the period length; give one or the other")
-    if isinstance(accuracy, bool) or not isinstance(accuracy, (int, float, np.floating)):
-        raise ParameterError(f"accuracy = {accuracy!r} must be a number: 1e-4 < accuracy < 0.5")
+    if (isinstance(accuracy, bool) or not isinstance(accuracy, (int, float, np.floating))
+            or not 1e-4 < accuracy < 0.5):
+        raise ParameterError(f"accuracy = {accuracy!r} is out of range: a relative error, "
+                             "1e-4 < accuracy < 0.5")
     advice = advise(scene, target=float(accuracy), threads=threads)
     result = simulate(advice.scene, collisions_per_disk=advice.collisions_per_disk,
                       threads=threads, progress=progress, **kwargs)
