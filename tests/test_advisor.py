@@ -137,3 +137,14 @@ def test_every_advice_is_finite_or_a_named_error(nu, e, L, target):
     for c in a.candidates:
         assert c.collisions_per_disk is None or (math.isfinite(c.error) and c.error <= target
                                                  * 1.0001)
+
+
+def test_a_dense_inelastic_scene_is_warned_about_its_event_anchor():
+    kw = dict(target=0.08, seeds=1, pilot_collisions_per_disk=30, threads=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gs.NoSteadyStateWarning)
+        plain = gs.advise(gs.Scene(nu=0.6, e=0.2, L=10.41, seed=1), **kw)
+        fine = gs.advise(gs.Scene(nu=0.6, e=0.2, L=10.41, seed=1, tc=1e-8), **kw)
+    assert len(plain.warnings) == 1 and "tc=1e-8" in plain.warnings[0]
+    assert "warning: dense and strongly inelastic" in plain.explain()
+    assert fine.warnings == () and fine.scene.tc == 1e-8

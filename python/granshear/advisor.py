@@ -52,6 +52,9 @@ PILOT_SOFT_FRACTION = 0.08
 PERIODS = 3
 #: Shortest advised period (collisions per disk), to leave the start-up transient behind.
 MIN_CPD = 100
+#: Area fraction from which, and restitution up to which, the default TC time is not small
+#: enough for an exact event-driven anchor (docs/dense_inelastic.md).
+DENSE_INELASTIC = (0.5, 0.3)
 #: The stresses the target applies to: name, (i, j), sign.
 _STRESSES = (("T11", (0, 0), 1.0), ("T22", (1, 1), 1.0), ("-T21", (1, 0), -1.0))
 _LADDERS = {"overlap": ("tolerance", None), "overlap+contact_time": ("tolerance",
@@ -98,6 +101,9 @@ class Advice:
     pilots: Any = field(repr=False)
     pilot_wall_time: float = 0.0
     model: dict = field(default_factory=dict, repr=False)
+    #: What the model cannot see, said in words (for example an event-driven reference whose
+    #: TC time is not small enough for the flow).
+    warnings: tuple[str, ...] = ()
 
     @property
     def strategy(self) -> str:
@@ -133,6 +139,7 @@ class Advice:
                          f"= {fit['alpha']:.3g} s + {fit['beta']:.3g} s / {fit['knob']}")
         if "event" in m:
             lines.append(f"  event: no bias; cost per collision {m['event']['cost']:.3g} s")
+        lines += [f"warning: {w}" for w in self.warnings]
         return "\n".join(lines)
 
     __str__ = explain
@@ -400,7 +407,13 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
         raise ParameterError(f"target = {target}: no strategy reaches it on this scene "
                              "(every ladder's bias exceeds it); try a larger target")
     advised = _scene_of(scene, pick)
-    return Advice(scene=advised, target=float(target),
+    warnings = []
+    if scene.real_nu >= DENSE_INELASTIC[0] and scene.e <= DENSE_INELASTIC[1] and scene.tc is None:
+        warnings.append(
+            "dense and strongly inelastic: the event-driven pilot, the bias's anchor, uses the "
+            "default TC time, up to 6% high in such flows (docs/dense_inelastic.md); give the "
+            "scene tc=1e-8 for an anchor that has converged")
+    return Advice(warnings=tuple(warnings), scene=advised, target=float(target),
                   collisions_per_disk=int(pick.collisions_per_disk or 0),
                   predicted_error=pick.error, predicted_wall_time=pick.wall_time,
                   candidates=tuple(candidates),
