@@ -34,7 +34,11 @@ class Stress:
 
     - ``kinetic``: T_k* = nu <C C> / (d gamma)^2, time-averaged, C the peculiar velocity.
     - ``collisional``: T_c* = (pi/4) sum_collisions d (m/2)(1 + e)(g.k) k k / (L^2 Theta).
-    - ``*_err``: standard errors from batch means over the measured period.
+    - ``*_err``: standard errors from the 10 batch means of the measured period. Batches of a
+      few tens of collisions per disk are correlated in dense flows, which makes these low:
+      at nu = 0.6 (periods of 500 collisions per disk) by about 30% against the scatter of
+      independent runs (``docs/accuracy/noise_check.py``). For an error bar to publish, run
+      seeds, or let :func:`granshear.advise` size the run (it measures the real scatter).
     """
 
     kinetic: np.ndarray
