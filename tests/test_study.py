@@ -94,6 +94,11 @@ def test_save_writes_tables_report_and_figures(tiny, tmp_path):
     back = pd.read_csv(tmp_path / "s" / "table.csv")
     np.testing.assert_allclose(back["total_T11_mean"], tiny.table["total_T11_mean"])
     assert "![stresses.png](stresses.png)" in (tmp_path / "s" / "report.md").read_text()
+    back = gs.SizeStudy.load(tmp_path / "s")
+    pd.testing.assert_frame_equal(back.table, tiny.table)
+    both = gs.SizeStudy.combine_saved([tmp_path / "s", tmp_path / "missing"])
+    assert len(both.runs) == len(tiny.runs)
+    assert gs.SizeStudy.combine_saved([tmp_path / "missing"]) is None
 
 
 def _runs(flags):

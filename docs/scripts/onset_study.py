@@ -26,7 +26,6 @@ from __future__ import annotations
 import argparse
 import csv
 import os
-import pickle
 import time
 from pathlib import Path
 
@@ -77,8 +76,6 @@ def main() -> None:
         wall = time.perf_counter() - t0
         out = args.out / f"part{k}"
         study.save(out)
-        with open(out / "study.pkl", "wb") as f:
-            pickle.dump(study, f)
         log = args.out / "wall_times.csv"
         new = not log.exists()
         with open(log, "a", newline="") as f:
@@ -88,14 +85,8 @@ def main() -> None:
             w.writerow([k, len(study.runs), f"{wall:.0f}", kw["max_workers"],
                         _cpu()])
         print(f"part {k}: {len(study.runs)} runs in {wall:.0f} s", flush=True)
-    parts = []
-    for k in PARTS:
-        path = args.out / f"part{k}" / "study.pkl"
-        if path.exists():
-            with open(path, "rb") as f:
-                parts.append(pickle.load(f))
-    if parts:
-        study = gs.study.SizeStudy.combine(*parts)
+    study = gs.SizeStudy.combine_saved([args.out / f"part{k}" for k in PARTS])
+    if study is not None:
         study.save(args.out)
         print(study.report())
 

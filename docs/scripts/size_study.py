@@ -30,7 +30,6 @@ On a Dask cluster add ``--scheduler tcp://scheduler-host:8786``.
 from __future__ import annotations
 
 import argparse
-import pickle
 import time
 from pathlib import Path
 
@@ -77,18 +76,11 @@ def main() -> None:
         study = run_part(k, args.scheduler, args.workers)
         wall = time.perf_counter() - t0
         study.save(args.out / f"part{k}")
-        with open(args.out / f"part{k}" / "study.pkl", "wb") as f:
-            pickle.dump(study, f)
         print(f"part {k}: {len(study.runs)} runs in {wall:.0f} s", flush=True)
-    parts = []
-    for k in PARTS:
-        path = args.out / f"part{k}" / "study.pkl"
-        if path.exists():
-            with open(path, "rb") as f:
-                parts.append(pickle.load(f))
-    study = gs.study.SizeStudy.combine(*parts)
-    study.save(args.out)
-    print(study.report())
+    study = gs.SizeStudy.combine_saved([args.out / f"part{k}" for k in PARTS])
+    if study is not None:
+        study.save(args.out)
+        print(study.report())
 
 
 if __name__ == "__main__":

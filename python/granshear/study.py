@@ -124,6 +124,24 @@ class SizeStudy:
                    onset=_onset(runs), snapshots=snapshots, criterion=_criterion(),
                    settings=settings)
 
+    @classmethod
+    def load(cls, directory) -> SizeStudy:
+        """The study that :meth:`save` wrote into ``directory`` (its ``study.pkl``)."""
+        import pickle
+
+        with open(Path(directory) / "study.pkl", "rb") as f:
+            study = pickle.load(f)
+        if not isinstance(study, cls):
+            raise TypeError(f"{directory}/study.pkl holds a {type(study).__name__}")
+        return study
+
+    @classmethod
+    def combine_saved(cls, directories) -> SizeStudy | None:
+        """:meth:`combine` of the studies saved in those of ``directories`` that hold one
+        (parts of a study run at different times); None if none does."""
+        parts = [cls.load(d) for d in directories if (Path(d) / "study.pkl").exists()]
+        return cls.combine(*parts) if parts else None
+
     def report(self) -> str:
         """The study as Markdown: the criterion, where uniform shear stops, and per (nu, e) the
         stresses, microstructure and bands against L/d and the band amplitude per period."""
@@ -169,11 +187,16 @@ class SizeStudy:
                                 title=f"nu = {nu}, e = {e}, L/d = {L:g}, seed {seed}")
 
     def save(self, directory) -> list[Path]:
-        """Write ``runs.csv``, ``table.csv``, ``history.csv``, ``onset.csv``, ``report.md`` and
-        (with matplotlib) the figures into ``directory``; returns the paths written."""
+        """Write ``runs.csv``, ``table.csv``, ``history.csv``, ``onset.csv``, ``report.md``,
+        ``study.pkl`` (the whole study, for :meth:`load`) and (with matplotlib) the figures
+        into ``directory``; returns the paths written."""
+        import pickle
+
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
-        written = []
+        with open(out / "study.pkl", "wb") as f:
+            pickle.dump(self, f)
+        written = [out / "study.pkl"]
         for name, df in (("runs", self.runs), ("table", self.table),
                          ("history", self.history), ("onset", self.onset)):
             p = out / f"{name}.csv"
