@@ -148,3 +148,18 @@ def test_a_dense_inelastic_scene_is_warned_about_its_event_anchor():
     assert len(plain.warnings) == 1 and "tc=1e-8" in plain.warnings[0]
     assert "warning: dense and strongly inelastic" in plain.explain()
     assert fine.warnings == () and fine.scene.tc == 1e-8
+
+
+@pytest.mark.parametrize("extra", [dict(contact=gs.Rough(0.5, mu=0.3, beta0=0.2)),
+                                   dict(contact=gs.Smooth(0.5, v0=0.01)),
+                                   dict(e=0.7, diameters=gs.Bidisperse(1.4, 0.5))])
+def test_an_advice_keeps_the_scenes_effects_and_names_what_cannot_run_them(extra):
+    scene = gs.Scene(nu=0.3, L=12.0, seed=1, **extra)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gs.NoSteadyStateWarning)
+        a = gs.advise(scene, target=0.08, seeds=1, pilot_collisions_per_disk=30, threads=1)
+    assert (a.scene.contact, a.scene.diameters) == (scene.contact, scene.diameters)
+    soft = next(c for c in a.candidates if c.strategy == "soft")
+    if "diameters" not in extra:  # rough disks and v0 have no soft-disk strategy
+        assert soft.note.startswith("not available for this scene") and soft.wall_time == math.inf
+    assert math.isfinite(a.predicted_wall_time)

@@ -352,20 +352,20 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
     rows: list[dict[str, Any]] = []
     notes: dict[str, str] = {}
 
-    def pilot(label: str, knob: float | None, sc: Scene) -> dict[str, Any] | None:
+    def pilot(label: str, knob: float | None, **changes: Any) -> dict[str, Any] | None:
+        """The pilots of ``scene`` with ``changes`` (None where the scene refuses them)."""
         try:
-            point = _point(_pilot(sc, seeds, cpd, threads))
+            point = _point(_pilot(dataclasses.replace(scene, **changes), seeds, cpd, threads))
         except ParameterError as err:
             notes[label] = f"not available for this scene: {err}"
             return None
         rows.append(dict(strategy=label, knob=knob, **point))
         return point
 
-    event = pilot("event", 0.0, dataclasses.replace(scene, strategy="event"))
+    event = pilot("event", 0.0, strategy="event")
     ladders: dict[str, list] = {}
     for label, (_, correction) in _LADDERS.items():
-        pts = [(t, pilot(label, t, dataclasses.replace(scene, strategy="overlap", tolerance=t,
-                                                       correction=correction)))
+        pts = [(t, pilot(label, t, strategy="overlap", tolerance=t, correction=correction))
                for t in tols]
         ladders[label] = [(t, p) for t, p in pts if p is not None]
     # The noise of the pilots nearest the exact answer (the event-driven one and each
@@ -430,9 +430,9 @@ def _soft(scene: Scene, target: float, seeds: int, cpd: int, threads: int | None
     with no bias at all, they could beat ``best_wall``."""
     t_free = mean_free_time(scene.real_nu, min(float(scene.e), 0.99)) / scene.gamma
     frac = PILOT_SOFT_FRACTION
-    sc = dataclasses.replace(scene, strategy="soft", contact_time=frac * t_free)
+    soft = dict(strategy="soft", contact_time=frac * t_free)
     try:
-        probe = _pilot(sc, 1, max(20, cpd // 10), threads)[0]
+        probe = _pilot(dataclasses.replace(scene, **soft), 1, max(20, cpd // 10), threads)[0]
     except ParameterError as err:
         return Candidate("soft", "contact_time/t_free", None, None, math.nan, math.nan,
                          math.inf, math.inf, note=f"not available for this scene: {err}")
@@ -444,7 +444,7 @@ def _soft(scene: Scene, target: float, seeds: int, cpd: int, threads: int | None
                          math.inf, math.inf,
                          note=f"pruned: at t_c = {frac:g} t_free, with no bias at all, it would "
                               f"take {floor:.3g} s, more than the best pick's {best_wall:.3g} s")
-    point = pilot("soft", frac, sc)
+    point = pilot("soft", frac, **soft)
     if point is None or event is None:
         return Candidate("soft", "contact_time/t_free", None, None, math.nan, math.nan,
                          math.inf, math.inf,
