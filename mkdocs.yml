@@ -51,6 +51,7 @@ exclude_docs: |
   scripts/
   hooks/
   size_study/part*/
+  stability/onset_study/part*/
   accuracy/correction_study.*
   dense_inelastic/
 
@@ -79,7 +80,9 @@ nav:
       - Dense inelastic flows: dense_inelastic.md
   - Validations: validation.md
   - Kinetic theory: theory.md
-  - Stability: stability.md
+  - Stability:
+      - stability.md
+      - The finer study's report: stability/onset_study/report.md
   - Size study:
       - size_study.md
       - Report: size_study/report.md
