@@ -43,11 +43,12 @@ def test_corrected_runs_give_the_same_bits_on_any_thread_count():
     scene = _scene("smooth", "equal", nu=0.6)
     old = _core.set_parallel_min_disks(0)  # every pass split into blocks, even in a small cell
     try:
-        runs = [gs.simulate(scene, threads=t, **RUN) for t in (1, 2)]
+        runs = [gs.simulate(scene, threads=t, **RUN) for t in (1, 2, 3)]
     finally:
         _core.set_parallel_min_disks(old)
-    assert np.array_equal(runs[0].stress.total, runs[1].stress.total)
-    assert np.array_equal(runs[0].positions, runs[1].positions)
+    for other in runs[1:]:
+        assert np.array_equal(runs[0].stress.total, other.stress.total)
+        assert np.array_equal(runs[0].positions, other.positions)
 
 
 @pytest.mark.parametrize("kw", [dict(strategy="event"), dict(strategy="soft",

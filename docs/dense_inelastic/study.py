@@ -63,7 +63,7 @@ def fmt(r: dict) -> str:
 
 def soft_ladder(a: argparse.Namespace, nu: float, e: float) -> list[dict]:
     """Soft disks at SOFT_FRACTIONS of the mean free time, and the line through them to 0."""
-    t_free = gs.scene.mean_free_time(gs.Scene(nu=nu, e=e, L=gs.CLASSIC_L[32]).real_nu, e)
+    t_free = gs.Scene(nu=nu, e=e, L=gs.CLASSIC_L[32]).free_time
     rows, ladder = [], []
     for frac in a.soft_fractions:
         try:

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .run import simulate
-from .scene import Scene, as_scene, mean_free_time
+from .scene import Scene, as_scene
 
 __all__ = ["AccuracyCost", "accuracy_cost", "extrapolate", "TOLERANCES", "CONTACT_FRACTIONS",
            "CORRECTIONS"]
@@ -174,7 +174,7 @@ def accuracy_cost(scene: Scene | None = None, *, tolerances=TOLERANCES,
                                      correction=correction)
             rows.append(_row(_strategy_label(correction), "tolerance", float(tol),
                              _runs(sc, seeds, **run_kw)))
-    t_free = mean_free_time(scene.real_nu, min(scene.e, 0.99)) / scene.gamma
+    t_free = scene.free_time
     for frac in contact_fractions:
         sc = dataclasses.replace(scene, strategy="soft", contact_time=float(frac) * t_free)
         rows.append(_row("soft", "contact_time/t_free", float(frac),

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ParameterError
-from .scene import Scene, as_scene, mean_free_time
+from .scene import Scene, as_scene
 
 __all__ = ["advise", "Advice", "Candidate", "PILOT_TOLERANCES", "PERIODS", "MIN_CPD"]
 
@@ -150,6 +150,16 @@ class Advice:
 
         return simulate(self.scene, collisions_per_disk=self.collisions_per_disk,
                         **simulate_kwargs)
+
+
+def check_target(name: str, value: Any) -> float:
+    """A relative accuracy target (``advise``'s target, ``simulate``'s accuracy), checked
+    under the name the caller gave it."""
+    if (isinstance(value, bool) or not isinstance(value, (int, float, np.floating))
+            or not 1e-4 < value < 0.5):
+        raise ParameterError(f"{name} = {value!r} is out of range: a relative error, "
+                             f"1e-4 < {name} < 0.5")
+    return float(value)
 
 
 def _label(scene: Scene) -> str:
@@ -329,8 +339,7 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
     import pandas as pd
 
     scene = as_scene(scene, scene_kwargs)
-    if not (isinstance(target, (int, float)) and 1e-4 < target < 0.5):
-        raise ParameterError(f"target = {target!r} is out of range: 1e-4 < target < 0.5")
+    target = check_target("target", target)
     if isinstance(seeds, bool) or not isinstance(seeds, int) or not 1 <= seeds <= 16:
         raise ParameterError(f"seeds = {seeds!r} is out of range: an integer, 1 <= seeds <= 16")
     cpd = pilot_collisions_per_disk
@@ -428,9 +437,8 @@ def _soft(scene: Scene, target: float, seeds: int, cpd: int, threads: int | None
           model: dict, notes: dict) -> Candidate:
     """Soft disks: their cost at the coarsest knob first (one short run); their bias only when,
     with no bias at all, they could beat ``best_wall``."""
-    t_free = mean_free_time(scene.real_nu, min(float(scene.e), 0.99)) / scene.gamma
     frac = PILOT_SOFT_FRACTION
-    soft = dict(strategy="soft", contact_time=frac * t_free)
+    soft = dict(strategy="soft", contact_time=frac * scene.free_time)
     try:
         probe = _pilot(dataclasses.replace(scene, **soft), 1, max(20, cpd // 10), threads)[0]
     except ParameterError as err:
@@ -462,9 +470,8 @@ def _scene_of(scene: Scene, pick: Candidate) -> Scene:
     if pick.strategy == "event":
         return dataclasses.replace(scene, strategy="event")
     if pick.strategy == "soft":
-        t_free = mean_free_time(scene.real_nu, min(float(scene.e), 0.99)) / scene.gamma
         return dataclasses.replace(scene, strategy="soft",
-                                   contact_time=float(pick.value) * t_free)
+                                   contact_time=float(pick.value) * scene.free_time)
     correction = _LADDERS[pick.strategy][1]
     return dataclasses.replace(scene, strategy="overlap", tolerance=pick.value,
                                correction=correction)

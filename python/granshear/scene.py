@@ -178,6 +178,13 @@ class Scene:
         assert self.e is not None
         return self.e < 1.0
 
+    @property
+    def free_time(self) -> float:
+        """The kinetic theory's mean free time of this scene, in 1/gamma (e taken at most 0.99):
+        the unit of the soft disks' contact-time ladders."""
+        assert self.e is not None
+        return _free_time(self.real_nu, self.e, self.gamma)
+
     def resolved_contact_time(self) -> float:
         """Soft disks: the contact time in 1/gamma (``contact_time``, or the default)."""
         if self.contact_time is not None:
@@ -204,11 +211,17 @@ _FIELD_OF = {"mu": "contact", "beta0": "contact", "v0": "contact", "size_ratio":
              "large_fraction": "diameters", "size_max": "diameters"}
 
 
+def _free_time(real_nu: float, e: float, gamma: float) -> float:
+    """The kinetic theory's mean free time in 1/gamma, e capped at 0.99 (elastic disks under
+    shear have no steady temperature to take it from)."""
+    return mean_free_time(real_nu, min(e, 0.99)) / gamma
+
+
 def _default_contact_time(real_nu: float, e: float, gamma: float) -> float:
     """SOFT_CONTACT_FRACTION of the kinetic theory's mean free time (of a scene the core has
     already accepted)."""
     try:
-        return SOFT_CONTACT_FRACTION * mean_free_time(real_nu, min(e, 0.99)) / gamma
+        return SOFT_CONTACT_FRACTION * _free_time(real_nu, e, gamma)
     except (ValueError, ArithmeticError) as err:
         raise ParameterError(f"contact_time: the kinetic theory gives no mean free time for "
                              f"nu = {real_nu}, e = {e} ({err}); give contact_time") from None

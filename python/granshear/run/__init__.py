@@ -157,16 +157,12 @@ def _simulate_advised(scene: Scene, accuracy: Any, collisions_per_disk: int | No
     """``simulate(..., accuracy=)``: the advisor's pick, run; the Advice kept on the Result."""
     import dataclasses
 
-    from ..advisor import advise
+    from ..advisor import advise, check_target
 
     if collisions_per_disk is not None:
         raise ParameterError(f"collisions_per_disk = {collisions_per_disk}: accuracy= chooses "
                              "the period length; give one or the other")
-    if (isinstance(accuracy, bool) or not isinstance(accuracy, (int, float, np.floating))
-            or not 1e-4 < accuracy < 0.5):
-        raise ParameterError(f"accuracy = {accuracy!r} is out of range: a relative error, "
-                             "1e-4 < accuracy < 0.5")
-    advice = advise(scene, target=float(accuracy), threads=threads)
+    advice = advise(scene, target=check_target("accuracy", accuracy), threads=threads)
     result = simulate(advice.scene, collisions_per_disk=advice.collisions_per_disk,
                       threads=threads, progress=progress, **kwargs)
     return dataclasses.replace(result, advice=advice)
