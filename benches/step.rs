@@ -11,7 +11,7 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use granshear::engine::overlap::neighbours::NeighbourList;
-use granshear::engine::overlap::resolve::resolve;
+use granshear::engine::overlap::resolve::{resolve, Instants};
 use granshear::engine::overlap::skin;
 use granshear::geometry::boundary::LeesEdwards;
 use granshear::observe::spectrum::{ConcentrationSpectrum, SpectrumConfig};
@@ -113,8 +113,11 @@ fn bench_impulses(c: &mut Criterion) {
         for (name, corrected) in [("nu0.3/1t", false), ("nu0.3/1t/contact_time", true)] {
             group.bench_function(BenchmarkId::new(name, j), |b| {
                 b.iter_batched_ref(
-                    || state.clone(),
-                    |s| resolve(&law, &list, s, &le, dt, false, corrected, 1.0),
+                    || (state.clone(), vec![f64::NEG_INFINITY; n]),
+                    |(s, last)| {
+                        let instants = corrected.then_some(Instants { last, start: 0.0 });
+                        resolve(&law, &list, s, &le, dt, false, instants, 1.0)
+                    },
                     BatchSize::LargeInput,
                 )
             });

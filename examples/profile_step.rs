@@ -38,6 +38,11 @@ fn main() {
         params.correction = Correction::ContactTime;
     }
     let mut sim = Simulation::new(params).expect("valid scene");
+    if let Some(dt) = a.get(5).and_then(|s| s.parse().ok()) {
+        sim.set_controller(granshear::engine::overlap::controller::DtController::fixed(
+            dt,
+        ));
+    }
     // As the Python binding runs: the whole loop on a worker of the pool
     // (RAYON_NUM_THREADS threads).
     let pool = rayon::ThreadPoolBuilder::new()
@@ -60,4 +65,5 @@ fn main() {
         sim.heap_bytes().0 as f64 / sim.state.len() as f64,
         sim.heap_bytes().1 as f64 / sim.state.len() as f64,
     );
+    eprintln!("dt {}", sim.dt());
 }

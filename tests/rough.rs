@@ -26,6 +26,7 @@ fn pair(angle: f64, gap: f64, c: [f64; 6]) -> (DiskState, Contact) {
         sigma: 1.0,
         overlap: gap,
         first: true,
+        image: [0, 0],
     };
     (s, contact)
 }

@@ -233,3 +233,38 @@ def test_simulate_is_deterministic_with_parallel_passes_forced():
         assert np.array_equal(r.stress.total, a.stress.total)
         assert np.array_equal(r.positions, a.positions)
         assert np.array_equal(r.dt_history, a.dt_history)
+
+
+@pytest.mark.parametrize("e", [0.5, 0.9, 1.0])
+@pytest.mark.parametrize("t1,t2", [(0.2, 0.5), (0.1, 0.9), (0.6, 0.7)])
+def test_contact_time_correction_gives_the_exact_chain_of_two_collisions(e, t1, t2):
+    """Disk a hits disk b at t1 within a step, and b then hits disk c at t2 in the same step.
+    b and c do not overlap at the end of the step on their lines at its start (b was at rest):
+    the corrected step finds their contact around b after the first collision, and ends
+    where the event-driven solution does."""
+    v = 2.0
+    vel = [[v, 0.0], [0.0, 0.0], [0.0, 0.0]]
+    pos0 = [[2.0, 5.0], [4.0, 5.0], [6.0, 5.0]]
+    step = dt(make(pos0, vel, e=e, gamma=0.0, correction="contact_time"))
+    t1, t2 = t1 * step, t2 * step
+    # Head on, equal masses: a keeps v (1 - e) / 2, b takes v (1 + e) / 2, and so on.
+    va, vb = v * (1 - e) / 2, v * (1 + e) / 2
+    vb2, vc = vb * (1 - e) / 2, vb * (1 + e) / 2
+    xa = 2.0
+    xb = xa + 1.0 + v * t1
+    xc = xb + 1.0 + vb * (t2 - t1)
+    sim = make([[xa, 5.0], [xb, 5.0], [xc, 5.0]], vel, e=e, gamma=0.0,
+               correction="contact_time")
+    assert dt(sim) == step
+    sim.run_steps(1)
+    assert sim.collisions == 2
+    exact_x = [xa + v * t1 + va * (step - t1),
+               xb + vb * (t2 - t1) + vb2 * (step - t2),
+               xc + vc * (step - t2)]
+    np.testing.assert_allclose(sim.velocities(), [[va, 0], [vb2, 0], [vc, 0]], atol=1e-12)
+    np.testing.assert_allclose(sim.positions()[:, 0], exact_x, atol=1e-11)
+    # On their lines at the start of the step, b and c stay apart: the classic rule misses
+    # their collision in this step.
+    classic = make([[xa, 5.0], [xb, 5.0], [xc, 5.0]], vel, e=e, gamma=0.0)
+    classic.run_steps(1)
+    assert classic.collisions == 1

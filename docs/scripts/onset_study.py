@@ -65,12 +65,16 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=None, help="local processes")
     ap.add_argument("--scheduler", default=None, help="Dask scheduler address")
     ap.add_argument("--parts", nargs="+", default=[], choices=list(PARTS))
+    ap.add_argument("--threads", type=int, default=None,
+                    help="threads per run (the results are the same bits whatever the count)")
     ap.add_argument("--combine", action="store_true",
                     help="run nothing: combine the parts already in --out into one report")
     args = ap.parse_args()
     for k in args.parts:
         kw = dict(COMMON, **PARTS[k])
         kw.setdefault("max_workers", args.workers)
+        if args.threads is not None:
+            kw["threads"] = args.threads
         t0 = time.perf_counter()
         study = gs.size_study(**kw, client=args.scheduler, store=args.store / f"part{k}")
         wall = time.perf_counter() - t0

@@ -16,6 +16,8 @@ pub struct Contact {
     pub overlap: f64,
     /// The pair did not overlap one step earlier (a first contact, not a repeat).
     pub first: bool,
+    /// The image of j: r_ij = r_i - r_j - sy (D, L) - sx (L, 0) with [sx, sy] (D the offset).
+    pub image: [i8; 2],
 }
 
 /// Rounding level of a relative velocity, relative to the speeds it is the difference of:

@@ -22,6 +22,8 @@ pub struct Velocities<'a> {
     /// Empty unless the step is corrected to the contact instants.
     pub x: &'a mut [f64],
     pub y: &'a mut [f64],
+    /// Corrected steps: the time of each disk's last collision (else empty).
+    pub last: &'a mut [f64],
 }
 
 /// `s` split at `at`, or two empty slices if `s` is empty.
@@ -44,6 +46,7 @@ impl<'a> Velocities<'a> {
             d: &s.d,
             x: Default::default(),
             y: &mut s.y,
+            last: Default::default(),
         }
     }
 
@@ -54,6 +57,7 @@ impl<'a> Velocities<'a> {
         let (w0, w1) = split_or_empty(self.w, at);
         let (x0, x1) = split_or_empty(self.x, at);
         let (y0, y1) = split_or_empty(self.y, at);
+        let (t0, t1) = split_or_empty(self.last, at);
         let (base, d) = (self.base, self.d);
         (
             Velocities {
@@ -64,6 +68,7 @@ impl<'a> Velocities<'a> {
                 d,
                 x: x0,
                 y: y0,
+                last: t0,
             },
             Velocities {
                 base: base + at,
@@ -73,6 +78,7 @@ impl<'a> Velocities<'a> {
                 d,
                 x: x1,
                 y: y1,
+                last: t1,
             },
         )
     }
@@ -529,6 +535,7 @@ mod tests {
             sigma: 1.0,
             overlap: gap,
             first: true,
+            image: [0, 0],
         };
         (s, c)
     }

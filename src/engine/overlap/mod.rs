@@ -7,7 +7,7 @@ pub mod resolve;
 
 use crate::engine::overlap::controller::DtController;
 use crate::engine::overlap::neighbours::NeighbourList;
-use crate::engine::overlap::resolve::{resolve, Outcome};
+use crate::engine::overlap::resolve::{resolve, Instants, Outcome};
 use crate::engine::run_collisions;
 use crate::error::{Error, Result};
 use crate::geometry::boundary::LeesEdwards;
@@ -95,10 +95,9 @@ impl<L: serde::Serialize + serde::de::DeserializeOwned> Checkpoint<L> {
 }
 
 /// Impulse passes of one step, at most, with the contact-time correction. At nu = 0.6, e = 0.5
-/// (L = 20.82, 8 seeds) 2, 3 and 4 passes gave the same stresses within their 1% statistics
-/// (docs/accuracy/correction.md) and 2 cost least: 1.05-1.10 (nu = 0.3) and 1.18 (nu = 0.6)
-/// times a classic step, against 1.18 and 1.42 for 4.
-pub const CONTACT_TIME_PASSES: usize = 2;
+/// (L = 41.63, 32 seeds, tolerance 1%) 3, 4 and 8 passes gave -1.3%, -0.6% and -0.9% from the
+/// event-driven stresses (errors 0.25%), and a pass after the fourth costs 1-2% of a step.
+pub const CONTACT_TIME_PASSES: usize = 4;
 
 pub struct Simulation<L: ContactLaw = Smooth> {
     params: Params,
@@ -118,6 +117,9 @@ pub struct Simulation<L: ContactLaw = Smooth> {
     batch: BatchStats,
     /// What is measured besides the batch sums (nothing unless asked).
     observers: Observers,
+    /// The contact-time correction: when each disk last collided (storage order; empty with
+    /// the classic rule). Only the present step's entries are read, so it is not checkpointed.
+    last_collision: Vec<f64>,
 }
 
 impl Simulation<Smooth> {
@@ -183,6 +185,10 @@ impl<L: ContactLaw> Simulation<L> {
         let mut cell = LeesEdwards::new(params.box_length, params.shear_rate);
         cell.offset = offset;
         crate::geometry::boundary::wrap_state(&cell, &mut state)?;
+        let last_collision = match params.correction {
+            Correction::ContactTime => vec![f64::NEG_INFINITY; n],
+            Correction::Classic => Vec::new(),
+        };
         Ok(Self {
             ids: (0..n as u32).collect(),
             neighbours: NeighbourList::new(
@@ -206,6 +212,7 @@ impl<L: ContactLaw> Simulation<L> {
             total_collisions: 0,
             batch: BatchStats::default(),
             observers: Observers::default(),
+            last_collision,
         })
     }
 
@@ -392,7 +399,9 @@ impl<L: ContactLaw> Simulation<L> {
     /// 1. free flight (landing exactly on the next zero of the offset), kinetic sums;
     /// 2. rebuild the neighbour list if a pair could have closed its skin;
     /// 3. find the listed pairs that overlap and approach;
-    /// 4. apply their impulses in the fixed contact order, re-checking each approach;
+    /// 4. apply their impulses in the fixed contact order, re-checking each approach (with the
+    ///    contact-time correction: at their contact instants, in their order, see
+    ///    `resolve_contacts`);
     /// 5. record the sums and retune dt.
     pub fn step(&mut self) -> Result<()> {
         let to_zero = self.cell.time_to_zero_offset();
@@ -468,12 +477,12 @@ impl<L: ContactLaw> Simulation<L> {
         Ok(())
     }
 
-    /// Step 4: the impulses of the detected contacts, and the sums the controller reads (the
-    /// first pass's). With the contact-time correction the disks also move (the rest of the
-    /// step with their new velocities), and in dense flows a third disk can turn an
-    /// overlapping pair that has just collided, or was receding, towards each other again
-    /// within the step: the pass over every overlapping pair is repeated, in the same fixed
-    /// order, until one executes nothing or [`CONTACT_TIME_PASSES`] have run.
+    /// Step 4: the impulses of the detected contacts, and the sums the controller reads (each
+    /// contact's first execution in the first pass). With the contact-time correction the
+    /// disks also move (the rest of the step with their new velocities), in the order of
+    /// their contact instants; a disk turned by a collision may then reach a disk it was not
+    /// overlapping at detection, within the same step: the contacts are found again and the
+    /// pass repeated until one executes nothing or [`CONTACT_TIME_PASSES`] have run.
     /// `fastest`: the fastest peculiar speed of the flight (the neighbour list took in dt
     /// times it).
     fn resolve_contacts(
@@ -485,28 +494,34 @@ impl<L: ContactLaw> Simulation<L> {
         let impacts = self.observers.impacts.is_some();
         let shear = self.params.shear_rate;
         let mut out = self.pass(dt, impacts, corrected, fastest);
-        let detected = out.sums;
+        let detected = out.detected;
         if !corrected {
             return (out, detected);
         }
-        // After one pass every disk has flown the step in two legs (dt - tau with its old
-        // velocity, tau with its new one), so it moved at most dt times its faster speed.
-        let faster = out.speed2.sqrt() - fastest;
-        self.neighbours.note_shift(dt * faster.max(0.0), shear);
-        let mut executed = out.sums.count;
         for _ in 1..CONTACT_TIME_PASSES {
-            if executed == 0 {
+            let (last, start) = (&self.last_collision, self.time);
+            if !(self.neighbours).find_contacts_around(&self.state, &self.cell, dt, last, start) {
                 break;
             }
             let more = self.pass(dt, impacts, corrected, fastest);
-            self.neighbours.note_shift(more.shift, shear);
-            executed = more.sums.count;
+            let executed = more.sums.count;
             out = out.merge(more);
+            if executed == 0 {
+                break;
+            }
         }
+        // Every disk has flown the step in legs, each no faster than the fastest disk after a
+        // collision or in the flight: it went at most dt times that.
+        let faster = out.speed2.sqrt() - fastest;
+        self.neighbours.note_shift(dt * faster.max(0.0), shear);
         (out, detected)
     }
 
     fn pass(&mut self, dt: f64, impacts: bool, corrected: bool, fastest: f64) -> Outcome {
+        let instants = corrected.then(|| Instants {
+            last: &mut self.last_collision,
+            start: self.time,
+        });
         resolve(
             &self.law,
             &self.neighbours,
@@ -514,7 +529,7 @@ impl<L: ContactLaw> Simulation<L> {
             &self.cell,
             dt,
             impacts,
-            corrected,
+            instants,
             fastest,
         )
     }

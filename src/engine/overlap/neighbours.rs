@@ -37,6 +37,31 @@ pub struct NeighbourList {
     chunks: Vec<Vec<Contact>>,
     #[serde(skip)]
     scratch: Scratch,
+    /// Each disk's listed pairs (slot order; empty until asked for after a rebuild): the
+    /// contact-time correction finds contacts again around the disks that collided.
+    #[serde(skip)]
+    partners: Vec<Partner>,
+    #[serde(skip)]
+    partner_starts: Vec<u32>,
+    #[serde(skip)]
+    partners_listed: bool,
+    /// Per disk: the last search around it that took it in.
+    #[serde(skip)]
+    marks: Vec<u32>,
+    #[serde(skip)]
+    generation: u32,
+}
+
+/// A listed pair seen from one of its disks.
+#[derive(Debug, Clone, Copy)]
+struct Partner {
+    other: u32,
+    /// The row of cells whose contacts the pair is listed with.
+    row: u32,
+    /// The pair's image of j, as listed.
+    image: [i8; 2],
+    /// This disk is the pair's i.
+    is_i: bool,
 }
 
 impl NeighbourList {
@@ -57,6 +82,11 @@ impl NeighbourList {
             grid: None,
             chunks: Vec::new(),
             scratch: Scratch::default(),
+            partners: Vec::new(),
+            partner_starts: Vec::new(),
+            partners_listed: false,
+            marks: Vec::new(),
+            generation: 0,
         }
     }
 
@@ -64,6 +94,9 @@ impl NeighbourList {
     pub fn restore_scratch(&mut self) {
         self.grid = None;
         self.chunks = Vec::new();
+        self.partners = Vec::new();
+        self.partner_starts = Vec::new();
+        self.partners_listed = false;
     }
 
     pub fn rebuilds(&self) -> u64 {
@@ -111,7 +144,9 @@ impl NeighbourList {
         let contacts =
             self.chunks.iter().map(Vec::capacity).sum::<usize>() * std::mem::size_of::<Contact>();
         let scratch = 8 * self.scratch.f.capacity() + 4 * self.scratch.u.capacity();
-        (disks + lists + contacts + scratch, cells)
+        let partners = std::mem::size_of::<Partner>() * self.partners.capacity()
+            + 4 * self.partner_starts.capacity();
+        (disks + lists + contacts + scratch + partners, cells)
     }
 
     /// Number of disks the list is for.
@@ -152,6 +187,7 @@ impl NeighbourList {
             self.rows[0].direct.clear();
             pairs_within_brute_force(&state.x, &state.y, le, cutoff, &mut self.rows[0].imaged);
         }
+        self.partners_listed = false;
         self.age = 0.0;
         self.reach = 0.0;
         self.stale = false;
@@ -166,13 +202,7 @@ impl NeighbourList {
         le: &LeesEdwards,
         dt: f64,
     ) {
-        let geo = Geometry {
-            l: le.box_length,
-            offset: self.offset,
-            image_velocity: le.image_velocity(),
-            contact: self.contact,
-            dt,
-        };
+        let geo = self.geometry(le, dt);
         let chunks = &mut self.chunks;
         chunks.resize_with(self.rows.len(), Vec::new);
         // Equal disks and disks of several sizes each get their own loop.
@@ -195,6 +225,127 @@ impl NeighbourList {
         }
     }
 
+    fn geometry(&self, le: &LeesEdwards, dt: f64) -> Geometry {
+        Geometry {
+            l: le.box_length,
+            offset: self.offset,
+            image_velocity: le.image_velocity(),
+            contact: self.contact,
+            dt,
+        }
+    }
+
+    /// After a pass of the contact-time correction: the overlapping listed pairs of the disks
+    /// of the last detection's contacts that collided since `start` (`last`: when each disk
+    /// last collided), in place of that detection's contacts; the other pairs are as they
+    /// were. Disks in the order of the contacts, each pair once: the list does not depend on
+    /// the thread count. False if there is nothing to look at.
+    pub fn find_contacts_around(
+        &mut self,
+        state: &DiskState,
+        le: &LeesEdwards,
+        dt: f64,
+        last: &[f64],
+        start: f64,
+    ) -> bool {
+        if !self.partners_listed {
+            self.list_partners();
+            self.partners_listed = true;
+        }
+        // The disks to look around, each once (marked with this search's generation).
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 || self.marks.len() != self.n_disks {
+            self.marks.clear();
+            self.marks.resize(self.n_disks, 0);
+            self.generation = 1;
+        }
+        let geo = self.geometry(le, dt);
+        let (marks, generation) = (&mut self.marks, self.generation);
+        let mut moved = std::mem::take(&mut self.scratch.u);
+        moved.clear();
+        for k in self.chunks.iter().flatten().flat_map(|c| [c.i, c.j]) {
+            if last[k as usize] > start && marks[k as usize] != generation {
+                marks[k as usize] = generation;
+                moved.push(k);
+            }
+        }
+        self.chunks.iter_mut().for_each(Vec::clear);
+        let sized = !state.d.is_empty();
+        for &a in moved.iter() {
+            let range = self.partner_starts[a as usize] as usize
+                ..self.partner_starts[a as usize + 1] as usize;
+            for p in &self.partners[range] {
+                let b = p.other;
+                if b < a && marks[b as usize] == generation {
+                    continue; // found from b
+                }
+                let (i, j) = if p.is_i { (a, b) } else { (b, a) };
+                let out = &mut self.chunks[p.row as usize];
+                let (sx, sy) = (p.image[0] as f64, p.image[1] as f64);
+                match (sized, p.image == [0, 0]) {
+                    (false, true) => geo.check::<false, false, false>(i, j, sx, sy, state, out),
+                    (false, false) => geo.check::<false, false, true>(i, j, sx, sy, state, out),
+                    (true, true) => geo.check::<false, true, false>(i, j, sx, sy, state, out),
+                    (true, false) => geo.check::<false, true, true>(i, j, sx, sy, state, out),
+                }
+            }
+        }
+        let found = !moved.is_empty();
+        self.scratch.u = moved;
+        found
+    }
+
+    /// Each disk's listed pairs, from the rows.
+    fn list_partners(&mut self) {
+        let n = self.n_disks;
+        let starts = &mut self.partner_starts;
+        starts.clear();
+        starts.resize(n + 1, 0);
+        for r in &self.rows {
+            for &[i, j] in &r.direct {
+                starts[i as usize] += 1;
+                starts[j as usize] += 1;
+            }
+            for p in &r.imaged {
+                starts[p.i as usize] += 1;
+                starts[p.j as usize] += 1;
+            }
+        }
+        for k in 1..=n {
+            starts[k] += starts[k - 1];
+        }
+        // Filled from the back: each disk's count comes down to its first entry.
+        let partners = &mut self.partners;
+        let blank = Partner {
+            other: 0,
+            row: 0,
+            image: [0, 0],
+            is_i: false,
+        };
+        partners.clear();
+        partners.resize(starts[n] as usize, blank);
+        let mut put = |i: u32, j: u32, image: [i8; 2], row: u32| {
+            for (a, other, is_i) in [(i, j, true), (j, i, false)] {
+                let at = &mut starts[a as usize];
+                *at -= 1;
+                partners[*at as usize] = Partner {
+                    other,
+                    row,
+                    image,
+                    is_i,
+                };
+            }
+        };
+        for (row, r) in self.rows.iter().enumerate() {
+            for &[i, j] in &r.direct {
+                put(i, j, [0, 0], row as u32);
+            }
+            for p in &r.imaged {
+                put(p.i, p.j, [p.sx, p.sy], row as u32);
+            }
+        }
+    }
+
     /// The contacts of the last detection, in their fixed order.
     pub fn contacts(&self) -> impl Iterator<Item = &Contact> {
         self.chunks.iter().flatten()
@@ -205,6 +356,27 @@ impl NeighbourList {
     /// reach row 0), as the disks stood at the last rebuild.
     pub fn contact_rows(&self) -> &[Vec<Contact>] {
         &self.chunks
+    }
+
+    /// r_i - r_j of a contact of the last detection with i at `ri` and j at `rj` (positions as
+    /// stored), through the image of j it was found through: as `find_contacts` has it.
+    #[inline]
+    pub fn separation(
+        &self,
+        c: &Contact,
+        ri: [f64; 2],
+        rj: [f64; 2],
+        box_length: f64,
+    ) -> (f64, f64) {
+        let (dx, dy) = (ri[0] - rj[0], ri[1] - rj[1]);
+        if c.image == [0, 0] {
+            return (dx, dy);
+        }
+        let (sx, sy) = (c.image[0] as f64, c.image[1] as f64);
+        (
+            dx - sy * self.offset - sx * box_length,
+            dy - sy * box_length,
+        )
     }
 
     /// The first slot of row `row` of cells (0..=rows); the disks are in cell order.
@@ -287,6 +459,7 @@ impl Geometry {
             sigma,
             overlap: sigma - r2.sqrt(),
             first: px * px + py * py >= sigma * sigma,
+            image: [sx as i8, sy as i8],
         });
     }
 }

@@ -7,6 +7,11 @@
 //! even number of blocks: no two even blocks share a disk, nor two odd ones. The even blocks go
 //! first, then the odd ones, then the top row, whose pairs reach row 0 through the sliding
 //! boundary. The order depends on the grid alone, so any number of threads gives the same bits.
+//!
+//! With the contact-time correction a block's contacts are applied in the order of their
+//! contact instants instead: a small event queue per block (a contact that shares no disk with
+//! another executes at once), whose work space is one per thread and starts empty for every
+//! block, so the order still depends on the contacts alone.
 
 use crate::engine::overlap::neighbours::{Contact, NeighbourList};
 use crate::geometry::boundary::LeesEdwards;
@@ -16,35 +21,40 @@ use crate::parallel_min_disks;
 use crate::physics::laws::{ContactLaw, Velocities};
 use crate::physics::sums::CollisionSums;
 use crate::state::DiskState;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
 /// Rows of cells per block, at least (fewer rows: one block of each parity).
 const ROWS_PER_BLOCK: usize = 8;
 /// Blocks of each parity, at most.
 const MAX_BLOCKS: usize = 32;
+/// Executions of one contact in one corrected pass, at most.
+const MAX_REPEATS: u32 = 4;
 
 /// What the impulse pass of a step adds up to.
 #[derive(Debug, Clone, Default)]
 pub struct Outcome {
     pub sums: CollisionSums,
+    /// The collisions the step controller counts: each contact's first execution.
+    pub detected: CollisionSums,
     /// The largest |C|^2 of a disk that took part in a contact, after the pass.
     pub speed2: f64,
     /// Normal approach speeds of the executed contacts, if asked for.
     pub impacts: Option<LogHistogram>,
     /// Contact-time correction: what the new velocities over the rest of the step add to the
-    /// kinetic time integral ([xx, xy, yy], weighted by mass), and the farthest a disk moved.
+    /// kinetic time integral ([xx, xy, yy], weighted by mass).
     pub kinetic: [f64; 3],
-    pub shift: f64,
 }
 
 impl Outcome {
     /// The outcomes of two passes (or blocks) one after the other.
     pub fn merge(mut self, o: Outcome) -> Outcome {
         self.sums.add(&o.sums);
+        self.detected.add(&o.detected);
         self.speed2 = self.speed2.max(o.speed2);
         for (a, b) in self.kinetic.iter_mut().zip(o.kinetic) {
             *a += b;
         }
-        self.shift = self.shift.max(o.shift);
         match (&mut self.impacts, &o.impacts) {
             (Some(a), Some(b)) => a.merge(b),
             (None, Some(_)) => self.impacts = o.impacts,
@@ -66,14 +76,24 @@ struct Pass<'a, L> {
     /// approach faster than `slow` (rounding, see `resolve`).
     corrected: bool,
     slow: f64,
+    /// The step runs from `start` to `end` (corrected steps: the clock of `Velocities::last`).
+    start: f64,
+    end: f64,
     parallel: bool,
     /// Rows below the top one, and blocks (of both parities) they are cut into.
     lower: usize,
     blocks: usize,
 }
 
+/// The contact-time correction's record of the step: when each disk last collided (storage
+/// order; times before `start` are earlier steps'), and the step's start.
+pub struct Instants<'a> {
+    pub last: &'a mut [f64],
+    pub start: f64,
+}
+
 /// Apply the contacts of the last detection to `state` (`corrected`: each at its contact
-/// instant, see `Pass::collide_at_contact`; `fastest` is the fastest peculiar speed, whose
+/// instant, see `Pass::in_contact_order`; `fastest` is the fastest peculiar speed, whose
 /// [`ROUNDING`] is the approach speed below which a pair counts as at rest).
 #[allow(clippy::too_many_arguments)]
 pub fn resolve<L: ContactLaw>(
@@ -83,20 +103,25 @@ pub fn resolve<L: ContactLaw>(
     le: &LeesEdwards,
     dt: f64,
     impacts: bool,
-    corrected: bool,
+    corrected: Option<Instants>,
     fastest: f64,
 ) -> Outcome {
     let rows = list.contact_rows();
     let n = state.len();
     let DiskState { x, y, u, v, w, d } = state;
+    let (x, last, start, corrected) = match corrected {
+        Some(c) => (x.as_mut_slice(), c.last, c.start, true),
+        None => (Default::default(), Default::default(), 0.0, false),
+    };
     let all = Velocities {
         base: 0,
         u,
         v,
         w,
         d,
-        x: if corrected { x } else { Default::default() },
+        x,
         y,
+        last,
     };
     let lower = rows.len().saturating_sub(1);
     let pass = Pass {
@@ -108,6 +133,8 @@ pub fn resolve<L: ContactLaw>(
         impacts,
         corrected,
         slow: ROUNDING * (2.0 * fastest + le.image_velocity().abs()),
+        start,
+        end: start + dt,
         parallel: n >= parallel_min_disks(),
         lower,
         blocks: 2 * (lower / ROWS_PER_BLOCK).clamp(1, MAX_BLOCKS),
@@ -127,6 +154,7 @@ pub fn resolve<L: ContactLaw>(
             d: all.d,
             x: &mut *all.x,
             y: &mut *all.y,
+            last: &mut *all.last,
         };
         out = out.merge(pass.phase(parity, 0..pass.blocks / 2, view));
     }
@@ -169,21 +197,19 @@ impl<L: ContactLaw> Pass<'_, L> {
             impacts: self.impacts.then(LogHistogram::impact_speeds),
             ..Outcome::default()
         };
+        if self.corrected {
+            self.in_contact_order(rows, view, &mut out);
+            return out;
+        }
         for c in self.rows[rows.clone()].iter().flatten() {
-            if self.corrected {
-                self.collide_at_contact(c, view, &mut out);
-                continue;
-            }
             if let Some(h) = out.impacts.as_mut() {
                 h.add(approach_speed(c, view));
             }
             self.law.collide(c, self.dt, view, &mut out.sums);
         }
+        out.detected = out.sums;
         // The fastest disk that took part (the controller's speed cap; the corrected rule
         // keeps it as it goes: its list also holds pairs whose velocities it left alone).
-        if self.corrected {
-            return out;
-        }
         for c in self.rows[rows].iter().flatten() {
             let (i, j) = view.slots(c);
             for slot in [i, j] {
@@ -194,30 +220,134 @@ impl<L: ContactLaw> Pass<'_, L> {
         out
     }
 
-    /// The contact-time correction (SPEC section 4): the pair is taken back along its relative
-    /// velocity g to the instant tau before the end of the step at which it touched (at most
-    /// the whole step), collides there along the normal at contact (the law records its stress
-    /// with that normal), and both disks fly the remaining tau with their new velocities: in
-    /// their positions, and in the kinetic time integral.
-    fn collide_at_contact(&self, c: &Contact, s: &mut Velocities, out: &mut Outcome) {
-        let (i, j) = s.slots(c);
-        let old = [s.u[i], s.v[i], s.u[j], s.v[j]];
-        let (gx, gy) = (old[0] - old[2] + c.du, old[1] - old[3]);
-        // Receding, or approaching only by rounding (a pair that a fully inelastic impulse has
-        // just stopped): nothing to do. The list holds every overlapping pair.
-        if gx * c.dx + gy * c.dy >= -self.slow * c.sigma {
+    /// The contact-time correction (SPEC section 4) of the contacts of `rows`, in the order of
+    /// their contact instants: each pair that overlaps and approaches at the end of the step
+    /// is taken back along its relative velocity g to the instant tau before the end of the
+    /// step at which it touched, the earliest first; it collides there along the normal at
+    /// contact (the law records its stress with that normal), and both disks fly the remaining
+    /// tau with their new velocities, in their positions and in the kinetic time integral.
+    /// Then the block's other contacts of these two disks are taken back again along their new
+    /// lines, no earlier than the disks' last collisions. A contact executes at most
+    /// [`MAX_REPEATS`] times a pass (dense inelastic clusters could collide without end).
+    fn in_contact_order(
+        &self,
+        rows: std::ops::Range<usize>,
+        s: &mut Velocities,
+        out: &mut Outcome,
+    ) {
+        if self.rows[rows.clone()].iter().all(Vec::is_empty) {
             return;
         }
-        if let Some(h) = out.impacts.as_mut() {
-            h.add(approach_speed(c, s));
+        SCRATCH.with_borrow_mut(|w| {
+            w.fill(self.rows[rows].iter().flatten(), s.base, s.u.len());
+            self.run_queue(w, s, out);
+            w.release(s.base);
+        });
+    }
+
+    fn run_queue(&self, w: &mut Scratch, s: &mut Velocities, out: &mut Outcome) {
+        // A contact that shares no disk with another is on its own: it executes at once.
+        for k in 0..w.contacts.len() {
+            let Some(p) = self.contact_instant(&w.contacts[k], s) else {
+                continue;
+            };
+            if w.shares_a_disk(k, s.base) {
+                w.queue.push((p.tau.to_bits(), Reverse(k as u32), 0));
+                w.pending[k] = p;
+            } else {
+                self.collide_at(&w.contacts[k], &p, s, out, true);
+            }
         }
-        let tau = time_since_contact(c.dx, c.dy, gx, gy, c.sigma).min(self.dt);
+        while let Some((_, Reverse(k), ver)) = w.queue.pop() {
+            let k = k as usize;
+            if ver != w.version[k] || w.runs[k] >= MAX_REPEATS {
+                continue;
+            }
+            self.collide_at(&w.contacts[k], &w.pending[k], s, out, w.runs[k] == 0);
+            w.runs[k] += 1;
+            // The other contacts of both disks start from their new lines.
+            let c = w.contacts[k];
+            for disk in [c.i, c.j] {
+                let mut end = w.head[disk as usize - s.base];
+                while end != NONE {
+                    let k2 = end as usize / 2;
+                    w.version[k2] += 1;
+                    if let Some(p2) = self.contact_instant(&w.contacts[k2], s) {
+                        w.queue
+                            .push((p2.tau.to_bits(), Reverse(k2 as u32), w.version[k2]));
+                        w.pending[k2] = p2;
+                    }
+                    end = w.next[end as usize];
+                }
+            }
+        }
+    }
+
+    /// Where and when a contact of the block touched, with the present positions and
+    /// velocities: `None` unless the pair overlaps and approaches (faster than rounding: a
+    /// pair that a fully inelastic impulse has just stopped is at rest); tau at most `bound`.
+    #[inline]
+    fn contact_instant(&self, c: &Contact, s: &Velocities) -> Option<Touch> {
+        let (i, j) = s.slots(c);
+        let (dx, dy) =
+            self.list
+                .separation(c, [s.x[i], s.y[i]], [s.x[j], s.y[j]], self.le.box_length);
+        if dx * dx + dy * dy >= c.sigma * c.sigma {
+            return None;
+        }
+        let (gx, gy) = (s.u[i] - s.u[j] + c.du, s.v[i] - s.v[j]);
+        if gx * dx + gy * dy >= -self.slow * c.sigma {
+            return None;
+        }
+        // No earlier than either disk's last collision of this step.
+        let since = |t: f64| {
+            if t > self.start {
+                self.end - t
+            } else {
+                self.dt
+            }
+        };
+        let bound = since(s.last[i]).min(since(s.last[j]));
+        let tau = time_since_contact(dx, dy, gx, gy, c.sigma).min(bound);
+        Some(Touch {
+            tau,
+            dx: dx - tau * gx,
+            dy: dy - tau * gy,
+        })
+    }
+
+    /// The collision of contact `c` at `p`, and both disks' remaining flight with their new
+    /// velocities. `first`: the contact's first execution in the pass (what the step
+    /// controller counts).
+    fn collide_at(
+        &self,
+        c: &Contact,
+        p: &Touch,
+        s: &mut Velocities,
+        out: &mut Outcome,
+        first: bool,
+    ) {
+        let (i, j) = s.slots(c);
+        let old = [s.u[i], s.v[i], s.u[j], s.v[j]];
         let at = Contact {
-            dx: c.dx - tau * gx,
-            dy: c.dy - tau * gy,
+            dx: p.dx,
+            dy: p.dy,
             ..*c
         };
-        self.law.collide(&at, self.dt, s, &mut out.sums);
+        if let Some(h) = out.impacts.as_mut() {
+            h.add(approach_speed(&at, s));
+        }
+        let mut sums = CollisionSums::default();
+        self.law.collide(&at, self.dt, s, &mut sums);
+        out.sums.add(&sums);
+        if first {
+            out.detected.add(&sums);
+        }
+        let tau = p.tau;
+        let when = self.end - tau;
+        s.last[i] = when;
+        s.last[j] = when;
+
         for (slot, k, u0, v0) in [(i, c.i, old[0], old[1]), (j, c.j, old[2], old[3])] {
             let (du, dv) = (s.u[slot] - u0, s.v[slot] - v0);
             let m = s.mass(k as usize);
@@ -229,10 +359,86 @@ impl<L: ContactLaw> Pass<'_, L> {
             kin[2] += m * tau * (ny * ny - v0 * v0);
             s.x[slot] += tau * du;
             s.y[slot] += tau * dv;
-            out.shift = out.shift.max(tau * (du * du + dv * dv).sqrt());
             out.speed2 = out.speed2.max(nx * nx + ny * ny);
         }
     }
+}
+
+/// The work space of one block's queue (one per thread, reused from step to step).
+#[derive(Default)]
+struct Scratch {
+    contacts: Vec<Contact>,
+    /// The contacts of each disk, as linked lists of ends (end 2 k + side is disk i (side 0)
+    /// or j (side 1) of contact k): the first end of each disk of the view (`NONE` when it
+    /// has no contact), and the next end of the same disk.
+    head: Vec<u32>,
+    next: Vec<u32>,
+    /// Per contact: its prediction's version, how often it executed, its latest prediction.
+    version: Vec<u32>,
+    runs: Vec<u32>,
+    pending: Vec<Touch>,
+    /// (tau, contact, version): the earliest contact instant (largest tau) first.
+    queue: BinaryHeap<(u64, Reverse<u32>, u32)>,
+}
+
+const NONE: u32 = u32::MAX;
+
+impl Scratch {
+    /// Take in the contacts of a view of `len` disks from slot `base` on.
+    fn fill<'a>(&mut self, contacts: impl Iterator<Item = &'a Contact>, base: usize, len: usize) {
+        self.contacts.clear();
+        self.contacts.extend(contacts.copied());
+        let n = self.contacts.len();
+        if self.head.len() < len {
+            self.head.resize(len, NONE);
+        }
+        self.next.clear();
+        self.next.resize(2 * n, NONE);
+        for (k, c) in self.contacts.iter().enumerate() {
+            for (side, disk) in [c.i, c.j].into_iter().enumerate() {
+                let end = (2 * k + side) as u32;
+                let head = &mut self.head[disk as usize - base];
+                self.next[end as usize] = *head;
+                *head = end;
+            }
+        }
+        self.version.clear();
+        self.version.resize(n, 0);
+        self.runs.clear();
+        self.runs.resize(n, 0);
+        self.pending.clear();
+        self.pending.resize(n, Touch::default());
+        self.queue.clear();
+    }
+
+    /// Contact k has a disk in another contact.
+    fn shares_a_disk(&self, k: usize, base: usize) -> bool {
+        let c = &self.contacts[k];
+        [c.i, c.j]
+            .iter()
+            .any(|&d| self.next[self.head[d as usize - base] as usize] != NONE)
+    }
+
+    /// Leave `head` all `NONE` again.
+    fn release(&mut self, base: usize) {
+        for c in &self.contacts {
+            self.head[c.i as usize - base] = NONE;
+            self.head[c.j as usize - base] = NONE;
+        }
+    }
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::default();
+}
+
+/// A contact taken back to the instant it touched: tau before the end of the step, at the
+/// separation (dx, dy).
+#[derive(Debug, Clone, Copy, Default)]
+struct Touch {
+    tau: f64,
+    dx: f64,
+    dy: f64,
 }
 
 /// g . k of a detected contact with the present velocities (positive: approaching).
