@@ -46,6 +46,12 @@ def test_the_line_and_cost_fits_recover_exact_data():
     assert advisor._cost_fit(knobs, 1e-6 + 2e-8 / knobs) == pytest.approx((1e-6, 2e-8))
     alpha, beta = advisor._cost_fit(knobs, 3e-8 / knobs - 1e-7)  # no negative fixed cost
     assert alpha == 0.0 and beta > 0
+    # A flat cost (a corrected ladder whose work per collision hides its steps) takes the
+    # floor given for beta, and alpha what is left.
+    flat = np.full(3, 5e-7)
+    assert advisor._cost_fit(knobs, flat) == pytest.approx((5e-7, 0.0))
+    alpha, beta = advisor._cost_fit(knobs, flat, beta_min=1e-9)
+    assert beta == 1e-9 and alpha == pytest.approx(5e-7 - 1e-9 * np.mean(1 / knobs))
 
 
 def test_round_up_keeps_two_digits_and_never_rounds_down():

@@ -19,8 +19,9 @@ The cost model (every number in it is measured by the pilots; ``Advice.explain()
   the variance taken at its upper one-sigma bound (``1 + sqrt(2 / dof)`` times the estimate).
 - **Wall time**: ``periods * collisions_per_disk * J / 2 * c(knob)``, ``periods`` = 3 (two that
   agree, then the measured one), ``c`` the cost per collision: ``alpha + beta / knob`` fitted
-  on the pilot ladder (steps per collision grow as 1/knob), a constant for event-driven disks,
-  ``beta / knob`` for soft disks from their one pilot.
+  on the pilot ladder (steps per collision grow as 1/knob; the contact-time ladder's ``beta``
+  at least the classic one's), a constant for event-driven disks, ``beta / knob`` for soft
+  disks from their one pilot.
 
 For each ladder the knob (searched on a log grid within the pilots' range and a decade below)
 and the period length that meet the target in the least time are kept; the pick is the fastest
@@ -223,14 +224,17 @@ def _line(x: np.ndarray, y: np.ndarray, err: np.ndarray) -> tuple[float, float, 
     return float(c[0]), float(c[1]), float(math.sqrt(cov[1, 1]))
 
 
-def _cost_fit(knobs: np.ndarray, costs: np.ndarray) -> tuple[float, float]:
-    """cost = alpha + beta / knob, least squares with alpha, beta >= 0."""
+def _cost_fit(knobs: np.ndarray, costs: np.ndarray,
+              beta_min: float = 0.0) -> tuple[float, float]:
+    """cost = alpha + beta / knob, least squares with alpha >= 0 and beta >= beta_min."""
     a = np.stack([np.ones_like(knobs), 1.0 / knobs], axis=1)
     (alpha, beta), *_ = np.linalg.lstsq(a, costs, rcond=None)
     if alpha < 0:
-        alpha, beta = 0.0, float(np.sum(costs / knobs) / np.sum(1.0 / knobs**2))
-    elif beta < 0:
-        alpha, beta = float(costs.mean()), 0.0
+        alpha = 0.0
+        beta = max(beta_min, float(np.sum(costs / knobs) / np.sum(1.0 / knobs**2)))
+    elif beta < beta_min:
+        beta = beta_min
+        alpha = max(0.0, float(np.mean(costs - beta / knobs)))
     return float(alpha), float(beta)
 
 
@@ -286,9 +290,11 @@ def _noise(near: list[dict[str, Any]]) -> tuple[dict[str, float], dict[str, Any]
                "s_periods": {q: math.sqrt(v) for q, v in block.items()}}
 
 
-def _fit_ladder(event: dict | None, pts: list, knob: str) -> dict[str, Any]:
+def _fit_ladder(event: dict | None, pts: list, knob: str,
+                beta_min: float = 0.0) -> dict[str, Any]:
     """A ladder's bias slopes (relative, with their errors; through the event-driven pilot at
-    knob 0 where there is one) and its cost per collision ``alpha + beta / knob``."""
+    knob 0 where there is one) and its cost per collision ``alpha + beta / knob`` (beta at
+    least ``beta_min``)."""
     pts_all = ([(0.0, event)] if event is not None else []) + pts
     x = np.array([k for k, _ in pts_all])
     out: dict[str, Any] = {"knob": knob, "slope": {}, "slope_err": {}}
@@ -300,7 +306,7 @@ def _fit_ladder(event: dict | None, pts: list, knob: str) -> dict[str, Any]:
         out["slope"][q] = c1 / c0
         out["slope_err"][q] = c1_err / abs(c0)
     kx = np.array([k for k, _ in pts])
-    out["alpha"], out["beta"] = _cost_fit(kx, np.array([p["cost"] for _, p in pts]))
+    out["alpha"], out["beta"] = _cost_fit(kx, np.array([p["cost"] for _, p in pts]), beta_min)
     out["range"] = (float(kx.min()), float(kx.max()))
     return out
 
@@ -393,7 +399,13 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
                                         math.inf, math.inf,
                                         note=notes.get(label, "fewer than two pilots ran")))
             continue
-        f = model["ladders"][label] = _fit_ladder(event, pts, "tolerance")
+        # A corrected step does all a classic one does: its cost per step (beta) is at least
+        # the classic rule's, though the pilots' tolerances may be too few to show it (at
+        # nu = 0.6 its cost per collision is flat from 2% to 0.5%, its work per collision
+        # hiding the steps).
+        beta_min = (model["ladders"].get("overlap", {}).get("beta", 0.0)
+                    if label == "overlap+contact_time" else 0.0)
+        f = model["ladders"][label] = _fit_ladder(event, pts, "tolerance", beta_min)
         lo, hi = f["range"]
         grid = np.geomspace(lo / 10, hi, 121)
         candidates.append(_best(
