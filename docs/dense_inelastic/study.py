@@ -2,7 +2,7 @@
 (issue 14, item 2)
 
     python docs/dense_inelastic/study.py [--seeds 4] [--cpd 500] [--scenes 0.6,0.2 0.7,0.2]
-        [--soft] [--out FILE.json]
+        [--soft] [--ladders event classic contact_time] [--out FILE.json]
 
 For each scene, L = 20.82: the event-driven strategy over a ladder of TC times (how many
 collisions the TC rule makes elastic, and the stresses), and the overlap method over a ladder
@@ -97,6 +97,9 @@ def main() -> None:
                     help="the soft-disk ladder (contact time to zero) instead")
     ap.add_argument("--soft-fractions", type=float, nargs="+", default=list(SOFT_FRACTIONS),
                     help="soft contact times, fractions of the mean free time")
+    ap.add_argument("--ladders", nargs="+", default=["event", "classic", "contact_time"],
+                    choices=["event", "classic", "contact_time"],
+                    help="which ladders to run (default all three)")
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
     rows = []
@@ -106,13 +109,15 @@ def main() -> None:
         if a.soft:
             rows += soft_ladder(a, nu, e)
             continue
-        for tc in TCS:
+        for tc in TCS if "event" in a.ladders else ():
             r = run(a.seeds, a.cpd, a.v0, nu=nu, e=e, strategy="event", tc=tc)
             print(f"  event tc {tc:g}: {fmt(r)}  TC-elastic per event "
                   f"{r['tc_fired_per_event']:.3f}, steady {r['steady']}/{a.seeds}, "
                   f"{r['wall']:.1f} s/run", flush=True)
             rows.append(dict(nu=nu, e=e, v0=a.v0, method="event", knob=tc, **r))
         for rule in (None, "contact_time"):
+            if (rule or "classic") not in a.ladders:
+                continue
             ladder = []
             for tol in TOLERANCES:
                 r = run(a.seeds, a.cpd, a.v0, nu=nu, e=e, tolerance=tol, correction=rule)
