@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 import granshear as gs
 
 SCENE_FIELDS = {"nu", "e", "L", "gamma", "contact", "diameters", "strategy", "contact_time",
-                "steps_per_contact", "tc", "tolerance", "v0"}
+                "steps_per_contact", "tc", "tolerance", "v0", "correction"}
 
 
 @st.composite
@@ -39,6 +39,7 @@ def scenes(draw: st.DrawFn) -> dict:
                                         fraction=draw(st.floats(0.0, 1.0)))
     if strategy == "overlap":
         kw["tolerance"] = draw(st.sampled_from([0.005, 0.02, 0.05]))
+        kw["correction"] = draw(st.sampled_from([None, "contact_time"]))
     return kw
 
 

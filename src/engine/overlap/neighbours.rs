@@ -43,8 +43,6 @@ pub struct NeighbourList {
     partners: Vec<Partner>,
     #[serde(skip)]
     partner_starts: Vec<u32>,
-    #[serde(skip)]
-    partners_listed: bool,
     /// Per disk: the last search around it that took it in.
     #[serde(skip)]
     marks: Vec<u32>,
@@ -84,7 +82,6 @@ impl NeighbourList {
             scratch: Scratch::default(),
             partners: Vec::new(),
             partner_starts: Vec::new(),
-            partners_listed: false,
             marks: Vec::new(),
             generation: 0,
         }
@@ -96,7 +93,6 @@ impl NeighbourList {
         self.chunks = Vec::new();
         self.partners = Vec::new();
         self.partner_starts = Vec::new();
-        self.partners_listed = false;
     }
 
     pub fn rebuilds(&self) -> u64 {
@@ -187,7 +183,7 @@ impl NeighbourList {
             self.rows[0].direct.clear();
             pairs_within_brute_force(&state.x, &state.y, le, cutoff, &mut self.rows[0].imaged);
         }
-        self.partners_listed = false;
+        self.partner_starts.clear();
         self.age = 0.0;
         self.reach = 0.0;
         self.stale = false;
@@ -248,9 +244,8 @@ impl NeighbourList {
         last: &[f64],
         start: f64,
     ) -> bool {
-        if !self.partners_listed {
+        if self.partner_starts.is_empty() {
             self.list_partners();
-            self.partners_listed = true;
         }
         // The disks to look around, each once (marked with this search's generation).
         self.generation = self.generation.wrapping_add(1);
@@ -373,10 +368,7 @@ impl NeighbourList {
             return (dx, dy);
         }
         let (sx, sy) = (c.image[0] as f64, c.image[1] as f64);
-        (
-            dx - sy * self.offset - sx * box_length,
-            dy - sy * box_length,
-        )
+        through_image(dx, dy, sx, sy, self.offset, box_length)
     }
 
     /// The first slot of row `row` of cells (0..=rows); the disks are in cell order.
@@ -426,8 +418,7 @@ impl Geometry {
         let (iu, ju) = (i as usize, j as usize);
         let (mut dx, mut dy) = (s.x[iu] - s.x[ju], s.y[iu] - s.y[ju]);
         if IMAGED {
-            dx = dx - sy * self.offset - sx * self.l;
-            dy -= sy * self.l;
+            (dx, dy) = through_image(dx, dy, sx, sy, self.offset, self.l);
         }
         let r2 = dx * dx + dy * dy;
         let sigma = if SIZED {
@@ -462,6 +453,14 @@ impl Geometry {
             image: [sx as i8, sy as i8],
         });
     }
+}
+
+/// r_i - r_j through the image (sx, sy) of j, from the stored difference (dx, dy): the one
+/// place this arithmetic is written, so that detection and the correction's re-checks agree
+/// to the bit.
+#[inline(always)]
+fn through_image(dx: f64, dy: f64, sx: f64, sy: f64, offset: f64, l: f64) -> (f64, f64) {
+    (dx - sy * offset - sx * l, dy - sy * l)
 }
 
 /// Wrap every disk into the cell (positions in [0, L), velocities shifted through the boundary).

@@ -285,7 +285,8 @@ impl<L: ContactLaw> Pass<'_, L> {
 
     /// Where and when a contact of the block touched, with the present positions and
     /// velocities: `None` unless the pair overlaps and approaches (faster than rounding: a
-    /// pair that a fully inelastic impulse has just stopped is at rest); tau at most `bound`.
+    /// pair that a fully inelastic impulse has just stopped is at rest); tau no earlier than
+    /// either disk's last collision of the step, nor than its start.
     #[inline]
     fn contact_instant(&self, c: &Contact, s: &Velocities) -> Option<Touch> {
         let (i, j) = s.slots(c);
@@ -299,7 +300,6 @@ impl<L: ContactLaw> Pass<'_, L> {
         if gx * dx + gy * dy >= -self.slow * c.sigma {
             return None;
         }
-        // No earlier than either disk's last collision of this step.
         let since = |t: f64| {
             if t > self.start {
                 self.end - t
