@@ -76,7 +76,10 @@ def test_an_advice_on_a_small_scene_meets_its_target(advice):
     assert advice.scene.nu == 0.3 and advice.scene.e == 0.5 and advice.scene.L == 10.41
     ranked = [c.wall_time for c in advice.candidates]
     assert ranked == sorted(ranked) and len(advice.candidates) == 4
-    assert len(advice.pilots) == 7  # the event pilot and 3 tolerances of each overlap rule
+    # The event pilot and 3 tolerances of each overlap rule, and one soft pilot unless its
+    # measured cost pruned it (which depends on the machine's timings).
+    soft = next(c for c in advice.candidates if c.strategy == "soft")
+    assert len(advice.pilots) == 7 + (not soft.note.startswith("pruned"))
     text = advice.explain()
     assert advice.candidates[0].strategy in text and "standard error" in text
 
