@@ -279,87 +279,99 @@ impl SlidingGrid {
     pub fn stencil(&self, disk: u32, cell: Cell, now: f64, offset: f64, half: bool) -> Stencil {
         let (nx, w, l) = (self.nx, self.width, self.box_length);
         let (row, col) = (cell.row as usize, cell.col as i64);
-        let plain = Image {
-            shift_x: 0.0,
-            shift_y: 0.0,
-            shift_u: 0.0,
-            expect_dx: 0.0,
-        };
-        let mut st = Stencil {
-            lists: [(NO_DISK, plain); 11],
-            len: 0,
-        };
+        let mut st = Stencil::default();
         let own = if half {
             self.next[disk as usize]
         } else {
             self.head[self.index(cell)]
         };
-        st.push(own, plain);
-        let east = Image {
-            expect_dx: -w,
-            ..plain
-        };
-        st.push(self.first(row, col + 1), east);
+        let cells = &self.head[row * nx..][..nx];
+        st.push(own, 0.0, Stencil::OWN_ROW);
+        st.push(cells[self.wrap(col + 1)], -w, Stencil::OWN_ROW);
         if !half {
-            let west = Image {
-                expect_dx: w,
-                ..plain
-            };
-            st.push(self.first(row, col - 1), west);
+            st.push(cells[self.wrap(col - 1)], w, Stencil::OWN_ROW);
         }
 
         // Above: through the top, the upper image of row 0, shifted by D and moving gamma L
         // faster.
-        let (up, base) = if row + 1 == nx {
-            let image = Image {
+        let up = if row + 1 == nx {
+            st.images[Stencil::ABOVE] = Image {
                 shift_x: offset,
                 shift_y: l,
                 shift_u: self.shear_rate * l,
                 expect_dx: 0.0,
             };
-            (0, image)
+            0
         } else {
-            (row + 1, plain)
+            row + 1
         };
         let (slide, k) = (self.slide(row, now), self.stencil_shift(row));
-        for dc in -2 - k..=1 - k {
-            let image = Image {
-                expect_dx: -(slide + dc as f64 * w),
-                ..base
-            };
-            st.push(self.first(up, col + dc), image);
-        }
+        self.push_run(&mut st, up, col, -2 - k, Stencil::ABOVE, |dc| {
+            -(slide + dc * w)
+        });
         if half {
             return st;
         }
 
         // Below: through the bottom, the lower image of the top row.
-        let (down, base) = if row == 0 {
-            let image = Image {
+        let down = if row == 0 {
+            st.images[Stencil::BELOW] = Image {
                 shift_x: -offset,
                 shift_y: -l,
                 shift_u: -self.shear_rate * l,
                 expect_dx: 0.0,
             };
-            (nx - 1, image)
+            nx - 1
         } else {
-            (row - 1, plain)
+            row - 1
         };
         let (slide, k) = (self.slide(down, now), self.stencil_shift(down));
-        for dc in -1 + k..=2 + k {
-            let image = Image {
-                expect_dx: slide - dc as f64 * w,
-                ..base
-            };
-            st.push(self.first(down, col + dc), image);
-        }
+        self.push_run(&mut st, down, col, k - 1, Stencil::BELOW, |dc| {
+            slide - dc * w
+        });
         st
     }
 
-    /// First disk of the cell in `row` at column `col` (mod nx).
-    #[inline]
-    fn first(&self, row: usize, col: i64) -> u32 {
-        self.head[row * self.nx + col.rem_euclid(self.nx as i64) as usize]
+    /// Add the four cells of `row` from column `col + from` on, the cell of column `col + dc`
+    /// expected at x_i - x_j = `expect(dc)`.
+    #[inline(always)]
+    fn push_run(
+        &self,
+        st: &mut Stencil,
+        row: usize,
+        col: i64,
+        from: i64,
+        image: usize,
+        expect: impl Fn(f64) -> f64,
+    ) {
+        let cells = &self.head[row * self.nx..][..self.nx];
+        let mut c = self.wrap(col + from);
+        for dc in from..from + 4 {
+            st.push(cells[c], expect(dc as f64), image);
+            c += 1;
+            if c == self.nx {
+                c = 0;
+            }
+        }
+    }
+
+    /// A column index mod nx (a division only when it is far outside, as for a large offset
+    /// without shear).
+    #[inline(always)]
+    fn wrap(&self, col: i64) -> usize {
+        let nx = self.nx as i64;
+        let c = if col < 0 {
+            col + nx
+        } else if col >= nx {
+            col - nx
+        } else {
+            col
+        };
+        if (0..nx).contains(&c) {
+            c as usize
+        } else {
+            col.rem_euclid(nx) as usize
+        }
     }
 
     /// The next cell of the row, east or west.
@@ -377,23 +389,60 @@ impl SlidingGrid {
     }
 }
 
-/// The non-empty lists of a disk's stencil: (first disk, image).
+/// The non-empty lists of a disk's stencil: their first disks, where they are expected
+/// (x_i - x_j, good to within w) and which of three images they are seen through (one for
+/// each row of the stencil).
 pub(super) struct Stencil {
-    lists: [(u32, Image); 11],
+    first: [u32; 11],
+    expect_dx: [f64; 11],
+    image: [u8; 11],
+    images: [Image; 3],
     len: usize,
 }
 
+impl Default for Stencil {
+    fn default() -> Self {
+        let plain = Image {
+            shift_x: 0.0,
+            shift_y: 0.0,
+            shift_u: 0.0,
+            expect_dx: 0.0,
+        };
+        Self {
+            first: [NO_DISK; 11],
+            expect_dx: [0.0; 11],
+            image: [0; 11],
+            images: [plain; 3],
+            len: 0,
+        }
+    }
+}
+
 impl Stencil {
-    #[inline]
-    fn push(&mut self, first: u32, image: Image) {
+    const OWN_ROW: usize = 0;
+    const ABOVE: usize = 1;
+    const BELOW: usize = 2;
+
+    #[inline(always)]
+    fn push(&mut self, first: u32, expect_dx: f64, image: usize) {
         if first != NO_DISK {
-            self.lists[self.len] = (first, image);
+            self.first[self.len] = first;
+            self.expect_dx[self.len] = expect_dx;
+            self.image[self.len] = image as u8;
             self.len += 1;
         }
     }
 
-    pub fn lists(&self) -> &[(u32, Image)] {
-        &self.lists[..self.len]
+    /// The lists: (first disk, image).
+    #[inline(always)]
+    pub fn lists(&self) -> impl Iterator<Item = (u32, Image)> + '_ {
+        (0..self.len).map(|k| {
+            let image = Image {
+                expect_dx: self.expect_dx[k],
+                ..self.images[self.image[k] as usize]
+            };
+            (self.first[k], image)
+        })
     }
 }
 
@@ -454,7 +503,7 @@ mod tests {
             let visits = |i: usize, j: usize, half: bool, s: &Separation| {
                 let ((xi, yi), (xj, yj)) = (pos[i], pos[j]);
                 let mut n = 0;
-                for &(first, img) in g.stencil(i as u32, g.locate(xi, yi, now), now, offset, half).lists() {
+                for (first, img) in g.stencil(i as u32, g.locate(xi, yi, now), now, offset, half).lists() {
                     let mut k = first;
                     while k != NO_DISK {
                         let mut rx = xi - (xj + img.shift_x);

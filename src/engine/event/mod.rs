@@ -954,7 +954,7 @@ impl EventSimulation {
         let da = if sized { diameters[i as usize] } else { 1.0 };
         let (grid, disks, queue) = (&self.grid, &self.disks, &mut self.queue);
         let mut overflow = false;
-        for &(first, img) in grid.stencil(i, a.cell, now, self.cell.offset, half).lists() {
+        for (first, img) in grid.stencil(i, a.cell, now, self.cell.offset, half).lists() {
             let mut j = first;
             while j != NO_DISK {
                 let b = &disks[j as usize];
