@@ -8,10 +8,11 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Fewer disks than this are stepped on the calling thread only, by default: below it a second
-/// thread gains nothing (the passes of a step are too short), measured with
-/// `examples/profile_step.rs`. Results do not depend on it: every pass gives the same bits
-/// serially or in parallel.
-pub const PARALLEL_MIN_DISKS: usize = 16384;
+/// thread gains nothing (the passes of a step are too short). Measured with
+/// `examples/profile_step.rs` on 2 cores (docs/performance.md): two threads at J = 4,000 run at
+/// 0.8 of one, at 6,000-8,000 at 1.0-1.4 (noisy), at 10,000 at 1.5. Results do not depend on
+/// it: every pass gives the same bits serially or in parallel.
+pub const PARALLEL_MIN_DISKS: usize = 8192;
 
 static PARALLEL_FROM: AtomicUsize = AtomicUsize::new(PARALLEL_MIN_DISKS);
 
