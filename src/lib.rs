@@ -16,10 +16,15 @@ pub const PARALLEL_MIN_DISKS: usize = 8192;
 
 static PARALLEL_FROM: AtomicUsize = AtomicUsize::new(PARALLEL_MIN_DISKS);
 
-/// The number of disks from which on the passes of a step run in parallel.
+/// The number of disks from which on the passes of a step run in parallel (never on a pool of
+/// one thread, where the parallel paths would only add their overhead).
 #[inline]
 pub fn parallel_min_disks() -> usize {
-    PARALLEL_FROM.load(Ordering::Relaxed)
+    if rayon::current_num_threads() > 1 {
+        PARALLEL_FROM.load(Ordering::Relaxed)
+    } else {
+        usize::MAX
+    }
 }
 
 /// Set the number of disks from which on the passes run in parallel, for every simulation of

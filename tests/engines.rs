@@ -9,7 +9,7 @@ use granshear::observe::ObserveSpec;
 use granshear::params::Sizes;
 use granshear::physics::sums::BatchStats;
 use granshear::scene::{Law, Scene, Strategy};
-use granshear::{Error, Params};
+use granshear::{Correction, Error, Params};
 
 const STRATEGIES: [Strategy; 3] = [
     Strategy::Overlap,
@@ -130,6 +130,49 @@ fn every_combination_runs_or_is_refused_with_a_reason() {
                 let time: f64 = batches.iter().map(|b| b.duration).sum();
                 assert!((held - mass * time).abs() < 1e-9 * mass * time, "{what}");
             }
+        }
+    }
+}
+
+/// The profile's strips hold the whole kinetic stress: summed over the strips, their time
+/// integrals of m C C are the batch's kinetic sums, for every strategy and for the overlap
+/// strategy's contact-time correction too (whose disks fly the rest of a step with their new
+/// velocities).
+#[test]
+fn the_profile_strips_add_up_to_the_kinetic_stress() {
+    let corrected = |law, sizes| {
+        let mut s = scene(Strategy::Overlap, law, sizes);
+        s.params.correction = Correction::ContactTime;
+        ("overlap, contact_time", s)
+    };
+    let mut scenes = vec![
+        corrected(Law::Smooth, Sizes::Mono),
+        corrected(LAWS[1], SIZES[1]),
+    ];
+    for strategy in STRATEGIES {
+        scenes.push((strategy.name(), scene(strategy, Law::Smooth, SIZES[1])));
+    }
+    for (what, s) in scenes {
+        let s = s.validate().unwrap();
+        let spec = ObserveSpec {
+            profile_strips: Some(8),
+            ..ObserveSpec::default()
+        };
+        let mut engine = build(&s, Start::default(), &spec).unwrap();
+        let batches = run(engine.as_mut(), 3);
+        let kinetic = batches.iter().fold([0.0; 3], |mut k, b| {
+            (0..3).for_each(|f| k[f] += b.kinetic[f]);
+            k
+        });
+        let profile = engine.take_profile().unwrap();
+        let scale = kinetic[0] + kinetic[2];
+        for f in 0..3 {
+            let strips: f64 = profile.sums.iter().map(|s| s[3 + f]).sum();
+            assert!(
+                (strips - kinetic[f]).abs() < 1e-9 * scale,
+                "{what}: component {f}: strips {strips}, batches {}",
+                kinetic[f]
+            );
         }
     }
 }

@@ -443,6 +443,9 @@ impl<L: ContactLaw> Simulation<L> {
             h.merge(seen);
         }
         let sums = pass.sums;
+        if !pass.strips.is_empty() {
+            self.add_to_strips(&pass.strips);
+        }
 
         self.time += dt;
         self.steps += 1;
@@ -517,10 +520,23 @@ impl<L: ContactLaw> Simulation<L> {
         (out, detected)
     }
 
+    /// The profile's share of the corrected disks' remaining flights (see `Outcome::strips`).
+    #[inline(never)]
+    fn add_to_strips(&mut self, strips: &[(u32, [f64; 5])]) {
+        if let Some(p) = self.observers.profile.as_mut() {
+            for &(strip, add) in strips {
+                for (s, a) in p.sums[strip as usize][1..].iter_mut().zip(add) {
+                    *s += a;
+                }
+            }
+        }
+    }
+
     fn pass(&mut self, dt: f64, impacts: bool, corrected: bool, fastest: f64) -> Outcome {
         let instants = corrected.then(|| Instants {
             last: &mut self.last_collision,
             start: self.time,
+            strips: self.observers.profile.as_ref().map(|p| p.strips),
         });
         resolve(
             &self.law,

@@ -44,6 +44,9 @@ pub struct Outcome {
     /// Contact-time correction: what the new velocities over the rest of the step add to the
     /// kinetic time integral ([xx, xy, yy], weighted by mass).
     pub kinetic: [f64; 3],
+    /// The same for the profile's strips, if measured, collision by collision: (strip, what
+    /// the rest of the step adds to its [m C_x, m C_y, m C_x C_x, m C_x C_y, m C_y C_y]).
+    pub strips: Vec<(u32, [f64; 5])>,
 }
 
 impl Outcome {
@@ -54,6 +57,9 @@ impl Outcome {
         self.speed2 = self.speed2.max(o.speed2);
         for (a, b) in self.kinetic.iter_mut().zip(o.kinetic) {
             *a += b;
+        }
+        if !o.strips.is_empty() {
+            self.strips.extend(o.strips);
         }
         match (&mut self.impacts, &o.impacts) {
             (Some(a), Some(b)) => a.merge(b),
@@ -79,6 +85,7 @@ struct Pass<'a, L> {
     /// The step runs from `start` to `end` (corrected steps: the clock of `Velocities::last`).
     start: f64,
     end: f64,
+    strips: Option<usize>,
     parallel: bool,
     /// Rows below the top one, and blocks (of both parities) they are cut into.
     lower: usize,
@@ -86,10 +93,12 @@ struct Pass<'a, L> {
 }
 
 /// The contact-time correction's record of the step: when each disk last collided (storage
-/// order; times before `start` are earlier steps'), and the step's start.
+/// order; times before `start` are earlier steps'), the step's start, and the number of the
+/// profile's strips if it is measured.
 pub struct Instants<'a> {
     pub last: &'a mut [f64],
     pub start: f64,
+    pub strips: Option<usize>,
 }
 
 /// Apply the contacts of the last detection to `state` (`corrected`: each at its contact
@@ -109,9 +118,9 @@ pub fn resolve<L: ContactLaw>(
     let rows = list.contact_rows();
     let n = state.len();
     let DiskState { x, y, u, v, w, d } = state;
-    let (x, last, start, corrected) = match corrected {
-        Some(c) => (x.as_mut_slice(), c.last, c.start, true),
-        None => (Default::default(), Default::default(), 0.0, false),
+    let (x, last, start, strips, corrected) = match corrected {
+        Some(c) => (x.as_mut_slice(), c.last, c.start, c.strips, true),
+        None => (Default::default(), Default::default(), 0.0, None, false),
     };
     let all = Velocities {
         base: 0,
@@ -135,6 +144,7 @@ pub fn resolve<L: ContactLaw>(
         slow: ROUNDING * (2.0 * fastest + le.image_velocity().abs()),
         start,
         end: start + dt,
+        strips,
         parallel: n >= parallel_min_disks(),
         lower,
         blocks: 2 * (lower / ROWS_PER_BLOCK).clamp(1, MAX_BLOCKS),
@@ -225,7 +235,8 @@ impl<L: ContactLaw> Pass<'_, L> {
     /// is taken back along its relative velocity g to the instant tau before the end of the
     /// step at which it touched, the earliest first; it collides there along the normal at
     /// contact (the law records its stress with that normal), and both disks fly the remaining
-    /// tau with their new velocities, in their positions and in the kinetic time integral.
+    /// tau with their new velocities, in their positions, the kinetic time integral and the
+    /// profile's strips (if measured).
     /// Then the block's other contacts of these two disks are taken back again along their new
     /// lines, no earlier than the disks' last collisions. A contact executes at most
     /// [`MAX_REPEATS`] times a pass (dense inelastic clusters could collide without end).
@@ -353,10 +364,28 @@ impl<L: ContactLaw> Pass<'_, L> {
             let m = s.mass(k as usize);
             let cx = u0 - self.le.stream_velocity(s.y[slot]);
             let (nx, ny) = (cx + du, v0 + dv);
-            let kin = &mut out.kinetic;
-            kin[0] += m * tau * (nx * nx - cx * cx);
-            kin[1] += m * tau * (nx * ny - cx * v0);
-            kin[2] += m * tau * (ny * ny - v0 * v0);
+            let kin = [
+                m * tau * (nx * nx - cx * cx),
+                m * tau * (nx * ny - cx * v0),
+                m * tau * (ny * ny - v0 * v0),
+            ];
+            for (k, add) in out.kinetic.iter_mut().zip(kin) {
+                *k += add;
+            }
+            if let Some(n) = self.strips {
+                // Into the profile's strip of the contact point.
+                let l = self.le.box_length;
+                let y = crate::geometry::boundary::wrap_coordinate(s.y[slot] - tau * v0, l);
+                let strip = ((y / l * n as f64) as usize).min(n - 1) as u32;
+                let add = [
+                    m * tau * (nx - cx),
+                    m * tau * (ny - v0),
+                    kin[0],
+                    kin[1],
+                    kin[2],
+                ];
+                out.strips.push((strip, add));
+            }
             s.x[slot] += tau * du;
             s.y[slot] += tau * dv;
             out.speed2 = out.speed2.max(nx * nx + ny * ny);
