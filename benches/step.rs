@@ -115,7 +115,11 @@ fn bench_impulses(c: &mut Criterion) {
                 b.iter_batched_ref(
                     || (state.clone(), vec![f64::NEG_INFINITY; n]),
                     |(s, last)| {
-                        let instants = corrected.then_some(Instants { last, start: 0.0 });
+                        let instants = corrected.then_some(Instants {
+                            last,
+                            start: 0.0,
+                            strips: None,
+                        });
                         resolve(&law, &list, s, &le, dt, false, instants, 1.0)
                     },
                     BatchSize::LargeInput,
