@@ -12,7 +12,9 @@ Parts (the L/d ladders bracket the onsets of docs/size_study.md and the theory's
 - C: nu = 0.3, e = 0.2, 0.35, 0.5; L/d = 333, 416, 500, 666; 4 seeds; 4 periods.
 - D1, D2: nu = 0.3, e = 0.5 and 0.9, L/d = 1000 (D1) and 2000 (D2), 1 seed, 8 periods (the
   cells that docs/size_study.md left undecided).
-- E: nu = 0.5, e = 0.2, 0.35, 0.5, 0.7, 0.9; L/d = 166.5, 333, 666; 4 seeds; 4 periods.
+- E: nu = 0.5, e = 0.2, 0.35, 0.5, 0.7, 0.9; L/d = 166.5, 333, 666; 4 seeds; up to 8 periods
+  (at nu = 0.5 a period of 500 collisions per disk is short in strain: with 4 the start-up
+  was still in the last three periods, and the drift test called the runs not steady).
 
     python docs/scripts/onset_study.py --parts A [--workers 1] [--store /tmp/onset_store]
     python docs/scripts/onset_study.py --combine   # one report from the parts in --out
@@ -42,7 +44,7 @@ PARTS = {
     "D2": dict(nu=0.3, e=(0.5, 0.9), L=2000.0, seeds=1, max_periods=8, threads=2,
                max_workers=1),
     "E": dict(nu=0.5, e=(0.2, 0.35, 0.5, 0.7, 0.9), L=(166.53, 333.0, 666.0), seeds=4,
-              max_periods=4),
+              max_periods=8),
 }
 
 
