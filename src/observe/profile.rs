@@ -10,6 +10,14 @@ pub struct StripSums {
     pub sums: Vec<[f64; 6]>,
 }
 
+/// The strip of `strips` equal ones across a cell of side `l` that holds height y (wrapped
+/// into the cell).
+#[inline]
+pub fn strip_of(y: f64, l: f64, strips: usize) -> usize {
+    let y = crate::geometry::boundary::wrap_coordinate(y, l);
+    ((y / l * strips as f64) as usize).min(strips - 1)
+}
+
 impl StripSums {
     pub fn new(strips: usize) -> Self {
         Self {
@@ -30,9 +38,7 @@ impl StripSums {
             let y = s.y[k] + 0.5 * dt * s.v[k];
             let cx = s.u[k] - le.stream_velocity(y);
             let cy = s.v[k];
-            let strip = ((crate::geometry::boundary::wrap_coordinate(y, l) / l * n as f64)
-                as usize)
-                .min(n - 1);
+            let strip = strip_of(y, l, n);
             let m = s.mass(k);
             let b = &mut self.sums[strip];
             b[0] += dt * m;

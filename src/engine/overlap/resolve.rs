@@ -17,6 +17,7 @@ use crate::engine::overlap::neighbours::{Contact, NeighbourList};
 use crate::geometry::boundary::LeesEdwards;
 use crate::geometry::contact::{time_since_contact, ROUNDING};
 use crate::observe::histogram::LogHistogram;
+use crate::observe::profile::strip_of;
 use crate::parallel_min_disks;
 use crate::physics::laws::{ContactLaw, Velocities};
 use crate::physics::sums::CollisionSums;
@@ -374,9 +375,8 @@ impl<L: ContactLaw> Pass<'_, L> {
             }
             if let Some(n) = self.strips {
                 // Into the profile's strip of the contact point.
-                let l = self.le.box_length;
-                let y = crate::geometry::boundary::wrap_coordinate(s.y[slot] - tau * v0, l);
-                let strip = ((y / l * n as f64) as usize).min(n - 1) as u32;
+                let y = s.y[slot] - tau * v0;
+                let strip = strip_of(y, self.le.box_length, n) as u32;
                 let add = [
                     m * tau * (nx - cx),
                     m * tau * (ny - v0),
