@@ -31,8 +31,8 @@ BRACKETS = {
     (0.1, 0.5): (166.53, 333.0),
     (0.1, 0.9): (2000.0, None),
     (0.3, 0.2): (333.0, 666.0),
-    (0.3, 0.5): (1000.0, None),  # undecided at 2000
-    (0.3, 0.9): (1000.0, None),  # undecided at 2000
+    (0.3, 0.5): (2000.0, None),  # undecided at 2000 there, uniform in part D2 of the finer study
+    (0.3, 0.9): (2000.0, None),  # the same
 }
 CELLS = (333.0, 666.0, 1000.0, 2000.0)
 #: The finer study of issue 17 (docs/scripts/onset_study.py): one table.csv per part.
