@@ -49,3 +49,21 @@ mod python;
 pub use engine::overlap::Simulation;
 pub use error::{Error, Result};
 pub use params::{Correction, OverlapRule, Params};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_one_thread_pool_takes_the_serial_paths() {
+        let pool = |n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap()
+        };
+        assert_eq!(pool(1).install(parallel_min_disks), usize::MAX);
+        let from = PARALLEL_FROM.load(Ordering::Relaxed);
+        assert_eq!(pool(2).install(parallel_min_disks), from);
+    }
+}
