@@ -3,7 +3,9 @@
 Runs through ``gs.size_study`` in parts that each fit a working session. Every part keeps its
 runs in a store (``--store``, one Parquet file per run the moment it finishes, running ones
 checkpointed every minute), so the same command after a crash or at the next session skips
-what is done and resumes the rest. Periods of 500 collisions per disk, the paper's protocol.
+what is done and resumes the rest. The store's finished runs are committed
+(``docs/stability/onset_study/store/part<K>/points``, about 75 kB a run), so a fresh clone
+resumes too; the checkpoints of running ones (tens of MB) are not. Periods of 500 collisions per disk, the paper's protocol.
 
 Parts (the L/d ladders bracket the onsets of docs/size_study.md and the theory's scale):
 
@@ -16,7 +18,7 @@ Parts (the L/d ladders bracket the onsets of docs/size_study.md and the theory's
   (at nu = 0.5 a period of 500 collisions per disk is short in strain: with 4 the start-up
   was still in the last three periods, and the drift test called the runs not steady).
 
-    python docs/scripts/onset_study.py --parts A [--workers 1] [--store /tmp/onset_store]
+    python docs/scripts/onset_study.py --parts E --workers 1 --threads 1
     python docs/scripts/onset_study.py --combine   # one report from the parts in --out
 
 Each part writes ``--out/part<K>/`` (report.md, runs.csv, table.csv, history.csv, onset.csv,
@@ -62,7 +64,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, default=Path("docs/stability/onset_study"))
-    ap.add_argument("--store", type=Path, default=Path("onset_store"),
+    ap.add_argument("--store", type=Path, default=Path("docs/stability/onset_study/store"),
                     help="directory of the per-run store (one subdirectory per part)")
     ap.add_argument("--workers", type=int, default=None, help="local processes")
     ap.add_argument("--scheduler", default=None, help="Dask scheduler address")
