@@ -1,5 +1,6 @@
 //! Step a scene for profiling: `cargo run --release --example profile_step -- NU L STEPS
-//! [contact_time]` (the last: with the contact-time correction).
+//! [RULE [DT [E]]]`: `RULE` is `classic` or `contact_time` (the contact-time correction), `DT` a
+//! fixed step (else the controller's), `E` the restitution (0.5).
 //! Prints disk-steps per second of wall time and of process CPU time (the latter is steadier
 //! on a shared machine: time spent descheduled does not count).
 use granshear::{Correction, Params, Simulation};
@@ -33,7 +34,8 @@ fn main() {
     let nu = a.get(1).and_then(|s| s.parse().ok()).unwrap_or(0.3);
     let l = a.get(2).and_then(|s| s.parse().ok()).unwrap_or(166.53);
     let steps = a.get(3).and_then(|s| s.parse().ok()).unwrap_or(2000);
-    let mut params = Params::new(nu, 0.5, l);
+    let e = a.get(6).and_then(|s| s.parse().ok()).unwrap_or(0.5);
+    let mut params = Params::new(nu, e, l);
     if a.get(4).map(String::as_str) == Some("contact_time") {
         params.correction = Correction::ContactTime;
     }

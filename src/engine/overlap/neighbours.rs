@@ -232,8 +232,8 @@ impl NeighbourList {
     }
 
     /// After a pass of the contact-time correction: the overlapping listed pairs of the disks
-    /// of the last detection's contacts that collided since `start` (`last`: when each disk
-    /// last collided), in place of that detection's contacts; the other pairs are as they
+    /// of the last detection's contacts that collided in the step (`last`: when each disk last
+    /// collided; from `start` on, the step's start included), in place of that detection's contacts; the other pairs are as they
     /// were. Disks in the order of the contacts, each pair once: the list does not depend on
     /// the thread count. False if there is nothing to look at.
     pub fn find_contacts_around(
@@ -259,7 +259,7 @@ impl NeighbourList {
         let mut moved = std::mem::take(&mut self.scratch.u);
         moved.clear();
         for k in self.chunks.iter().flatten().flat_map(|c| [c.i, c.j]) {
-            if last[k as usize] > start && marks[k as usize] != generation {
+            if last[k as usize] >= start && marks[k as usize] != generation {
                 marks[k as usize] = generation;
                 moved.push(k);
             }
@@ -525,8 +525,9 @@ mod tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
 
-    /// Contacts by brute force over all pairs and their nearest images.
-    fn brute_contacts(s: &DiskState, le: &LeesEdwards) -> Vec<(u32, u32)> {
+    /// Contacts by brute force over all pairs and their nearest images (overlapping and, if
+    /// `approaching`, approaching).
+    fn brute_contacts(s: &DiskState, le: &LeesEdwards, approaching: bool) -> Vec<(u32, u32)> {
         let mut out = Vec::new();
         for i in 0..s.len() {
             for j in i + 1..s.len() {
@@ -540,7 +541,8 @@ mod tests {
                 let sep = le.separation(xi, yi, xj, yj);
                 let gx = ui - uj + sep.du;
                 let gy = s.v[i] - s.v[j];
-                if sep.dx * sep.dx + sep.dy * sep.dy < 1.0 && gx * sep.dx + gy * sep.dy < 0.0 {
+                let closing = gx * sep.dx + gy * sep.dy < 0.0;
+                if sep.dx * sep.dx + sep.dy * sep.dy < 1.0 && (closing || !approaching) {
                     out.push((i as u32, j as u32));
                 }
             }
@@ -596,9 +598,75 @@ mod tests {
                     .map(|c| (c.i.min(c.j), c.i.max(c.j)))
                     .collect();
                 found.sort_unstable();
-                assert_eq!(found, brute_contacts(&s, &le), "L = {l}, step {step}");
+                assert_eq!(found, brute_contacts(&s, &le, true), "L = {l}, step {step}");
             }
             assert!(nl.rebuilds() > 2);
+        }
+    }
+
+    /// The correction's search around the disks that collided in the step (a collision at the
+    /// step's very start included) finds every overlapping pair that has such a disk, as brute
+    /// force does, each once.
+    #[test]
+    fn contacts_around_collided_disks_equal_brute_force() {
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(5);
+        let start = 2.5;
+        for &(l, n) in &[(5.0, 16usize), (12.0, 130), (30.0, 800), (60.0, 3000)] {
+            let mut le = LeesEdwards::new(l, 1.0);
+            le.advance(0.37 * l);
+            let mut s = DiskState::new(
+                (0..n).map(|_| rng.random::<f64>() * l).collect(),
+                (0..n).map(|_| rng.random::<f64>() * l).collect(),
+                (0..n).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect(),
+                (0..n).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect(),
+            );
+            let mut ids: Vec<u32> = (0..n as u32).collect();
+            let mut nl = NeighbourList::new(n, 1.0, 0.5, le.offset);
+            let mut checked = 0;
+            for round in 0..20 {
+                if nl.is_stale() {
+                    nl.rebuild(&mut s, &mut ids, &mut le);
+                }
+                nl.find_contacts::<false>(&s, &le, 0.01);
+                // Some disks of the contacts collided (at the step's start or later) and moved;
+                // the others last collided in an earlier step.
+                let mut last = vec![start - 0.01; n];
+                let contacts: Vec<(u32, u32)> = nl.contacts().map(|c| (c.i, c.j)).collect();
+                for k in contacts.iter().flat_map(|&(i, j)| [i as usize, j as usize]) {
+                    if last[k] < start && rng.random::<f64>() < 0.5 {
+                        last[k] = if rng.random::<f64>() < 0.5 {
+                            start
+                        } else {
+                            start + 0.005
+                        };
+                        s.x[k] += 0.05 * (rng.random::<f64>() - 0.5);
+                        s.y[k] += 0.05 * (rng.random::<f64>() - 0.5);
+                    }
+                }
+                nl.note_shift(0.05, 0.0);
+                if nl.is_stale() {
+                    continue; // the list no longer holds every pair in reach
+                }
+                checked += 1;
+                let collided = |k: u32| last[k as usize] >= start;
+                let any = nl.find_contacts_around(&s, &le, 0.01, &last, start);
+                assert_eq!(
+                    any,
+                    contacts.iter().any(|&(i, j)| collided(i) || collided(j))
+                );
+                let mut found: Vec<(u32, u32)> = nl
+                    .contacts()
+                    .map(|c| (c.i.min(c.j), c.i.max(c.j)))
+                    .collect();
+                found.sort_unstable();
+                let mut want: Vec<(u32, u32)> = brute_contacts(&s, &le, false)
+                    .into_iter()
+                    .filter(|&(i, j)| collided(i) || collided(j))
+                    .collect();
+                want.sort_unstable();
+                assert_eq!(found, want, "L = {l}, round {round}");
+            }
+            assert!(checked >= 10, "{checked} rounds checked");
         }
     }
 }

@@ -313,7 +313,7 @@ impl<L: ContactLaw> Pass<'_, L> {
             return None;
         }
         let since = |t: f64| {
-            if t > self.start {
+            if t >= self.start {
                 self.end - t
             } else {
                 self.dt
@@ -356,7 +356,9 @@ impl<L: ContactLaw> Pass<'_, L> {
             out.detected.add(&sums);
         }
         let tau = p.tau;
-        let when = self.end - tau;
+        // No earlier than the step's start, which counts as within the step (tau = dt, a
+        // pair that overlapped from the start, would otherwise round either way).
+        let when = (self.end - tau).max(self.start);
         s.last[i] = when;
         s.last[j] = when;
 
