@@ -203,7 +203,7 @@ impl NeighbourList {
         chunks.resize_with(self.rows.len(), Vec::new);
         // Equal disks and disks of several sizes each get their own loop.
         let sized = !state.d.is_empty();
-        let check = |(pairs, out): (&RowPairs, &mut Vec<Contact>)| {
+        let check = |pairs: &RowPairs, out: &mut Vec<Contact>| {
             out.clear();
             if sized {
                 geo.check_row::<APPROACHING, true>(pairs, state, out);
@@ -215,9 +215,12 @@ impl NeighbourList {
             self.rows
                 .par_iter()
                 .zip(chunks.par_iter_mut())
-                .for_each(check);
+                .for_each(|(p, out)| check(p, out));
         } else {
-            self.rows.iter().zip(chunks.iter_mut()).for_each(check);
+            self.rows
+                .iter()
+                .zip(chunks.iter_mut())
+                .for_each(|(p, out)| check(p, out));
         }
     }
 
@@ -282,7 +285,7 @@ impl NeighbourList {
                     (false, false) => geo.check::<false, false, true>(i, j, sx, sy, state, out),
                     (true, true) => geo.check::<false, true, false>(i, j, sx, sy, state, out),
                     (true, false) => geo.check::<false, true, true>(i, j, sx, sy, state, out),
-                }
+                };
             }
         }
         let found = !moved.is_empty();
@@ -378,6 +381,7 @@ impl NeighbourList {
 }
 
 /// What the contact check of one step needs to know.
+#[derive(Clone, Copy)]
 struct Geometry {
     l: f64,
     offset: f64,
@@ -395,11 +399,14 @@ impl Geometry {
         s: &DiskState,
         out: &mut Vec<Contact>,
     ) {
+        // A local copy: the loop keeps it in registers (through `self` it is reloaded after
+        // every push, which might have written it).
+        let geo = *self;
         for &[i, j] in &pairs.direct {
-            self.check::<APPROACHING, SIZED, false>(i, j, 0.0, 0.0, s, out);
+            geo.check::<APPROACHING, SIZED, false>(i, j, 0.0, 0.0, s, out);
         }
         for p in &pairs.imaged {
-            self.check::<APPROACHING, SIZED, true>(p.i, p.j, p.sx as f64, p.sy as f64, s, out);
+            geo.check::<APPROACHING, SIZED, true>(p.i, p.j, p.sx as f64, p.sy as f64, s, out);
         }
     }
 
@@ -414,7 +421,7 @@ impl Geometry {
         sy: f64,
         s: &DiskState,
         out: &mut Vec<Contact>,
-    ) {
+    ) -> f64 {
         let (iu, ju) = (i as usize, j as usize);
         let (mut dx, mut dy) = (s.x[iu] - s.x[ju], s.y[iu] - s.y[ju]);
         if IMAGED {
@@ -427,7 +434,7 @@ impl Geometry {
             self.contact
         };
         if r2 >= sigma * sigma {
-            return;
+            return r2;
         }
         let du = if IMAGED {
             -sy * self.image_velocity
@@ -438,7 +445,7 @@ impl Geometry {
         let gy = s.v[iu] - s.v[ju];
         // Approaching: g . k > 0 with k = -r_ij / |r_ij|.
         if APPROACHING && gx * dx + gy * dy >= 0.0 {
-            return;
+            return r2;
         }
         let (px, py) = (dx - self.dt * gx, dy - self.dt * gy);
         out.push(Contact {
@@ -452,6 +459,7 @@ impl Geometry {
             first: px * px + py * py >= sigma * sigma,
             image: [sx as i8, sy as i8],
         });
+        r2
     }
 }
 
