@@ -5,7 +5,8 @@ runs in a store (``--store``, one Parquet file per run the moment it finishes, r
 checkpointed every minute), so the same command after a crash or at the next session skips
 what is done and resumes the rest. The store's finished runs are committed
 (``docs/stability/onset_study/store/part<K>/points``, about 75 kB a run), so a fresh clone
-resumes too; the checkpoints of running ones (tens of MB) are not. Periods of 500 collisions per disk, the paper's protocol.
+resumes too; the checkpoints of running ones (tens of MB) are not. Periods of 500 collisions
+per disk, the paper's protocol.
 
 Parts (the L/d ladders bracket the onsets of docs/size_study.md and the theory's scale):
 
