@@ -236,8 +236,8 @@ impl NeighbourList {
 
     /// After a pass of the contact-time correction: the overlapping listed pairs of the disks
     /// of the last detection's contacts that collided in the step (`last`: when each disk last
-    /// collided; from `start` on, the step's start included), in place of that detection's contacts; the other pairs are as they
-    /// were. Disks in the order of the contacts, each pair once: the list does not depend on
+    /// collided; from `start` on, the step's start included), in place of that detection's
+    /// contacts; the other pairs are as they were. Disks in the order of the contacts, each pair once: the list does not depend on
     /// the thread count. False if there is nothing to look at.
     pub fn find_contacts_around(
         &mut self,
@@ -285,7 +285,7 @@ impl NeighbourList {
                     (false, false) => geo.check::<false, false, true>(i, j, sx, sy, state, out),
                     (true, true) => geo.check::<false, true, false>(i, j, sx, sy, state, out),
                     (true, false) => geo.check::<false, true, true>(i, j, sx, sy, state, out),
-                };
+                }
             }
         }
         let found = !moved.is_empty();
@@ -421,7 +421,7 @@ impl Geometry {
         sy: f64,
         s: &DiskState,
         out: &mut Vec<Contact>,
-    ) -> f64 {
+    ) {
         let (iu, ju) = (i as usize, j as usize);
         let (mut dx, mut dy) = (s.x[iu] - s.x[ju], s.y[iu] - s.y[ju]);
         if IMAGED {
@@ -434,7 +434,7 @@ impl Geometry {
             self.contact
         };
         if r2 >= sigma * sigma {
-            return r2;
+            return;
         }
         let du = if IMAGED {
             -sy * self.image_velocity
@@ -445,7 +445,7 @@ impl Geometry {
         let gy = s.v[iu] - s.v[ju];
         // Approaching: g . k > 0 with k = -r_ij / |r_ij|.
         if APPROACHING && gx * dx + gy * dy >= 0.0 {
-            return r2;
+            return;
         }
         let (px, py) = (dx - self.dt * gx, dy - self.dt * gy);
         out.push(Contact {
@@ -459,7 +459,6 @@ impl Geometry {
             first: px * px + py * py >= sigma * sigma,
             image: [sx as i8, sy as i8],
         });
-        r2
     }
 }
 
