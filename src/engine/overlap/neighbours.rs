@@ -237,8 +237,9 @@ impl NeighbourList {
     /// After a pass of the contact-time correction: the overlapping listed pairs of the disks
     /// of the last detection's contacts that collided in the step (`last`: when each disk last
     /// collided; from `start` on, the step's start included), in place of that detection's
-    /// contacts; the other pairs are as they were. Disks in the order of the contacts, each pair once: the list does not depend on
-    /// the thread count. False if there is nothing to look at.
+    /// contacts; the other pairs are as they were. Disks in the order of the contacts, each
+    /// pair once: the list does not depend on the thread count. False if there is nothing to
+    /// look at.
     pub fn find_contacts_around(
         &mut self,
         state: &DiskState,
