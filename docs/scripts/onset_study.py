@@ -90,9 +90,12 @@ def main() -> None:
         with open(log, "a", newline="") as f:
             w = csv.writer(f)
             if new:
-                w.writerow(["part", "runs", "wall_s", "workers", "cpu"])
-            w.writerow([k, len(study.runs), f"{wall:.0f}", kw["max_workers"],
-                        _cpu()])
+                w.writerow(["part", "runs", "wall_s", "run_wall_s", "workers", "cpu"])
+            # wall_s is this command's; run_wall_s adds up every run's own wall time
+            # (runs resumed from the store keep theirs), the part's cost in run time.
+            run_wall = float(study.runs["wall_time"].sum())
+            w.writerow([k, len(study.runs), f"{wall:.0f}", f"{run_wall:.0f}",
+                        kw["max_workers"], _cpu()])
         print(f"part {k}: {len(study.runs)} runs in {wall:.0f} s", flush=True)
     study = gs.SizeStudy.combine_saved([args.out / f"part{k}" for k in PARTS])
     if study is not None:
