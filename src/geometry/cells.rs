@@ -238,14 +238,17 @@ fn near_in_run(
         // Grow by an eighth, not twice over: the lists are most of the memory per disk.
         out.reserve_exact(run.len() + out.len() / 8 + 16);
     }
-    let spare = out.spare_capacity_mut();
+    let (xs, ys) = (&x[run.clone()], &y[run]);
+    let ys = &ys[..xs.len()];
+    let spare = out.spare_capacity_mut().as_mut_ptr();
     let mut n = 0;
-    for (k, (xb, yb)) in x[run.clone()].iter().zip(&y[run]).enumerate() {
-        let (dx, dy) = (xa - xb, ya - yb);
-        spare[n].write([a as u32, (start + k) as u32]);
+    for k in 0..xs.len() {
+        let (dx, dy) = (xa - xs[k], ya - ys[k]);
+        // SAFETY: n <= k < run.len() <= the spare capacity (reserved above).
+        unsafe { (*spare.add(n)).write([a as u32, (start + k) as u32]) };
         n += (dx * dx + dy * dy < c2) as usize;
     }
-    // SAFETY: n <= run.len() <= spare.len(), and spare[..n] was written above.
+    // SAFETY: n <= run.len() <= the spare capacity, and its first n slots were written above.
     unsafe { out.set_len(out.len() + n) };
 }
 

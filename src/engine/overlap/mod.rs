@@ -255,7 +255,7 @@ impl<L: ContactLaw> Simulation<L> {
         sim.cell = cp.cell;
         sim.ids = cp.ids;
         let mut neighbours = cp.neighbours;
-        neighbours.restore_scratch();
+        neighbours.restore_scratch()?;
         sim.neighbours = neighbours;
         sim.controller = cp.controller;
         sim.time = cp.time;
@@ -645,18 +645,38 @@ fn fly_chunk(
     let n = x.len();
     assert!(y.len() == n && u.len() == n && v.len() == n);
     let mut acc = [[0.0; LANES]; 4];
-    for k in 0..n {
-        let lane = k % LANES;
-        let cx = u[k] - gamma * (y[k] + 0.5 * dt * v[k] - half_l);
-        let cy = v[k];
-        acc[0][lane] += cx * cx;
-        acc[1][lane] += cx * cy;
-        acc[2][lane] += cy * cy;
-        let c2 = cx * cx + cy * cy;
-        acc[3][lane] = if c2 > acc[3][lane] { c2 } else { acc[3][lane] };
-        x[k] += dt * u[k];
-        y[k] += dt * v[k];
+    // LANES disks at once (lane l takes disks l, l + LANES, ...): fixed-length groups, which
+    // the compiler turns into vector instructions; the rest of the chunk fills lanes 0, 1, ..
+    let mut group = |x: &mut [f64], y: &mut [f64], u: &[f64], v: &[f64]| {
+        for l in 0..x.len() {
+            let cx = u[l] - gamma * (y[l] + 0.5 * dt * v[l] - half_l);
+            let cy = v[l];
+            acc[0][l] += cx * cx;
+            acc[1][l] += cx * cy;
+            acc[2][l] += cy * cy;
+            let c2 = cx * cx + cy * cy;
+            acc[3][l] = if c2 > acc[3][l] { c2 } else { acc[3][l] };
+            x[l] += dt * u[l];
+            y[l] += dt * v[l];
+        }
+    };
+    let whole = n - n % LANES;
+    let (xs, ys) = (
+        x[..whole].chunks_exact_mut(LANES),
+        y[..whole].chunks_exact_mut(LANES),
+    );
+    let (us, vs) = (
+        u[..whole].chunks_exact(LANES),
+        v[..whole].chunks_exact(LANES),
+    );
+    for (((xg, yg), ug), vg) in xs.zip(ys).zip(us).zip(vs) {
+        let (xg, yg): (&mut [f64; LANES], &mut [f64; LANES]) =
+            (xg.try_into().unwrap(), yg.try_into().unwrap());
+        let (ug, vg): (&[f64; LANES], &[f64; LANES]) =
+            (ug.try_into().unwrap(), vg.try_into().unwrap());
+        group(xg, yg, ug, vg);
     }
+    group(&mut x[whole..], &mut y[whole..], &u[whole..], &v[whole..]);
     let sum = |a: [f64; LANES]| (a[0] + a[1]) + (a[2] + a[3]);
     let max = |a: [f64; LANES]| a[0].max(a[1]).max(a[2].max(a[3]));
     [sum(acc[0]), sum(acc[1]), sum(acc[2]), max(acc[3])]

@@ -5,6 +5,7 @@
 //! pair's image stays fixed. Rebuilding wraps both, sorts the disks into cell order (so that a
 //! cell's disks are neighbours in memory) and finds the pairs again on a cell grid.
 
+use crate::error::{Error, Result};
 use crate::geometry::boundary::LeesEdwards;
 use crate::geometry::cells::{pairs_within_brute_force, CellGrid, RowPairs};
 pub use crate::geometry::contact::Contact;
@@ -87,12 +88,25 @@ impl NeighbourList {
         }
     }
 
-    /// Scratch is not saved in checkpoints: make it again (the list itself is restored).
-    pub fn restore_scratch(&mut self) {
+    /// Scratch is not saved in checkpoints: make it again (the list itself is restored, and
+    /// checked: the contact check reads the disks of a listed pair without bounds checks).
+    pub fn restore_scratch(&mut self) -> Result<()> {
+        let n = self.n_disks;
+        let fits = |k: u32| (k as usize) < n;
+        let listed = self.rows.iter().all(|r| {
+            r.direct.iter().all(|&[i, j]| fits(i) && fits(j))
+                && r.imaged.iter().all(|p| fits(p.i) && fits(p.j))
+        });
+        if !listed {
+            return Err(Error::Checkpoint(
+                "the neighbour list names disks the state does not have".into(),
+            ));
+        }
         self.grid = None;
         self.chunks = Vec::new();
         self.partners = Vec::new();
         self.partner_starts = Vec::new();
+        Ok(())
     }
 
     pub fn rebuilds(&self) -> u64 {
@@ -161,6 +175,12 @@ impl NeighbourList {
     /// Wrap disks and offset into the cell, sort the disks into cell order (permuting `ids`
     /// along), and find every pair within contact + skin.
     pub fn rebuild(&mut self, state: &mut DiskState, ids: &mut Vec<u32>, le: &mut LeesEdwards) {
+        // The pairs are found among these disks: every listed index is below n_disks.
+        assert_eq!(
+            state.len(),
+            self.n_disks,
+            "a neighbour list serves one set of disks"
+        );
         le.offset = crate::geometry::boundary::wrap_coordinate(self.offset, le.box_length);
         self.offset = le.offset;
         wrap_all(state, le);
@@ -202,13 +222,13 @@ impl NeighbourList {
         let chunks = &mut self.chunks;
         chunks.resize_with(self.rows.len(), Vec::new);
         // Equal disks and disks of several sizes each get their own loop.
-        let sized = !state.d.is_empty();
+        let cols = Columns::listed(state, self.n_disks);
         let check = |pairs: &RowPairs, out: &mut Vec<Contact>| {
             out.clear();
-            if sized {
-                geo.check_row::<APPROACHING, true>(pairs, state, out);
+            if cols.sized() {
+                geo.check_row::<APPROACHING, true>(pairs, cols, out);
             } else {
-                geo.check_row::<APPROACHING, false>(pairs, state, out);
+                geo.check_row::<APPROACHING, false>(pairs, cols, out);
             }
         };
         if state.len() >= parallel_min_disks() {
@@ -269,7 +289,8 @@ impl NeighbourList {
             }
         }
         self.chunks.iter_mut().for_each(Vec::clear);
-        let sized = !state.d.is_empty();
+        let cols = Columns::listed(state, self.n_disks);
+        let sized = cols.sized();
         for &a in moved.iter() {
             let range = self.partner_starts[a as usize] as usize
                 ..self.partner_starts[a as usize + 1] as usize;
@@ -281,11 +302,14 @@ impl NeighbourList {
                 let (i, j) = if p.is_i { (a, b) } else { (b, a) };
                 let out = &mut self.chunks[p.row as usize];
                 let (sx, sy) = (p.image[0] as f64, p.image[1] as f64);
-                match (sized, p.image == [0, 0]) {
-                    (false, true) => geo.check::<false, false, false>(i, j, sx, sy, state, out),
-                    (false, false) => geo.check::<false, false, true>(i, j, sx, sy, state, out),
-                    (true, true) => geo.check::<false, true, false>(i, j, sx, sy, state, out),
-                    (true, false) => geo.check::<false, true, true>(i, j, sx, sy, state, out),
+                // SAFETY: a listed pair (its disks are below n_disks: see `Columns`).
+                unsafe {
+                    match (sized, p.image == [0, 0]) {
+                        (false, true) => geo.check::<false, false, false>(i, j, sx, sy, cols, out),
+                        (false, false) => geo.check::<false, false, true>(i, j, sx, sy, cols, out),
+                        (true, true) => geo.check::<false, true, false>(i, j, sx, sy, cols, out),
+                        (true, false) => geo.check::<false, true, true>(i, j, sx, sy, cols, out),
+                    }
                 }
             }
         }
@@ -397,34 +421,41 @@ impl Geometry {
     fn check_row<const APPROACHING: bool, const SIZED: bool>(
         &self,
         pairs: &RowPairs,
-        s: &DiskState,
+        s: Columns<'_>,
         out: &mut Vec<Contact>,
     ) {
         // A local copy: the loop keeps it in registers (through `self` it is reloaded after
         // every push, which might have written it).
         let geo = *self;
+        // SAFETY: the pairs are listed ones (their disks are below n_disks: see `Columns`).
         for &[i, j] in &pairs.direct {
-            geo.check::<APPROACHING, SIZED, false>(i, j, 0.0, 0.0, s, out);
+            unsafe { geo.check::<APPROACHING, SIZED, false>(i, j, 0.0, 0.0, s, out) };
         }
         for p in &pairs.imaged {
-            geo.check::<APPROACHING, SIZED, true>(p.i, p.j, p.sx as f64, p.sy as f64, s, out);
+            let (sx, sy) = (p.sx as f64, p.sy as f64);
+            unsafe { geo.check::<APPROACHING, SIZED, true>(p.i, p.j, sx, sy, s, out) };
         }
     }
 
     /// One pair, through the image (sx, sy) of j when `IMAGED` (else r_ij = r_i - r_j).
+    ///
+    /// # Safety
+    ///
+    /// `i` and `j` are below the length of the columns (a listed pair's are).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn check<const APPROACHING: bool, const SIZED: bool, const IMAGED: bool>(
+    unsafe fn check<const APPROACHING: bool, const SIZED: bool, const IMAGED: bool>(
         &self,
         i: u32,
         j: u32,
         sx: f64,
         sy: f64,
-        s: &DiskState,
+        s: Columns<'_>,
         out: &mut Vec<Contact>,
     ) {
         let (iu, ju) = (i as usize, j as usize);
-        let (mut dx, mut dy) = (s.x[iu] - s.x[ju], s.y[iu] - s.y[ju]);
+        // SAFETY: iu, ju are below the length (the caller's promise).
+        let (mut dx, mut dy) = unsafe { s.separation(iu, ju) };
         if IMAGED {
             (dx, dy) = through_image(dx, dy, sx, sy, self.offset, self.l);
         }
@@ -460,6 +491,57 @@ impl Geometry {
             first: px * px + py * py >= sigma * sigma,
             image: [sx as i8, sy as i8],
         });
+    }
+}
+
+/// The columns the contact check reads, all of one length, the number of disks of the list.
+/// Every listed pair's disks are below it: `rebuild` finds them among these disks and
+/// `restore_scratch` checks a list read from a checkpoint, so the check reads the positions
+/// of a listed pair without bounds checks (they were a quarter of its instructions).
+#[derive(Clone, Copy)]
+struct Columns<'a> {
+    x: &'a [f64],
+    y: &'a [f64],
+    u: &'a [f64],
+    v: &'a [f64],
+    /// Empty for equal disks.
+    d: &'a [f64],
+}
+
+impl<'a> Columns<'a> {
+    /// Panics unless the state holds the list's `n_disks` disks.
+    #[inline]
+    fn listed(s: &'a DiskState, n_disks: usize) -> Self {
+        let n = n_disks;
+        assert!(s.x.len() == n && s.y.len() == n && s.u.len() == n && s.v.len() == n);
+        assert!(s.d.is_empty() || s.d.len() == n);
+        Self {
+            x: &s.x,
+            y: &s.y,
+            u: &s.u,
+            v: &s.v,
+            d: &s.d,
+        }
+    }
+
+    fn sized(&self) -> bool {
+        !self.d.is_empty()
+    }
+
+    /// r_i - r_j as stored.
+    ///
+    /// # Safety
+    ///
+    /// `i` and `j` are below the length.
+    #[inline(always)]
+    unsafe fn separation(&self, i: usize, j: usize) -> (f64, f64) {
+        debug_assert!(i < self.x.len() && j < self.x.len());
+        // SAFETY: the caller's promise; x and y have one length (`listed`).
+        unsafe {
+            let (xi, xj) = (self.x.get_unchecked(i), self.x.get_unchecked(j));
+            let (yi, yj) = (self.y.get_unchecked(i), self.y.get_unchecked(j));
+            (xi - xj, yi - yj)
+        }
     }
 }
 
@@ -556,6 +638,39 @@ mod tests {
             }
         }
         out
+    }
+
+    /// The check reads listed disks without bounds checks: a list restored with a disk the
+    /// state does not have is refused (both kinds of pair, either disk).
+    #[test]
+    fn restored_list_naming_a_missing_disk_is_refused() {
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+        let (l, n) = (12.0, 120usize);
+        let mut le = LeesEdwards::new(l, 1.0);
+        le.offset = 3.0;
+        let mut s = DiskState::new(
+            (0..n).map(|_| rng.random::<f64>() * l).collect(),
+            (0..n).map(|_| rng.random::<f64>() * l).collect(),
+            vec![0.0; n],
+            vec![0.0; n],
+        );
+        let mut ids: Vec<u32> = (0..n as u32).collect();
+        let mut nl = NeighbourList::new(n, 1.0, 0.5, le.offset);
+        nl.rebuild(&mut s, &mut ids, &mut le);
+        assert!(nl.clone().restore_scratch().is_ok());
+        let row = nl.rows.iter().position(|r| !r.imaged.is_empty()).unwrap();
+        let direct = nl.rows.iter().position(|r| !r.direct.is_empty()).unwrap();
+        for (k, which) in [(direct, 0), (direct, 1), (row, 2), (row, 3)] {
+            let mut bad = nl.clone();
+            let r = &mut bad.rows[k];
+            match which {
+                0 => r.direct[0][0] = n as u32,
+                1 => r.direct[0][1] = u32::MAX,
+                2 => r.imaged[0].i = n as u32,
+                _ => r.imaged[0].j = n as u32 + 7,
+            }
+            assert!(matches!(bad.restore_scratch(), Err(Error::Checkpoint(_))));
+        }
     }
 
     #[test]
