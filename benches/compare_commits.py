@@ -1,11 +1,12 @@
 """The smooth-disk step (and the event-driven collision rate) at two commits, side by side:
 
     python benches/compare_commits.py REV_BEFORE [REV_AFTER=HEAD] [--nu 0.3 0.6 --L 162.4 513.5]
-        [--threads 1] [--event] [--instructions]
+        [--J 1e4 1e5] [--threads 1] [--event] [--instructions]
 
 Builds ``examples/profile_step`` of each commit in a temporary git worktree (release), then
 runs them alternately and prints each one's best disk-steps per second and the ratio after /
-before, for every (nu, L). With ``--event`` it also builds a small event-driven driver against
+before, for every (nu, L), or with ``--J`` for every (nu, number of disks) (L from nu and J:
+J = 4 nu L^2 / pi). With ``--event`` it also builds a small event-driven driver against
 each commit (the module path of the event strategy moved between commits, so the driver is
 written into each worktree with that commit's path) and compares collisions per second.
 
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import math
 import os
 import re
 import subprocess
@@ -89,6 +91,8 @@ def main() -> None:
     ap.add_argument("after", nargs="?", default="HEAD")
     ap.add_argument("--nu", type=float, nargs="+", default=[0.3])
     ap.add_argument("--L", type=float, nargs="+", default=[166.53])
+    ap.add_argument("--J", type=float, nargs="+", default=None,
+                    help="numbers of disks instead of --L: each nu gets the L that holds J")
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--threads", type=int, default=1)
@@ -98,7 +102,11 @@ def main() -> None:
     ap.add_argument("--instructions", action="store_true",
                     help="count instructions (callgrind) instead of timing")
     args = ap.parse_args()
-    cases = list(itertools.product(args.nu, args.L))
+    if args.J:
+        cases = [(nu, round(math.sqrt(j * math.pi / (4 * nu)), 2))
+                 for j, nu in itertools.product(args.J, args.nu)]
+    else:
+        cases = list(itertools.product(args.nu, args.L))
     if args.instructions:
         return count_instructions(args, cases)
     with tempfile.TemporaryDirectory() as tmp:
