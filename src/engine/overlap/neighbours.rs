@@ -5,6 +5,7 @@
 //! pair's image stays fixed. Rebuilding wraps both, sorts the disks into cell order (so that a
 //! cell's disks are neighbours in memory) and finds the pairs again on a cell grid.
 
+use crate::engine::overlap::resolve::collided_in_step;
 use crate::error::{Error, Result};
 use crate::geometry::boundary::LeesEdwards;
 use crate::geometry::cells::{pairs_within_brute_force, CellGrid, RowPairs};
@@ -283,7 +284,7 @@ impl NeighbourList {
         let mut moved = std::mem::take(&mut self.scratch.u);
         moved.clear();
         for k in self.chunks.iter().flatten().flat_map(|c| [c.i, c.j]) {
-            if last[k as usize] >= start && marks[k as usize] != generation {
+            if collided_in_step(last[k as usize], start) && marks[k as usize] != generation {
                 marks[k as usize] = generation;
                 moved.push(k);
             }
@@ -771,7 +772,7 @@ mod tests {
                     continue; // the list no longer holds every pair in reach
                 }
                 checked += 1;
-                let collided = |k: u32| last[k as usize] >= start;
+                let collided = |k: u32| collided_in_step(last[k as usize], start);
                 let any = nl.find_contacts_around(&s, &le, 0.01, &last, start);
                 assert_eq!(
                     any,

@@ -102,6 +102,14 @@ pub struct Instants<'a> {
     pub strips: Option<usize>,
 }
 
+/// Whether a disk whose last collision was at `last` collided in the step that began at
+/// `start`. The step's start counts: `Pass::collide_at` stamps a collision taken back to it
+/// (tau = dt) with `start` itself. The one place this convention is written.
+#[inline(always)]
+pub fn collided_in_step(last: f64, start: f64) -> bool {
+    last >= start
+}
+
 /// Apply the contacts of the last detection to `state` (`corrected`: each at its contact
 /// instant, see `Pass::in_contact_order`; `fastest` is the fastest peculiar speed, whose
 /// [`ROUNDING`] is the approach speed below which a pair counts as at rest).
@@ -313,7 +321,7 @@ impl<L: ContactLaw> Pass<'_, L> {
             return None;
         }
         let since = |t: f64| {
-            if t >= self.start {
+            if collided_in_step(t, self.start) {
                 self.end - t
             } else {
                 self.dt
@@ -356,8 +364,9 @@ impl<L: ContactLaw> Pass<'_, L> {
             out.detected.add(&sums);
         }
         let tau = p.tau;
-        // No earlier than the step's start, which counts as within the step (tau = dt, a
-        // pair that overlapped from the start, would otherwise round either way).
+        // No earlier than the step's start, which counts as within the step
+        // (`collided_in_step`; tau = dt, a pair that overlapped from the start, would
+        // otherwise round either way).
         let when = (self.end - tau).max(self.start);
         s.last[i] = when;
         s.last[j] = when;
