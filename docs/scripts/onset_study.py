@@ -88,7 +88,7 @@ def main() -> None:
         log = args.out / "wall_times.csv"
         new = not log.exists()
         with open(log, "a", newline="") as f:
-            w = csv.writer(f)
+            w = csv.writer(f, lineterminator="\n")
             if new:
                 w.writerow(["part", "runs", "wall_s", "run_wall_s", "workers", "cpu"])
             # wall_s is this command's; run_wall_s adds up every run's own wall time

@@ -143,8 +143,10 @@ def figure(onset: pd.DataFrame, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.2))
+    theory_colours = {}
     for i, (nu, g) in enumerate(onset.groupby("nu")):
         colour = f"C{i}"
+        theory_colours[round(float(nu), 3)] = colour
         ok = g[np.isfinite(g["L_c"])]
         if len(ok):
             ax.plot(ok["e"], ok["L_c"], "o-", color=colour, label=f"nu = {nu:g}")
@@ -165,14 +167,19 @@ def figure(onset: pd.DataFrame, path: Path) -> None:
             ax.plot([x, x], [low, high], "-", color=c, lw=4, alpha=0.6)
     for nu, c in colours.items():
         ax.plot([], [], "-", color=c, lw=4, alpha=0.6, label=f"simulation, nu = {nu:g}")
-    # The finer study: filled where at least half the seeds were not uniform, open where fewer.
+    # The finer study: filled where at least half the seeds were not uniform, open where fewer;
+    # in the colour of its nu (the theory's curve at nu = 0.5), side by side at one e.
     finer = finer_cells()
+    beside = {0.1: -0.015, 0.3: 0.0, 0.5: 0.015}
     for _, r in finer.iterrows():
-        c = colours.get(round(float(r["nu"]), 3), "0.4")
+        nu = round(float(r["nu"]), 3)
+        c = colours.get(nu, theory_colours.get(nu, "0.4"))
         broken = r["not_uniform"] >= 0.5 * r["runs"]
-        ax.plot([r["e"]], [r["L"]], "s", ms=4, color=c, mfc=c if broken else "none")
+        x = r["e"] + beside.get(nu, 0.0)
+        ax.plot([x], [r["L"]], "s", ms=4, color=c, mfc=c if broken else "none")
     if len(finer):
-        ax.plot([], [], "s", ms=4, color="0.3", label="finer study: not uniform (filled)")
+        ax.plot([], [], "s", ms=4, color="0.3",
+                label="finer study, colour of its nu: not uniform (filled)")
     ax.set(
         xlabel="e",
         ylabel="L_c / d",
