@@ -18,6 +18,8 @@ Parts (the L/d ladders bracket the onsets of docs/size_study.md and the theory's
 - E: nu = 0.5, e = 0.2, 0.35, 0.5, 0.7, 0.9; L/d = 166.5, 333, 666; 4 seeds; up to 8 periods
   (at nu = 0.5 a period of 500 collisions per disk is short in strain: with 4 the start-up
   was still in the last three periods, and the drift test called the runs not steady).
+- F: nu = 0.3, e = 0.7; L/d = 333, 500, 666; 4 seeds; 4 periods (the ladder's one missing
+  restitution at nu = 0.3, between part C's e = 0.5 and part D's e = 0.9).
 
     python docs/scripts/onset_study.py --parts E --workers 1 --threads 1
     python docs/scripts/onset_study.py --combine   # one report from the parts in --out
@@ -48,6 +50,7 @@ PARTS = {
                max_workers=1),
     "E": dict(nu=0.5, e=(0.2, 0.35, 0.5, 0.7, 0.9), L=(166.53, 333.0, 666.0), seeds=4,
               max_periods=8),
+    "F": dict(nu=0.3, e=(0.7,), L=(333.0, 500.0, 666.0), seeds=4, max_periods=4),
 }
 
 

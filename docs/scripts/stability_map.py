@@ -37,6 +37,8 @@ BRACKETS = {
 CELLS = (333.0, 666.0, 1000.0, 2000.0)
 #: The finer study of issue 17 (docs/scripts/onset_study.py): one table.csv per part.
 FINER = Path("docs/stability/onset_study")
+#: The seeded layering modes' measured rates (docs/stability/seeded.py).
+SEEDED = Path("docs/stability/seeded.csv")
 
 
 def finer_cells() -> pd.DataFrame:
@@ -180,12 +182,24 @@ def figure(onset: pd.DataFrame, path: Path) -> None:
     if len(finer):
         ax.plot([], [], "s", ms=4, color="0.3",
                 label="finer study, colour of its nu: not uniform (filled)")
+    # The seeded modes (docs/stability/seeded.py): filled where the mode grew (rate two errors
+    # above zero), open where it decayed, a cross where neither.
+    if SEEDED.exists():
+        seeded = pd.read_csv(SEEDED)
+        for _, r in seeded.iterrows():
+            nu = round(float(r["nu"]), 3)
+            c = colours.get(nu, theory_colours.get(nu, "0.4"))
+            rate, err = r["measured_rate"], 2.0 * r["error"]
+            style = "*" if abs(rate) > err else "P"
+            ax.plot([r["e"] - 0.02], [r["L"]], style, ms=8, color=c,
+                    mfc=c if rate > err else "none")
+        ax.plot([], [], "*", ms=8, color="0.3", label="seeded mode: grows (filled), decays")
     ax.set(
         xlabel="e",
         ylabel="L_c / d",
         yscale="log",
         ylim=(15, 8000),
-        title="second-moment (o; none at nu = 0.1, 0.3), NS (x), simulation (bars)",
+        title="second-moment (o), NS (x); simulation: bars, squares, stars",
     )
     ax.legend(fontsize=6, loc="upper left", ncol=3)
     bx.set(

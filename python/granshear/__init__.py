@@ -78,8 +78,9 @@ __all__ = [
 #: Public submodules, reachable as attributes (``gs.theory``); imported on first access. The
 #: function ``gs.sweep`` keeps its name: its module is ``import granshear.sweep``.
 SUBMODULES = ("accuracy", "advisor", "bands", "checkpoint", "cli", "cli_options", "comparison",
-              "contact", "errors", "measure", "observers", "plot", "result", "run", "scene",
-              "spectrum", "stability", "store", "study", "theory", "trajectory", "validate")
+              "contact", "errors", "measure", "modes", "observers", "plot", "result", "run",
+              "scene", "spectrum", "stability", "store", "study", "theory", "trajectory",
+              "validate")
 
 
 def __getattr__(name: str):

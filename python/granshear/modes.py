@@ -1,0 +1,143 @@
+"""A layering mode of the linear theory, put into a disk state and read back from the strips.
+
+:mod:`granshear.stability` predicts how a layering mode (wave vector ``2 pi n / L`` across the
+flow) of uniform shear grows or decays. Seeding that mode into a steady run and following its
+amplitude measures the same rate in the simulation (``docs/stability/seeded.py``, results in
+docs/stability.md, "A seeded mode")::
+
+    mode = gs.modes.layering_mode(nu=0.5, e=0.9, L=131.0)
+    pos, vel = gs.modes.seed(mode, sim.positions(), sim.velocities(), amplitude=0.05)
+    seeded = gs._core.Simulation(scene.core_scene(), positions=pos, velocities=vel,
+                                 offset=sim.offset, profile_strips=32)
+    ...                                   # run a batch of duration t
+    a = mode.amplitude(gs.modes.strip_fields(seeded.take_profile(), L=131.0, duration=t))
+
+Units as in :mod:`granshear.stability` (d = gamma = 1, amplitudes in those units); the state
+vector of a mode is ``(nu', u', v', K11', K12', K22')``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ParameterError
+from .stability import linearise
+
+__all__ = ["LayeringMode", "layering_mode", "seed", "strip_fields"]
+
+#: Largest seed amplitude k |u'| / gamma: beyond it the seeded shear-rate modulation is not small.
+MAX_AMPLITUDE = 0.5
+
+
+@dataclass(frozen=True)
+class LayeringMode:
+    """The slowest layering mode ``n`` of the linearised theory in a cell of side ``L``.
+
+    ``rate`` is its eigenvalue (per unit strain; real part positive: it grows), ``vector`` its
+    amplitudes ``(nu', u', v', K11', K12', K22')`` with ``|u'| = 1`` and ``nu'`` real and
+    non-negative (so the mode's ``nu'`` is on ``cos(k y)``), ``left`` the row of the inverse
+    eigenvector matrix that projects a measured state on it (``left @ vector == 1``),
+    ``second_moment`` the base state's ``K`` as (K11, K12, K22)."""
+
+    nu: float
+    e: float
+    L: float
+    n: int
+    rate: complex
+    vector: np.ndarray
+    left: np.ndarray
+    second_moment: np.ndarray
+
+    @property
+    def wavenumber(self) -> float:
+        """k = 2 pi n / L."""
+        return 2.0 * math.pi * self.n / self.L
+
+    def amplitude(self, fields: np.ndarray) -> complex:
+        """The mode's complex amplitude in measured ``fields`` (from :func:`strip_fields`)."""
+        return complex(self.left @ np.asarray(fields))
+
+
+def layering_mode(*, nu: float, e: float, L: float, n: int = 1,
+                  g0: str = "henderson") -> LayeringMode:
+    """The layering mode ``n`` of the second-moment theory with the largest growth rate."""
+    if not (isinstance(n, (int, np.integer)) and n >= 1):
+        raise ParameterError(f"n must be an integer >= 1 (got {n!r})")
+    if not (math.isfinite(L) and L > 0):
+        raise ParameterError(f"L must be a finite length > 0 (got {L!r})")
+    lin = linearise(nu=nu, e=e, g0=g0)
+    k = 2.0 * math.pi * n / L
+    s, V = np.linalg.eig(lin.matrix(0.0, k))
+    order = np.argsort(-s.real)
+    s, V = s[order], V[:, order]
+    W = np.linalg.inv(V)
+    scale = abs(V[1, 0])
+    x = V[:, 0] / scale
+    phase = np.exp(-1j * np.angle(x[0])) if abs(x[0]) > 0 else np.exp(-1j * np.angle(x[1]))
+    x = x * phase
+    left = W[0] * scale / phase
+    return LayeringMode(nu=float(nu), e=float(e), L=float(L), n=int(n), rate=complex(s[0]),
+                        vector=_frozen(x), left=_frozen(left),
+                        second_moment=_frozen(lin.second_moment))
+
+
+def seed(mode: LayeringMode, positions: np.ndarray, velocities: np.ndarray, *,
+         amplitude: float = 0.05, gamma: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """``positions`` and lab-frame ``velocities`` (copies) with the mode added, its ``u'`` of
+    ``amplitude gamma / k`` (a shear-rate modulation of ``amplitude``).
+
+    Each disk moves across the flow by ``xi(y) = -(nu' / (nu k)) sin(k y)`` (the ``nu'`` part;
+    ``xi`` is zero at ``y = 0`` and ``L``, so no disk crosses the sliding boundary), keeps its
+    velocity relative to the imposed shear, has that velocity mapped ``c -> (I + D) c`` with the
+    symmetric ``D`` of ``D K0 + K0 D = K'(y)`` (the ``K'`` part, ``K0`` the theory's base state),
+    and gets ``(u', v')(y)`` added; the total momentum stays what it was."""
+    if not (0.0 < amplitude <= MAX_AMPLITUDE):
+        raise ParameterError(f"amplitude must be in (0, {MAX_AMPLITUDE}] (got {amplitude!r})")
+    pos = np.array(positions, dtype=float)
+    vel = np.array(velocities, dtype=float)
+    if pos.ndim != 2 or pos.shape[1] != 2 or vel.shape != pos.shape:
+        raise ParameterError("positions and velocities must be arrays of shape (n_disks, 2)")
+    L, k = mode.L, mode.wavenumber
+    x = mode.vector * (amplitude / k)
+    y0 = pos[:, 1]
+    c = vel - np.stack([gamma * (y0 - L / 2), np.zeros_like(y0)], 1)
+    pos[:, 1] = y0 - (x[0].real / mode.nu / k) * np.sin(k * y0)
+    y = pos[:, 1]
+    wave = np.exp(1j * k * y)
+    a, b, d = mode.second_moment * gamma**2
+    M = np.array([[2 * a, 2 * b, 0.0], [b, a + d, b], [0.0, 2 * b, 2 * d]])
+    Dxx, Dxy, Dyy = np.linalg.solve(M, np.stack([(x[j] * wave).real * gamma**2
+                                                 for j in (3, 4, 5)]))
+    cx = c[:, 0] + Dxx * c[:, 0] + Dxy * c[:, 1] + (x[1] * wave).real * gamma
+    cy = c[:, 1] + Dxy * c[:, 0] + Dyy * c[:, 1] + (x[2] * wave).real * gamma
+    cx -= cx.mean() - c[:, 0].mean()
+    cy -= cy.mean() - c[:, 1].mean()
+    vel = np.stack([gamma * (y - L / 2) + cx, cy], 1)
+    return pos, vel
+
+
+def strip_fields(sums: np.ndarray, L: float, duration: float, n: int = 1,
+                 gamma: float = 1.0) -> np.ndarray:
+    """The complex Fourier amplitudes ``(2/m) sum_j f_j exp(-i k y_j)``, ``k = 2 pi n / L``, of
+    the strip fields (nu, u, v, K11, K12, K22) of a batch's strip sums (``take_profile()``, m
+    strips, time-integrated over ``duration``): velocities against the imposed shear, ``K``
+    about each strip's mean velocity, in units of gamma d."""
+    count, cx, cy, cxx, cxy, cyy = np.asarray(sums, dtype=float).T
+    m = len(count)
+    y = (np.arange(m) + 0.5) * L / m
+    per = np.maximum(count, 1e-300)
+    u, v = cx / per, cy / per
+    fields = (count / duration * (math.pi / 4) / (L * L / m), u / gamma, v / gamma,
+              (cxx / per - u * u) / gamma**2, (cxy / per - u * v) / gamma**2,
+              (cyy / per - v * v) / gamma**2)
+    phase = np.exp(-2j * math.pi * n * y / L)
+    return np.array([2.0 / m * np.sum(f * phase) for f in fields])
+
+
+def _frozen(x) -> np.ndarray:
+    a = np.array(x)
+    a.setflags(write=False)
+    return a

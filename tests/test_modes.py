@@ -1,0 +1,127 @@
+"""The seeded layering mode (granshear.modes): the theory's eigenmode, put into a disk state
+and read back from strip sums."""
+
+import math
+
+import numpy as np
+import pytest
+
+import granshear as gs
+from granshear import _core
+from granshear.modes import layering_mode, seed, strip_fields
+
+
+def snapshot_sums(pos, vel, L, strips, gamma=1.0):
+    """Strip sums of one instant (duration 1) in the layout of ``take_profile()``."""
+    strip = np.minimum((pos[:, 1] / L * strips).astype(int), strips - 1)
+    c = vel - np.stack([gamma * (pos[:, 1] - L / 2), np.zeros(len(pos))], 1)
+    cols = [np.ones(len(pos)), c[:, 0], c[:, 1], c[:, 0] ** 2, c[:, 0] * c[:, 1], c[:, 1] ** 2]
+    return np.stack([np.bincount(strip, w, minlength=strips) for w in cols], 1)
+
+
+def uniform_state(mode, J, rng, gamma=1.0):
+    """Disks at independent uniform positions with Gaussian velocities of covariance K0 about
+    the imposed shear."""
+    L = mode.L
+    pos = rng.uniform(0.0, L, size=(J, 2))
+    K = np.array([[mode.second_moment[0], mode.second_moment[1]],
+                  [mode.second_moment[1], mode.second_moment[2]]]) * gamma**2
+    c = rng.multivariate_normal([0.0, 0.0], K, size=J)
+    vel = c + np.stack([gamma * (pos[:, 1] - L / 2), np.zeros(J)], 1)
+    return pos, vel
+
+
+def test_the_mode_is_the_theory_s_slowest_layering_mode_normalised():
+    mode = layering_mode(nu=0.5, e=0.9, L=131.0)
+    lin = gs.stability.linearise(nu=0.5, e=0.9)
+    A = lin.matrix(0.0, mode.wavenumber)
+    assert np.allclose(A @ mode.vector, mode.rate * mode.vector, atol=1e-9)
+    assert mode.rate.real == pytest.approx(max(np.linalg.eigvals(A).real), abs=1e-12)
+    assert mode.rate.real > 0  # above L_c = 92: it grows
+    assert layering_mode(nu=0.5, e=0.9, L=60.0).rate.real < 0  # below L_c: it decays
+    assert abs(mode.vector[1]) == pytest.approx(1.0)
+    assert mode.vector[0].imag == pytest.approx(0.0, abs=1e-12) and mode.vector[0].real >= 0
+    assert mode.amplitude(mode.vector) == pytest.approx(1.0)
+    r = gs.theory.stability(nu=0.5, e=0.9, L=131.0)
+    assert mode.rate.real == pytest.approx(r.layering_rate[0], rel=1e-6)
+
+
+@pytest.mark.parametrize("nu, e, L, gamma", [(0.5, 0.9, 131.0, 1.0), (0.1, 0.2, 166.53, 2.5),
+                                             (0.3, 0.5, 83.27, 0.5)])
+def test_the_seed_puts_the_mode_s_amplitudes_into_the_strip_fields(nu, e, L, gamma):
+    rng = np.random.default_rng(7)
+    mode = layering_mode(nu=nu, e=e, L=L)
+    J = 400_000
+    pos, vel = uniform_state(mode, J, rng, gamma)
+    amplitude = 0.05
+    new_pos, new_vel = seed(mode, pos, vel, amplitude=amplitude, gamma=gamma)
+    assert np.all((new_pos[:, 1] >= 0) & (new_pos[:, 1] < L))  # no disk crosses the boundary
+    assert np.array_equal(new_pos[:, 0], pos[:, 0])
+    assert new_vel.sum(0) == pytest.approx(vel.sum(0) + [
+        gamma * (new_pos[:, 1] - pos[:, 1]).sum(), 0.0], abs=1e-6 * J)
+    strips = 64
+    before = strip_fields(snapshot_sums(pos, vel, L, strips, gamma), L, 1.0, gamma=gamma)
+    after = strip_fields(snapshot_sums(new_pos, new_vel, L, strips, gamma), L, 1.0, gamma=gamma)
+    # J disks are many more than the cell holds at nu: compare the relative density change.
+    scale = nu / (J * math.pi / 4 / L**2)
+    before[0] *= scale
+    after[0] *= scale
+    expected = mode.vector * amplitude / mode.wavenumber
+    # The random level of each field's strip means (independent disks), as in granshear.bands.
+    T = 0.5 * (mode.second_moment[0] + mode.second_moment[2])
+    noise = np.array([2 * nu, 2 * math.sqrt(T), 2 * math.sqrt(T)] + [3 * T] * 3) / math.sqrt(J)
+    assert np.all(np.abs(after - before - expected) < 5 * noise), (after - before, expected)
+    # The seed is well above that level in every field it changes.
+    assert np.abs(expected[1]) > 50 * noise[1]
+
+
+def test_bad_parameters_are_named():
+    mode = layering_mode(nu=0.5, e=0.9, L=60.0)
+    z = np.zeros((4, 2))
+    with pytest.raises(gs.ParameterError, match="amplitude"):
+        seed(mode, z, z, amplitude=0.0)
+    with pytest.raises(gs.ParameterError, match="amplitude"):
+        seed(mode, z, z, amplitude=0.8)
+    with pytest.raises(gs.ParameterError, match="shape"):
+        seed(mode, z, np.zeros((3, 2)))
+    with pytest.raises(gs.ParameterError, match="n must"):
+        layering_mode(nu=0.5, e=0.9, L=60.0, n=0)
+    with pytest.raises(gs.ParameterError, match="L must"):
+        layering_mode(nu=0.5, e=0.9, L=-1.0)
+    with pytest.raises(gs.ParameterError):
+        layering_mode(nu=0.95, e=0.9, L=60.0)
+
+
+@pytest.mark.slow
+def test_a_seeded_mode_decays_at_the_theory_s_rate_below_the_critical_size():
+    """nu = 0.5, e = 0.9, L = 60 (below L_c = 92): the seeded mode's mean over seeds decays at
+    the theory's rate, -1.35e-3 per unit strain (docs/stability.md measures -1.18e-3 +- 0.19e-3
+    over 3,000 strain units and 6 seeds)."""
+    nu, e, L = 0.5, 0.9, 60.0
+    mode = layering_mode(nu=nu, e=e, L=L)
+    curves = []
+    for s in (1, 2, 3):
+        scene = gs.Scene(nu=nu, e=e, L=L, seed=s)
+        warm = _core.Simulation(scene.core_scene(), threads=1)
+        warm.run_collisions(300 * warm.n_disks)
+        pos, vel = seed(mode, warm.positions(), warm.velocities(), amplitude=0.05)
+        sim = _core.Simulation(scene.core_scene(), threads=1, positions=pos, velocities=vel,
+                               offset=warm.offset, profile_strips=16)
+        per = int(warm.collisions / warm.time * 5.0)  # about 5 strain units a batch
+        t, a = [], []
+        while sim.time < 800.0:
+            t0 = sim.time
+            sim.run_collisions(per)
+            sim.take_batch()
+            t.append(0.5 * (t0 + sim.time))
+            a.append(mode.amplitude(strip_fields(sim.take_profile(), L, sim.time - t0)))
+        curves.append((np.array(t), np.array(a)))
+    n = min(len(c[0]) for c in curves)
+    t = curves[0][0][:n]
+    mean = np.mean([c[1][:n] for c in curves], 0)
+    phase = mode.amplitude(mode.vector)
+    series = (mean / phase).real
+    keep = t > 20.0
+    rate = np.polyfit(t[keep], np.log(np.maximum(series[keep], 1e-3)), 1)[0]
+    assert np.all(np.isfinite(series))
+    assert rate == pytest.approx(mode.rate.real, rel=0.4), (rate, mode.rate.real)
