@@ -82,6 +82,9 @@ def test_bad_parameters_are_named():
         seed(mode, z, z, amplitude=0.0)
     with pytest.raises(gs.ParameterError, match="amplitude"):
         seed(mode, z, z, amplitude=0.8)
+    dilute = layering_mode(nu=0.1, e=0.2, L=333.0)  # a long wave: large u' for k u'
+    with pytest.raises(gs.ParameterError, match="must be below"):
+        seed(dilute, z, z, amplitude=0.5)
     with pytest.raises(gs.ParameterError, match="shape"):
         seed(mode, z, np.zeros((3, 2)))
     with pytest.raises(gs.ParameterError, match="n must"):

@@ -93,7 +93,8 @@ def seed(mode: LayeringMode, positions: np.ndarray, velocities: np.ndarray, *,
     ``xi`` is zero at ``y = 0`` and ``L``, so no disk crosses the sliding boundary), keeps its
     velocity relative to the imposed shear, has that velocity mapped ``c -> (I + D) c`` with the
     symmetric ``D`` of ``D K0 + K0 D = K'(y)`` (the ``K'`` part, ``K0`` the theory's base state),
-    and gets ``(u', v')(y)`` added; the total momentum stays what it was."""
+    and gets ``(u', v')(y)`` added; the total peculiar momentum stays what it was. An amplitude
+    that would change the density or temperature by 90% of their values anywhere is refused."""
     if not (0.0 < amplitude <= MAX_AMPLITUDE):
         raise ParameterError(f"amplitude must be in (0, {MAX_AMPLITUDE}] (got {amplitude!r})")
     pos = np.array(positions, dtype=float)
@@ -102,6 +103,14 @@ def seed(mode: LayeringMode, positions: np.ndarray, velocities: np.ndarray, *,
         raise ParameterError("positions and velocities must be arrays of shape (n_disks, 2)")
     L, k = mode.L, mode.wavenumber
     x = mode.vector * (amplitude / k)
+    # The seeded state must stay a state: the density and every second moment positive (and
+    # the map y -> y + xi(y) one to one) wherever the wave is; keep them within 90% of that.
+    T = 0.5 * (mode.second_moment[0] + mode.second_moment[2])
+    reach = max(abs(x[0]) / mode.nu, float(np.max(np.abs(x[3:]))) / T)
+    if reach >= 0.9:
+        raise ParameterError(
+            f"amplitude must be below {0.9 * amplitude / reach:.3g} for this mode (got "
+            f"{amplitude!r}, which changes the density or temperature by up to {reach:.0%})")
     y0 = pos[:, 1]
     c = vel - np.stack([gamma * (y0 - L / 2), np.zeros_like(y0)], 1)
     pos[:, 1] = y0 - (x[0].real / mode.nu / k) * np.sin(k * y0)
