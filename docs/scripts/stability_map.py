@@ -194,6 +194,19 @@ def figure(onset: pd.DataFrame, path: Path) -> None:
             ax.plot([r["e"] - 0.02], [r["L"]], style, ms=8, color=c,
                     mfc=c if rate > err else "none")
         ax.plot([], [], "*", ms=8, color="0.3", label="seeded mode: grows (filled), decays")
+        # Where one cell grew and a smaller one decayed: the simulation's bracket of L_c, in
+        # conduction lengths on the right.
+        for (nu, e), g in seeded.groupby(["nu", "e"]):
+            grew = g[g["measured_rate"] > 2.0 * g["error"]]["L"]
+            decayed = g[g["measured_rate"] < -2.0 * g["error"]]["L"]
+            decayed = decayed[decayed < grew.min()] if len(grew) else decayed[:0]
+            if not len(decayed):
+                continue
+            lin = stability.linearise(nu=nu, e=e)
+            ell = float(stability.mean_free_path(lin.nu, lin.g0)) / math.sqrt(1.0 - e * e)
+            c = theory_colours.get(round(float(nu), 3), "0.4")
+            bx.plot([e, e], [decayed.max() / ell, grew.min() / ell], "-", color=c, lw=4,
+                    alpha=0.5, label=f"seeded modes' bracket, nu = {nu:g}")
     ax.set(
         xlabel="e",
         ylabel="L_c / d",
