@@ -51,11 +51,17 @@ def test_checkpoint_at_the_end_resumes_to_the_same_result(tmp_path, uninterrupte
 
 def test_ctrl_c_writes_a_checkpoint_and_resume_finishes_identically(tmp_path, uninterrupted):
     path = tmp_path / "run.gsc"
+    # Ctrl-C raises KeyboardInterrupt only where Python installed its handler: not in a
+    # process started in the background by a shell, which inherits SIGINT ignored.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     t0 = time.perf_counter()
     timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        gs.simulate(**SCENE, **RUN, checkpoint=path, threads=1)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            gs.simulate(**SCENE, **RUN, checkpoint=path, threads=1)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert time.perf_counter() - t0 < 0.3 + 1.0  # stops within a second
     assert interrupted_mid_run(path)
     same(gs.resume(path, threads=2), uninterrupted)
