@@ -31,12 +31,9 @@ import pandas as pd
 import granshear as gs
 from granshear import _core, modes
 from granshear.modes import layering_mode
-from granshear.stability import linearise
 
 CELLS = ((0.5, 0.9, 60.0), (0.5, 0.9, 131.0), (0.1, 0.2, 166.53), (0.1, 0.2, 333.0))
 FIELDS = ("nu", "u", "v", "K11", "K12", "K22")
-#: The seed's k A / gamma (``--amplitude``); the analysis takes the seed's phase from it.
-AMPLITUDE = 0.05
 
 
 def seeded_run(nu: float, e: float, L: float, seed: int, strain: float, batch: float,
@@ -69,8 +66,8 @@ def seeded_run(nu: float, e: float, L: float, seed: int, strain: float, batch: f
 
 def slow_projection(df: pd.DataFrame, mode: modes.LayeringMode) -> np.ndarray:
     """The mode's complex amplitude in each row (the seed's: ``amplitude / k``, real)."""
-    x = np.stack([df[f"{f}_re"].to_numpy() + 1j * df[f"{f}_im"].to_numpy() for f in FIELDS])
-    return mode.left @ x
+    return mode.amplitude(np.stack([df[f"{f}_re"].to_numpy() + 1j * df[f"{f}_im"].to_numpy()
+                                    for f in FIELDS]))
 
 
 def fit_rate(strain: np.ndarray, a: np.ndarray) -> float:
@@ -100,17 +97,9 @@ def write_series(df: pd.DataFrame, path: Path) -> None:
     os.replace(part, path)
 
 
-def next_rate(nu: float, e: float, L: float) -> float:
-    """The real part of the second layering rate n = 1 (the fastest of what the fit waits out
-    is slower than it)."""
-    rates = np.linalg.eigvals(linearise(nu=nu, e=e).matrix(0.0, 2 * math.pi / L))
-    return float(np.sort(rates.real)[-2])
-
-
 def seed_share(df: pd.DataFrame, mode: modes.LayeringMode) -> np.ndarray:
     """The mode's amplitude over the seed's (``amplitude / k``: real, so the real part)."""
-    amplitude = float(df["amplitude"].iloc[0]) if "amplitude" in df else math.nan
-    amplitude = AMPLITUDE if math.isnan(amplitude) else amplitude
+    amplitude = float(df["amplitude"].iloc[0])
     return (slow_projection(df, mode) / (amplitude / mode.wavenumber)).real
 
 
@@ -130,13 +119,14 @@ def analyse(series: pd.DataFrame, skip: float) -> pd.DataFrame:
         rate = fit_rate(t[keep], a.mean(0)[keep])
         rate_u = fit_rate(t[keep], u.mean(0)[keep])
         m = len(seeds)
-        jack = [fit_rate(t[keep], np.delete(a, i, 0).mean(0)[keep]) for i in range(m)
-                if m > 1]
-        err = (math.sqrt((m - 1) / m * np.sum((np.array(jack) - np.mean(jack)) ** 2))
-               if m > 1 else math.nan)
+        err = math.nan
+        if m > 1:
+            jack = np.array([fit_rate(t[keep], np.delete(a, i, 0).mean(0)[keep])
+                             for i in range(m)])
+            err = math.sqrt((m - 1) / m * np.sum((jack - jack.mean()) ** 2))
         out.append(dict(nu=nu, e=e, L=L, seeds=m, strain=float(t[-1]), skip=skip,
                         measured_rate=rate, error=err, measured_rate_u=rate_u,
-                        theory_rate=mode.rate.real, next_theory_rate=next_rate(nu, e, L),
+                        theory_rate=mode.rate.real, next_theory_rate=float(mode.rates[1].real),
                         share_start=float(a.mean(0)[keep][0]),
                         share_end=float(a.mean(0)[keep][-1]),
                         thermal_share=float(np.std(a[:, keep] - a.mean(0)[keep])),
@@ -189,7 +179,8 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=6)
     ap.add_argument("--strain", type=float, default=3000.0)
     ap.add_argument("--batch", type=float, default=5.0, help="strain per batch")
-    ap.add_argument("--amplitude", type=float, default=AMPLITUDE, help="k A / gamma of the seed")
+    ap.add_argument("--amplitude", type=float, default=modes.DEFAULT_AMPLITUDE,
+                    help="k A / gamma of the seed")
     ap.add_argument("--skip", type=float, default=None,
                     help="fit from this strain on (default: 3 e-foldings of the next mode)")
     ap.add_argument("--out", type=Path, default=Path("docs/stability/seeded.csv"))
@@ -226,7 +217,8 @@ def main() -> None:
     rows = []
     for nu, e, L in cells:
         g = done[(done["nu"] == nu) & (done["e"] == e) & (done["L"] == L)]
-        skip = args.skip if args.skip is not None else min(3.0 / abs(next_rate(nu, e, L)),
+        next_rate = layering_mode(nu=nu, e=e, L=L).rates[1].real
+        skip = args.skip if args.skip is not None else min(3.0 / abs(next_rate),
                                                            0.5 * g["strain"].max())
         rows.append(analyse(g, skip))
     table = pd.concat(rows, ignore_index=True)

@@ -40,8 +40,8 @@ from typing import Any
 import numpy as np
 
 __all__ = ["MODES", "BAND_THRESHOLD", "BAND_SHARE", "band_share", "DRIFT_PERIODS", "DRIFT_RTOL",
-           "DRIFT_NSIGMA", "fourier_amplitudes", "Trend", "trend", "Drift", "assess_drift",
-           "ProfileHistory"]
+           "DRIFT_NSIGMA", "fourier_amplitudes", "fourier_modes", "Trend", "trend", "Drift",
+           "assess_drift", "ProfileHistory"]
 
 #: The Fourier modes k (in y, wavelength L/k) whose amplitudes are measured.
 MODES = (1, 2, 3)
@@ -71,18 +71,31 @@ def _frozen(a: Any, dtype: Any = np.float64) -> np.ndarray:
     return arr
 
 
-def fourier_amplitudes(values: Any, modes: Any = MODES) -> np.ndarray:
-    """Amplitudes A_k of the Fourier modes ``modes`` of strip values ``values`` (n,) sampled at
-    the strip centres (j + 1/2) L / n: ``A sin(2 pi k y / L + phi)`` gives A_k = A. A mode with
-    2k >= n is not resolved by n strips: its amplitude is NaN."""
+def _phase_sums(values: Any, modes: Any) -> tuple[np.ndarray, np.ndarray, int]:
+    """``sum_j x_j exp(-2 pi i k (j + 1/2) / n)`` for each k of ``modes``, the k, and n."""
     x = np.asarray(values, dtype=np.float64)
     if x.ndim != 1 or len(x) == 0:
         raise ValueError(f"values must be a non-empty 1-D array, got shape {x.shape}")
     n = len(x)
     k = np.asarray(modes, dtype=np.float64)
     phase = np.exp(-2j * np.pi * np.outer(k, np.arange(n) + 0.5) / n)
-    amp = 2.0 * np.abs(phase @ x) / n
-    return np.where(2 * k < n, amp, np.nan)
+    return phase @ x, k, n
+
+
+def fourier_amplitudes(values: Any, modes: Any = MODES) -> np.ndarray:
+    """Amplitudes A_k of the Fourier modes ``modes`` of strip values ``values`` (n,) sampled at
+    the strip centres (j + 1/2) L / n: ``A sin(2 pi k y / L + phi)`` gives A_k = A. A mode with
+    2k >= n is not resolved by n strips: its amplitude is NaN."""
+    sums, k, n = _phase_sums(values, modes)
+    return np.where(2 * k < n, 2.0 * np.abs(sums) / n, np.nan)
+
+
+def fourier_modes(values: Any, modes: Any = MODES) -> np.ndarray:
+    """The complex coefficients ``c_k = (2/n) sum_j x_j exp(-2 pi i k y_j / L)`` of the same
+    modes (``x = Re(c exp(2 pi i k y / L))`` gives c_k = c, and ``|c_k|`` is A_k); NaN where
+    the strips do not resolve the mode."""
+    sums, k, n = _phase_sums(values, modes)
+    return np.where(2 * k < n, 2.0 * sums / n, np.nan)
 
 
 @dataclass(frozen=True)

@@ -23,13 +23,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .bands import fourier_modes
 from .errors import ParameterError
-from .stability import linearise
+from .measure.profile import strip_means
+from .stability import _frozen, linearise
 
-__all__ = ["LayeringMode", "layering_mode", "seed", "strip_fields"]
+__all__ = ["LayeringMode", "layering_mode", "seed", "strip_fields", "DEFAULT_AMPLITUDE"]
 
 #: Largest seed amplitude k |u'| / gamma: beyond it the seeded shear-rate modulation is not small.
 MAX_AMPLITUDE = 0.5
+#: The seed's amplitude when none is given: a 5% modulation of the shear rate.
+DEFAULT_AMPLITUDE = 0.05
 
 
 @dataclass(frozen=True)
@@ -40,7 +44,8 @@ class LayeringMode:
     amplitudes ``(nu', u', v', K11', K12', K22')`` with ``|u'| = 1`` and ``nu'`` real and
     non-negative (so the mode's ``nu'`` is on ``cos(k y)``), ``left`` the row of the inverse
     eigenvector matrix that projects a measured state on it (``left @ vector == 1``),
-    ``second_moment`` the base state's ``K`` as (K11, K12, K22)."""
+    ``rates`` all the layering rates of wave number n (``rate`` first, then by decreasing real
+    part), ``second_moment`` the base state's ``K`` as (K11, K12, K22)."""
 
     nu: float
     e: float
@@ -49,6 +54,7 @@ class LayeringMode:
     rate: complex
     vector: np.ndarray
     left: np.ndarray
+    rates: np.ndarray
     second_moment: np.ndarray
 
     @property
@@ -56,9 +62,10 @@ class LayeringMode:
         """k = 2 pi n / L."""
         return 2.0 * math.pi * self.n / self.L
 
-    def amplitude(self, fields: np.ndarray) -> complex:
-        """The mode's complex amplitude in measured ``fields`` (from :func:`strip_fields`)."""
-        return complex(self.left @ np.asarray(fields))
+    def amplitude(self, fields: np.ndarray):
+        """The mode's complex amplitude in measured ``fields`` (6,) from :func:`strip_fields`,
+        or one for each column of (6, m)."""
+        return self.left @ np.asarray(fields)
 
 
 def layering_mode(*, nu: float, e: float, L: float, n: int = 1,
@@ -80,12 +87,12 @@ def layering_mode(*, nu: float, e: float, L: float, n: int = 1,
     x = x * phase
     left = W[0] * scale / phase
     return LayeringMode(nu=float(nu), e=float(e), L=float(L), n=int(n), rate=complex(s[0]),
-                        vector=_frozen(x), left=_frozen(left),
+                        vector=_frozen(x), left=_frozen(left), rates=_frozen(s),
                         second_moment=_frozen(lin.second_moment))
 
 
 def seed(mode: LayeringMode, positions: np.ndarray, velocities: np.ndarray, *,
-         amplitude: float = 0.05, gamma: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+         amplitude: float = DEFAULT_AMPLITUDE, gamma: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """``positions`` and lab-frame ``velocities`` (copies) with the mode added, its ``u'`` of
     ``amplitude gamma / k`` (a shear-rate modulation of ``amplitude``).
 
@@ -130,23 +137,14 @@ def seed(mode: LayeringMode, positions: np.ndarray, velocities: np.ndarray, *,
 
 def strip_fields(sums: np.ndarray, L: float, duration: float, n: int = 1,
                  gamma: float = 1.0) -> np.ndarray:
-    """The complex Fourier amplitudes ``(2/m) sum_j f_j exp(-i k y_j)``, ``k = 2 pi n / L``, of
-    the strip fields (nu, u, v, K11, K12, K22) of a batch's strip sums (``take_profile()``, m
-    strips, time-integrated over ``duration``): velocities against the imposed shear, ``K``
-    about each strip's mean velocity, in units of gamma d."""
-    count, cx, cy, cxx, cxy, cyy = np.asarray(sums, dtype=float).T
-    m = len(count)
-    y = (np.arange(m) + 0.5) * L / m
-    per = np.maximum(count, 1e-300)
-    u, v = cx / per, cy / per
-    fields = (count / duration * (math.pi / 4) / (L * L / m), u / gamma, v / gamma,
-              (cxx / per - u * u) / gamma**2, (cxy / per - u * v) / gamma**2,
-              (cyy / per - v * v) / gamma**2)
-    phase = np.exp(-2j * math.pi * n * y / L)
-    return np.array([2.0 / m * np.sum(f * phase) for f in fields])
-
-
-def _frozen(x) -> np.ndarray:
-    a = np.array(x)
-    a.setflags(write=False)
-    return a
+    """The complex Fourier coefficients (:func:`granshear.bands.fourier_modes`, wave number
+    ``n``) of the strip fields (nu, u, v, K11, K12, K22) of a batch's strip sums
+    (``take_profile()``, time-integrated over ``duration``): velocities against the imposed
+    shear, ``K`` about each strip's mean velocity, in units of gamma d; NaN if the strips are too
+    few for the mode."""
+    _, nu, (u, v) = strip_means(sums, L, duration)
+    count, _, _, cxx, cxy, cyy = np.asarray(sums, dtype=float).T
+    per = np.maximum(count, 1e-300)  # an empty strip's sums are 0: its K is 0
+    fields = (nu, u / gamma, v / gamma, (cxx / per - u * u) / gamma**2,
+              (cxy / per - u * v) / gamma**2, (cyy / per - v * v) / gamma**2)
+    return np.array([fourier_modes(f, (n,))[0] for f in fields])

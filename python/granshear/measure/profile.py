@@ -122,13 +122,8 @@ class ProfileMeasure(Measurement):
         return out
 
     def from_core(self, sums, L: float, gamma: float, duration: float) -> Profile:
-        s = np.asarray(sums, dtype=float)
-        n = len(s)
-        y = (np.arange(n) + 0.5) * L / n
-        count, cx, cy, cxx, cxy, cyy = s.T
-        with np.errstate(invalid="ignore", divide="ignore"):
-            mean_cx = np.where(count > 0, cx / count, 0.0)
-            mean_cy = np.where(count > 0, cy / count, 0.0)
+        y, nu, (mean_cx, mean_cy) = strip_means(sums, L, duration)
+        count, cx, cy, cxx, cxy, cyy = np.asarray(sums, dtype=float).T
         scale = math.pi / 4.0 / (L**2 * gamma**2 * duration)
 
         def tensor(xx, xy, yy):
@@ -139,13 +134,27 @@ class ProfileMeasure(Measurement):
         imposed_u = gamma * (y - L / 2)
         disks = count.sum() / duration  # J: every disk is in one strip at every instant
         c2 = (cxx - mean_cx * cx).sum() / count.sum() if count.sum() > 0 else 0.0
-        nu = count / duration * (math.pi / 4) / (L * L / n)
         return Profile(y=frozen(y), u=frozen((imposed_u + mean_cx) / gamma),
                        u_imposed=frozen(imposed_u / gamma), nu=frozen(nu),
                        kinetic_stress=frozen(measured), kinetic_stress_imposed=imposed,
                        v=frozen(mean_cy / gamma),
                        velocity_noise=2.0 * math.sqrt(max(c2, 0.0) / disks) / gamma,
                        concentration_noise=2.0 * float(nu.mean()) / math.sqrt(disks))
+
+
+def strip_means(sums, L: float, duration: float):
+    """From a batch's strip sums (``take_profile()``: per strip the time integrals of the disk
+    count, sum C_x, C_y, C_x C_x, C_x C_y, C_y C_y over ``duration``, C against the imposed
+    shear): the strip centres y, each strip's area fraction of equal disks, and its mean
+    (C_x, C_y) (0 in a strip no disk visited)."""
+    count, cx, cy = np.asarray(sums, dtype=float).T[:3]
+    n = len(count)
+    y = (np.arange(n) + 0.5) * L / n
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean_cx = np.where(count > 0, cx / count, 0.0)
+        mean_cy = np.where(count > 0, cy / count, 0.0)
+    nu = count / duration * (math.pi / 4) / (L * L / n)
+    return y, nu, (mean_cx, mean_cy)
 
 
 def _nanmax_rows(rows: list) -> list[float]:
