@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import granshear as gs
 from granshear import _core
@@ -93,6 +95,28 @@ def test_bad_parameters_are_named():
         layering_mode(nu=0.5, e=0.9, L=-1.0)
     with pytest.raises(gs.ParameterError):
         layering_mode(nu=0.95, e=0.9, L=60.0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(nu=st.floats(-0.1, 1.0), e=st.floats(-0.1, 1.1), L=st.floats(-10.0, 5000.0),
+       amplitude=st.floats(-0.1, 1.0), gamma=st.floats(-1.0, 5.0),
+       duration=st.floats(-1.0, 10.0))
+def test_every_parameter_gives_finite_values_or_a_named_error(nu, e, L, amplitude, gamma,
+                                                              duration):
+    rng = np.random.default_rng(1)
+    try:
+        mode = layering_mode(nu=nu, e=e, L=L)
+        assert np.isfinite(mode.rate) and np.all(np.isfinite(mode.vector))
+        pos = rng.uniform(0.0, L, size=(200, 2))
+        vel = rng.normal(size=(200, 2))
+        new_pos, new_vel = seed(mode, pos, vel, amplitude=amplitude, gamma=gamma)
+        assert np.all(np.isfinite(new_pos)) and np.all(np.isfinite(new_vel))
+        sums = snapshot_sums(new_pos, new_vel, L, 16, gamma) * max(duration, 0.0)
+        fields = strip_fields(sums, L, duration, gamma=gamma)
+        assert np.all(np.isfinite(fields))
+        assert np.isfinite(mode.amplitude(fields))
+    except gs.ParameterError:
+        pass
 
 
 @pytest.mark.slow

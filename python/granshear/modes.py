@@ -108,6 +108,10 @@ def seed(mode: LayeringMode, positions: np.ndarray, velocities: np.ndarray, *,
     vel = np.array(velocities, dtype=float)
     if pos.ndim != 2 or pos.shape[1] != 2 or vel.shape != pos.shape:
         raise ParameterError("positions and velocities must be arrays of shape (n_disks, 2)")
+    if not (np.isfinite(pos).all() and np.isfinite(vel).all()):
+        raise ParameterError("positions and velocities must be finite")
+    if not (math.isfinite(gamma) and gamma > 0):
+        raise ParameterError(f"gamma must be a finite shear rate > 0 (got {gamma!r})")
     L, k = mode.L, mode.wavenumber
     x = mode.vector * (amplitude / k)
     # The seeded state must stay a state: the density and every second moment positive (and
@@ -142,6 +146,10 @@ def strip_fields(sums: np.ndarray, L: float, duration: float, n: int = 1,
     (``take_profile()``, time-integrated over ``duration``): velocities against the imposed
     shear, ``K`` about each strip's mean velocity, in units of gamma d; NaN if the strips are too
     few for the mode."""
+    if not (math.isfinite(L) and L > 0 and math.isfinite(duration) and duration > 0):
+        raise ParameterError(f"L and duration must be finite and > 0 (got {L!r}, {duration!r})")
+    if not (math.isfinite(gamma) and gamma > 0):
+        raise ParameterError(f"gamma must be a finite shear rate > 0 (got {gamma!r})")
     _, nu, (u, v) = strip_means(sums, L, duration)
     count, _, _, cxx, cxy, cyy = np.asarray(sums, dtype=float).T
     per = np.maximum(count, 1e-300)  # an empty strip's sums are 0: its K is 0
