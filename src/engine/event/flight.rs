@@ -13,33 +13,38 @@
 /// separating already). Non-finite input gives NaN or infinity, never a finite time.
 #[inline]
 pub(super) fn contact_time(rx: f64, ry: f64, gx: f64, gy: f64, slow: f64, sigma2: f64) -> f64 {
+    // Every case computed and one taken by bit masks, without a branch: a candidate approaches
+    // or not at random, and a mispredicted branch costs more than the root (a plain `if`
+    // becomes a branch that skips the root).
     let b = rx * gx + ry * gy;
-    if b >= -slow {
-        return f64::INFINITY; // receding (or moving sideways): free flight never closes
-    }
     let c = rx * rx + ry * ry - sigma2;
-    if c <= 0.0 {
-        return 0.0; // overlapping (by rounding) and approaching: now
-    }
     let disc = b * b - (gx * gx + gy * gy) * c;
-    if disc <= 0.0 {
-        return f64::INFINITY; // passes by, or only grazes
-    }
-    // The smaller root of |r + g s|^2 = sigma2, in the form that does not cancel.
-    c / (disc.sqrt() - b)
+    // The smaller root of |r + g s|^2 = sigma2, in the form that does not cancel (NaN when
+    // disc < 0, not taken then; kept NaN when disc is, as from an overflow).
+    let root = c / (disc.sqrt() - b);
+    // Passes by, or only grazes:
+    let t = pick(disc <= 0.0, f64::INFINITY, root);
+    // Overlapping (by rounding) and approaching: now.
+    let t = pick(c <= 0.0, 0.0, t);
+    // Receding (or moving sideways): free flight never closes.
+    pick(b >= -slow, f64::INFINITY, t)
+}
+
+/// `if cond { a } else { b }` by bit masks.
+#[inline(always)]
+pub(super) fn pick(cond: bool, a: f64, b: f64) -> f64 {
+    let m = (cond as u64).wrapping_neg();
+    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
 }
 
 /// Time for a coordinate p in a cell [0, w) moving at speed s to leave it: 0 if rounding left
-/// it outside already on the side it moves to, infinite if it does not move.
+/// it outside already on the side it moves to, infinite if it does not move. Without a
+/// branch (the sign of s is a coin toss).
 #[inline]
 pub(super) fn leave_time(p: f64, s: f64, w: f64) -> f64 {
-    if s > 0.0 {
-        ((w - p) / s).max(0.0)
-    } else if s < 0.0 {
-        (p / -s).max(0.0)
-    } else {
-        f64::INFINITY
-    }
+    let ahead = pick(s > 0.0, w - p, p);
+    let t = (ahead / s.abs()).max(0.0);
+    pick(s.abs() > 0.0, t, f64::INFINITY) // not for 0 nor NaN
 }
 
 /// Time integral of C C over a free flight of length h that starts with peculiar velocity
@@ -152,6 +157,60 @@ mod tests {
         assert_eq!(leave_time(-1e-16, -0.5, 1.0), 0.0);
         assert_eq!(leave_time(1.0 + 1e-16, 0.5, 1.0), 0.0);
         assert_eq!(leave_time(0.5, 0.0, 1.0), f64::INFINITY);
+    }
+
+    /// `contact_time` and `leave_time` as plain branches: the cases one after the other.
+    fn contact_time_by_cases(rx: f64, ry: f64, gx: f64, gy: f64, slow: f64, s2: f64) -> f64 {
+        let b = rx * gx + ry * gy;
+        if b >= -slow {
+            return f64::INFINITY;
+        }
+        let c = rx * rx + ry * ry - s2;
+        if c <= 0.0 {
+            return 0.0;
+        }
+        let disc = b * b - (gx * gx + gy * gy) * c;
+        if disc <= 0.0 {
+            return f64::INFINITY;
+        }
+        c / (disc.sqrt() - b)
+    }
+
+    fn leave_time_by_cases(p: f64, s: f64, w: f64) -> f64 {
+        if s > 0.0 {
+            ((w - p) / s).max(0.0)
+        } else if s < 0.0 {
+            (p / -s).max(0.0)
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Numbers of every kind: ordinary, tiny, huge, zero, non-finite.
+    fn any_number() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            4 => -3.0f64..3.0,
+            1 => -1e-300f64..1e-300,
+            1 => prop_oneof![Just(1e300), Just(-1e300), Just(1e155), Just(-1e155)],
+            1 => prop_oneof![Just(0.0), Just(-0.0), Just(1.0), Just(-1.0)],
+            1 => prop_oneof![Just(f64::INFINITY), Just(f64::NEG_INFINITY), Just(f64::NAN)],
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(5000))]
+        /// The branch-free forms give the bits of the plain ones, non-finite input included.
+        #[test]
+        fn prop_branch_free_forms_are_the_cases_bit_for_bit(
+            rx in any_number(), ry in any_number(), gx in any_number(), gy in any_number(),
+            slow in prop_oneof![Just(0.0), 0.0f64..1e-12], s2 in prop_oneof![Just(1.0), 0.25f64..4.0],
+        ) {
+            let (a, b) = (contact_time(rx, ry, gx, gy, slow, s2), contact_time_by_cases(rx, ry, gx, gy, slow, s2));
+            prop_assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()), "{a} {b}");
+            let w = s2;
+            let (a, b) = (leave_time(rx, gx, w), leave_time_by_cases(rx, gx, w));
+            prop_assert_eq!(a.to_bits(), b.to_bits());
+        }
     }
 
     proptest! {

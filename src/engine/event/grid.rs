@@ -17,7 +17,7 @@
 //! at the sliding boundary by one re-prediction per 1/gamma. Without shear nothing slides, and
 //! a fixed offset of the boundary (given by the user) shifts the stencil of the top row.
 
-use super::flight::leave_time;
+use super::flight::{leave_time, pick};
 
 /// End of a cell's list of disks.
 pub(super) const NO_DISK: u32 = u32::MAX;
@@ -69,7 +69,7 @@ impl Face {
 /// How a disk j of a neighbour cell is seen from a disk i: its image is at
 /// (x_j + shift_x + n L, y_j + shift_y) with x velocity u_j + shift_u, where the integer n makes
 /// x_i - x_image closest to `expect_dx` (the distance of the cells, good to within w).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Image {
     pub shift_x: f64,
     pub shift_y: f64,
@@ -229,11 +229,14 @@ impl SlidingGrid {
         let ux = u - speed;
         let tx = leave_time(xi, ux, w);
         let ty = leave_time(y - row as f64 * w, v, w);
-        if tx <= ty {
-            (tx, if ux > 0.0 { Face::East } else { Face::West })
+        // Without branches (which face is a coin toss): East, West, North, South are 0 to 3.
+        let across = tx <= ty;
+        let face = if across {
+            1 - (ux > 0.0) as u32
         } else {
-            (ty, if v > 0.0 { Face::North } else { Face::South })
-        }
+            3 - (v > 0.0) as u32
+        };
+        (pick(across, tx, ty), Face::from_index(face))
     }
 
     pub fn clear(&mut self) {
@@ -274,12 +277,21 @@ impl SlidingGrid {
     /// The disks that may touch `disk` (in `cell`) before the rows line up again, as lists
     /// (walk them with `next`) with the image they are seen through; `disk` itself comes too
     /// when not `half`. With `half`, every pair of the grid comes once over all disks: the
-    /// disks after `disk` in its cell, the cell to the east and the four above.
+    /// disks after `disk` in its cell, the cell to the east and the four above. Into `st`, a
+    /// work space reused from call to call.
     #[inline(always)]
-    pub fn stencil(&self, disk: u32, cell: Cell, now: f64, offset: f64, half: bool) -> Stencil {
+    pub fn stencil(
+        &self,
+        st: &mut Stencil,
+        disk: u32,
+        cell: Cell,
+        now: f64,
+        offset: f64,
+        half: bool,
+    ) {
         let (nx, w, l) = (self.nx, self.width, self.box_length);
         let (row, col) = (cell.row as usize, cell.col as i64);
-        let mut st = Stencil::default();
+        st.len = 0;
         let own = if half {
             self.next[disk as usize]
         } else {
@@ -303,14 +315,13 @@ impl SlidingGrid {
             };
             0
         } else {
+            st.images[Stencil::ABOVE] = Image::default();
             row + 1
         };
         let (slide, k) = (self.slide(row, now), self.stencil_shift(row));
-        self.push_run(&mut st, up, col, -2 - k, Stencil::ABOVE, |dc| {
-            -(slide + dc * w)
-        });
+        self.push_run(st, up, col, -2 - k, Stencil::ABOVE, |dc| -(slide + dc * w));
         if half {
-            return st;
+            return;
         }
 
         // Below: through the bottom, the lower image of the top row.
@@ -323,13 +334,11 @@ impl SlidingGrid {
             };
             nx - 1
         } else {
+            st.images[Stencil::BELOW] = Image::default();
             row - 1
         };
         let (slide, k) = (self.slide(down, now), self.stencil_shift(down));
-        self.push_run(&mut st, down, col, k - 1, Stencil::BELOW, |dc| {
-            slide - dc * w
-        });
-        st
+        self.push_run(st, down, col, k - 1, Stencil::BELOW, |dc| slide - dc * w);
     }
 
     /// Add the four cells of `row` from column `col + from` on, the cell of column `col + dc`
@@ -345,12 +354,15 @@ impl SlidingGrid {
         expect: impl Fn(f64) -> f64,
     ) {
         let cells = &self.head[row * self.nx..][..self.nx];
-        let mut c = self.wrap(col + from);
-        for dc in from..from + 4 {
-            st.push(cells[c], expect(dc as f64), image);
-            c += 1;
-            if c == self.nx {
-                c = 0;
+        let c = self.wrap(col + from);
+        if let Some(run) = cells.get(c..c + 4) {
+            for (dc, &first) in (from..).zip(run) {
+                st.push(first, expect(dc as f64), image);
+            }
+        } else {
+            // Through the row's end.
+            for (dc, k) in (from..from + 4).zip(c..) {
+                st.push(cells[k % self.nx], expect(dc as f64), image);
             }
         }
     }
@@ -402,17 +414,11 @@ pub(super) struct Stencil {
 
 impl Default for Stencil {
     fn default() -> Self {
-        let plain = Image {
-            shift_x: 0.0,
-            shift_y: 0.0,
-            shift_u: 0.0,
-            expect_dx: 0.0,
-        };
         Self {
             first: [NO_DISK; 11],
             expect_dx: [0.0; 11],
             image: [0; 11],
-            images: [plain; 3],
+            images: [Image::default(); 3],
             len: 0,
         }
     }
@@ -423,14 +429,15 @@ impl Stencil {
     const ABOVE: usize = 1;
     const BELOW: usize = 2;
 
+    /// Add a list unless it is empty, without a branch (empty cells are common and come at
+    /// random). At most 11 lists come, so the slot at `len` is always there.
     #[inline(always)]
     fn push(&mut self, first: u32, expect_dx: f64, image: usize) {
-        if first != NO_DISK {
-            self.first[self.len] = first;
-            self.expect_dx[self.len] = expect_dx;
-            self.image[self.len] = image as u8;
-            self.len += 1;
-        }
+        let k = self.len.min(10);
+        self.first[k] = first;
+        self.expect_dx[k] = expect_dx;
+        self.image[k] = image as u8;
+        self.len += (first != NO_DISK) as usize;
     }
 
     /// The lists: (first disk, image).
@@ -503,7 +510,9 @@ mod tests {
             let visits = |i: usize, j: usize, half: bool, s: &Separation| {
                 let ((xi, yi), (xj, yj)) = (pos[i], pos[j]);
                 let mut n = 0;
-                for (first, img) in g.stencil(i as u32, g.locate(xi, yi, now), now, offset, half).lists() {
+                let mut st = Stencil::default();
+                g.stencil(&mut st, i as u32, g.locate(xi, yi, now), now, offset, half);
+                for (first, img) in st.lists() {
                     let mut k = first;
                     while k != NO_DISK {
                         let mut rx = xi - (xj + img.shift_x);

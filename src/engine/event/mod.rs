@@ -40,7 +40,7 @@ mod grid;
 mod queue;
 
 use self::flight::{add_to_strips, contact_time, kinetic_integral, spin_integral};
-use self::grid::{nearest_integer, Cell, Face, SlidingGrid, NO_DISK};
+use self::grid::{nearest_integer, Cell, Face, SlidingGrid, Stencil, NO_DISK};
 use self::queue::{Event, EventQueue, Kind};
 use crate::engine::{run_collisions, Stepper};
 use crate::error::{Error, Result};
@@ -171,6 +171,9 @@ pub struct EventSimulation {
     diameters: Vec<f64>,
     /// Time of each disk's last collision (TC rule).
     last_collision: Vec<f64>,
+    /// Work spaces of `predict_contacts`: the stencil's lists, and the contacts found.
+    stencil: Stencil,
+    found: Vec<Event>,
     queue: EventQueue,
     /// Time since the offset was last zero: the clock of every stored time.
     now: f64,
@@ -309,6 +312,8 @@ impl EventSimulation {
             spins: state.w,
             diameters: state.d,
             last_collision: vec![f64::NEG_INFINITY; n],
+            stencil: Stencil::default(),
+            found: vec![Event::collision(0.0, 0, 0, 0, 0); 64],
             queue: EventQueue::default(),
             now,
             period_end,
@@ -953,8 +958,13 @@ impl EventSimulation {
         let sized = !PLAIN && !diameters.is_empty();
         let da = if sized { diameters[i as usize] } else { 1.0 };
         let (grid, disks, queue) = (&self.grid, &self.disks, &mut self.queue);
+        let (st, found) = (&mut self.stencil, &mut self.found);
+        grid.stencil(st, i, a.cell, now, self.cell.offset, half);
+        // The contacts to queue, gathered without a branch (whether a pair is queued is a
+        // coin toss) and pushed after the search, in the order found.
+        let mut n = 0;
         let mut overflow = false;
-        for (first, img) in grid.stencil(i, a.cell, now, self.cell.offset, half).lists() {
+        for (first, img) in st.lists() {
             let mut j = first;
             while j != NO_DISK {
                 let b = &disks[j as usize];
@@ -973,14 +983,18 @@ impl EventSimulation {
                         1.0
                     };
                     let t = now + contact_time(rx, ry, a.u - ub, a.v - b.v, slow, sigma2);
-                    if t < end && t <= a.exit.min(b.exit) {
-                        queue.push(Event::collision(t, i, j, a.stamp, b.stamp));
+                    found[n] = Event::collision(t, i, j, a.stamp, b.stamp);
+                    n += ((t < end) & (t <= a.exit.min(b.exit))) as usize;
+                    if n == found.len() {
+                        found.iter().for_each(|&e| queue.push(e));
+                        n = 0;
                     }
                     overflow |= t.is_nan();
                 }
                 j = grid.next(j);
             }
         }
+        found[..n].iter().for_each(|&e| queue.push(e));
         if overflow {
             return Err(Error::NonFinite {
                 step: self.steps,
