@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import granshear as gs
@@ -93,11 +93,19 @@ def test_bad_parameters_are_named():
         layering_mode(nu=0.5, e=0.9, L=60.0, n=0)
     with pytest.raises(gs.ParameterError, match="L must"):
         layering_mode(nu=0.5, e=0.9, L=-1.0)
+    # A side below a diameter (here subnormal: its wave number overflows), a wavelength below
+    # one: named errors, not NaN.
+    for L, n in ((2.225073858507e-311, 1), (0.5, 1), (60.0, 61), (60.0, 10**400)):
+        with pytest.raises(gs.ParameterError):
+            layering_mode(nu=0.5, e=0.0, L=L, n=n)
+    with pytest.raises(gs.ParameterError):
+        strip_fields(np.zeros((16, 6)), 1e-300, 1.0)
     with pytest.raises(gs.ParameterError):
         layering_mode(nu=0.95, e=0.9, L=60.0)
 
 
 @settings(max_examples=60, deadline=None)
+@example(nu=0.5, e=0.0, L=2.225073858507e-311, amplitude=0.0, gamma=0.0, duration=0.0)
 @given(nu=st.floats(-0.1, 1.0), e=st.floats(-0.1, 1.1), L=st.floats(-10.0, 5000.0),
        amplitude=st.floats(-0.1, 1.0), gamma=st.floats(-1.0, 5.0),
        duration=st.floats(-1.0, 10.0))

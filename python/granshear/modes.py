@@ -68,13 +68,23 @@ class LayeringMode:
         return self.left @ np.asarray(fields)
 
 
+def _check_cell(L: float, n: int) -> None:
+    """A cell side L (in diameters) and a wave number n whose wavelength L / n is at least a
+    diameter: shorter ones are below the theory's (and the strips') resolution, and a side far
+    below it overflows the wave number."""
+    if not (isinstance(L, (int, float, np.integer, np.floating)) and math.isfinite(L)
+            and L >= 1.0):
+        raise ParameterError(f"L must be a finite cell side >= 1 (in diameters; got {L!r})")
+    if not (isinstance(n, (int, np.integer)) and 1 <= n <= L):
+        raise ParameterError(
+            f"n must be an integer with 1 <= n <= L = {L} (a wavelength L / n of at least "
+            f"one diameter; got {n!r})")
+
+
 def layering_mode(*, nu: float, e: float, L: float, n: int = 1,
                   g0: str = "henderson") -> LayeringMode:
     """The layering mode ``n`` of the second-moment theory with the largest growth rate."""
-    if not (isinstance(n, (int, np.integer)) and n >= 1):
-        raise ParameterError(f"n must be an integer >= 1 (got {n!r})")
-    if not (math.isfinite(L) and L > 0):
-        raise ParameterError(f"L must be a finite length > 0 (got {L!r})")
+    _check_cell(L, n)
     lin = linearise(nu=nu, e=e, g0=g0)
     k = 2.0 * math.pi * n / L
     s, V = np.linalg.eig(lin.matrix(0.0, k))
@@ -146,8 +156,9 @@ def strip_fields(sums: np.ndarray, L: float, duration: float, n: int = 1,
     (``take_profile()``, time-integrated over ``duration``): velocities against the imposed
     shear, ``K`` about each strip's mean velocity, in units of gamma d; NaN if the strips are too
     few for the mode."""
-    if not (math.isfinite(L) and L > 0 and math.isfinite(duration) and duration > 0):
-        raise ParameterError(f"L and duration must be finite and > 0 (got {L!r}, {duration!r})")
+    _check_cell(L, n)
+    if not (math.isfinite(duration) and duration > 0):
+        raise ParameterError(f"duration must be finite and > 0 (got {duration!r})")
     if not (math.isfinite(gamma) and gamma > 0):
         raise ParameterError(f"gamma must be a finite shear rate > 0 (got {gamma!r})")
     _, nu, (u, v) = strip_means(sums, L, duration)
