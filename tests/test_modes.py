@@ -100,12 +100,21 @@ def test_bad_parameters_are_named():
             layering_mode(nu=0.5, e=0.0, L=L, n=n)
     with pytest.raises(gs.ParameterError):
         strip_fields(np.zeros((16, 6)), 1e-300, 1.0)
+    # A shear rate whose square underflows: named, not an overflow of the fields.
+    mode = layering_mode(nu=0.5, e=0.9, L=60.0)
+    pos, vel = np.full((10, 2), 30.0), np.zeros((10, 2))
+    for bad in (1e-200, 5e-324, 1e101):
+        with pytest.raises(gs.ParameterError, match="gamma"):
+            seed(mode, pos, vel, gamma=bad)
+        with pytest.raises(gs.ParameterError, match="gamma"):
+            strip_fields(np.ones((16, 6)), 60.0, 1.0, gamma=bad)
     with pytest.raises(gs.ParameterError):
         layering_mode(nu=0.95, e=0.9, L=60.0)
 
 
 @settings(max_examples=60, deadline=None)
 @example(nu=0.5, e=0.0, L=2.225073858507e-311, amplitude=0.0, gamma=0.0, duration=0.0)
+@example(nu=0.5, e=0.0, L=1.0, amplitude=0.5, gamma=5e-324, duration=0.0)
 @given(nu=st.floats(-0.1, 1.0), e=st.floats(-0.1, 1.1), L=st.floats(-10.0, 5000.0),
        amplitude=st.floats(-0.1, 1.0), gamma=st.floats(-1.0, 5.0),
        duration=st.floats(-1.0, 10.0))

@@ -68,6 +68,15 @@ class LayeringMode:
         return self.left @ np.asarray(fields)
 
 
+def _check_gamma(gamma: float) -> None:
+    """A shear rate whose square is a normal number, so that fields in units of gamma d do not
+    overflow for ordinary velocities."""
+    if not (isinstance(gamma, (int, float, np.integer, np.floating))
+            and 1e-100 <= gamma <= 1e100):
+        raise ParameterError(f"gamma must be a shear rate with 1e-100 <= gamma <= 1e100 "
+                             f"(got {gamma!r})")
+
+
 def _check_cell(L: float, n: int) -> None:
     """A cell side L (in diameters) and a wave number n whose wavelength L / n is at least a
     diameter: shorter ones are below the theory's (and the strips') resolution, and a side far
@@ -90,7 +99,14 @@ def layering_mode(*, nu: float, e: float, L: float, n: int = 1,
     s, V = np.linalg.eig(lin.matrix(0.0, k))
     order = np.argsort(-s.real)
     s, V = s[order], V[:, order]
-    W = np.linalg.inv(V)
+    try:
+        W = np.linalg.inv(V)
+    except np.linalg.LinAlgError:
+        W = np.full_like(V, np.nan)
+    if not np.all(np.isfinite(W)):
+        raise ParameterError(
+            f"no layering mode at nu = {nu}, e = {e}, L = {L}: the theory's eigenvectors at "
+            f"k = 2 pi n / L = {k:.4g} do not form a basis (a repeated rate); take a larger L")
     scale = abs(V[1, 0])
     x = V[:, 0] / scale
     phase = np.exp(-1j * np.angle(x[0])) if abs(x[0]) > 0 else np.exp(-1j * np.angle(x[1]))
@@ -120,8 +136,7 @@ def seed(mode: LayeringMode, positions: np.ndarray, velocities: np.ndarray, *,
         raise ParameterError("positions and velocities must be arrays of shape (n_disks, 2)")
     if not (np.isfinite(pos).all() and np.isfinite(vel).all()):
         raise ParameterError("positions and velocities must be finite")
-    if not (math.isfinite(gamma) and gamma > 0):
-        raise ParameterError(f"gamma must be a finite shear rate > 0 (got {gamma!r})")
+    _check_gamma(gamma)
     L, k = mode.L, mode.wavenumber
     x = mode.vector * (amplitude / k)
     # The seeded state must stay a state: the density and every second moment positive (and
@@ -137,10 +152,10 @@ def seed(mode: LayeringMode, positions: np.ndarray, velocities: np.ndarray, *,
     pos[:, 1] = y0 - (x[0].real / mode.nu / k) * np.sin(k * y0)
     y = pos[:, 1]
     wave = np.exp(1j * k * y)
-    a, b, d = mode.second_moment * gamma**2
+    # D K0 + K0 D = K' in units of gamma d (gamma^2 on both sides cancels).
+    a, b, d = mode.second_moment
     M = np.array([[2 * a, 2 * b, 0.0], [b, a + d, b], [0.0, 2 * b, 2 * d]])
-    Dxx, Dxy, Dyy = np.linalg.solve(M, np.stack([(x[j] * wave).real * gamma**2
-                                                 for j in (3, 4, 5)]))
+    Dxx, Dxy, Dyy = np.linalg.solve(M, np.stack([(x[j] * wave).real for j in (3, 4, 5)]))
     cx = c[:, 0] + Dxx * c[:, 0] + Dxy * c[:, 1] + (x[1] * wave).real * gamma
     cy = c[:, 1] + Dxy * c[:, 0] + Dyy * c[:, 1] + (x[2] * wave).real * gamma
     cx -= cx.mean() - c[:, 0].mean()
@@ -159,11 +174,14 @@ def strip_fields(sums: np.ndarray, L: float, duration: float, n: int = 1,
     _check_cell(L, n)
     if not (math.isfinite(duration) and duration > 0):
         raise ParameterError(f"duration must be finite and > 0 (got {duration!r})")
-    if not (math.isfinite(gamma) and gamma > 0):
-        raise ParameterError(f"gamma must be a finite shear rate > 0 (got {gamma!r})")
+    _check_gamma(gamma)
     _, nu, (u, v) = strip_means(sums, L, duration)
     count, _, _, cxx, cxy, cyy = np.asarray(sums, dtype=float).T
     per = np.maximum(count, 1e-300)  # an empty strip's sums are 0: its K is 0
     fields = (nu, u / gamma, v / gamma, (cxx / per - u * u) / gamma**2,
               (cxy / per - u * v) / gamma**2, (cyy / per - v * v) / gamma**2)
-    return np.array([fourier_modes(f, (n,))[0] for f in fields])
+    out = np.array([fourier_modes(f, (n,))[0] for f in fields])
+    if np.isinf(out).any():
+        raise ParameterError(f"the strip fields overflow in units of gamma d: gamma = {gamma!r} "
+                             "is too small a shear rate for these sums")
+    return out
