@@ -26,7 +26,8 @@ import numpy as np
 from .bands import fourier_modes
 from .errors import ParameterError
 from .measure.profile import strip_means
-from .stability import _frozen, linearise
+from .stability import _count, _frozen, linearise
+from .theory import _checked
 
 __all__ = ["LayeringMode", "layering_mode", "seed", "strip_fields", "DEFAULT_AMPLITUDE"]
 
@@ -68,32 +69,29 @@ class LayeringMode:
         return self.left @ np.asarray(fields)
 
 
-def _check_gamma(gamma: float) -> None:
+def _check_gamma(gamma) -> float:
     """A shear rate whose square is a normal number, so that fields in units of gamma d do not
     overflow for ordinary velocities."""
-    if not (isinstance(gamma, (int, float, np.integer, np.floating))
-            and 1e-100 <= gamma <= 1e100):
-        raise ParameterError(f"gamma must be a shear rate with 1e-100 <= gamma <= 1e100 "
-                             f"(got {gamma!r})")
+    return float(_checked("gamma", gamma, low=1e-100, high=1e100, low_inclusive=True,
+                          rule="1e-100 <= gamma < 1e100"))
 
 
-def _check_cell(L: float, n: int) -> None:
-    """A cell side L (in diameters) and a wave number n whose wavelength L / n is at least a
-    diameter: shorter ones are below the theory's (and the strips') resolution, and a side far
-    below it overflows the wave number."""
-    if not (isinstance(L, (int, float, np.integer, np.floating)) and math.isfinite(L)
-            and L >= 1.0):
-        raise ParameterError(f"L must be a finite cell side >= 1 (in diameters; got {L!r})")
-    if not (isinstance(n, (int, np.integer)) and 1 <= n <= L):
-        raise ParameterError(
-            f"n must be an integer with 1 <= n <= L = {L} (a wavelength L / n of at least "
-            f"one diameter; got {n!r})")
+def _check_cell(L, n) -> tuple[float, int]:
+    """A cell side L (the rule of :func:`granshear.stability.stability`) and a wave number n
+    whose wavelength L / n is at least a diameter: shorter ones are below the theory's (and
+    the strips') resolution."""
+    L = float(_checked("L", L, low=1.0, high=np.inf, low_inclusive=True, rule="1 <= L/d < inf"))
+    n = _count("n", n, 1)
+    if n > L:
+        raise ParameterError(f"n = {n} is out of range: 1 <= n <= L = {L} (a wavelength L / n "
+                             "of at least one diameter)")
+    return L, n
 
 
 def layering_mode(*, nu: float, e: float, L: float, n: int = 1,
                   g0: str = "henderson") -> LayeringMode:
     """The layering mode ``n`` of the second-moment theory with the largest growth rate."""
-    _check_cell(L, n)
+    L, n = _check_cell(L, n)
     lin = linearise(nu=nu, e=e, g0=g0)
     k = 2.0 * math.pi * n / L
     s, V = np.linalg.eig(lin.matrix(0.0, k))
@@ -136,7 +134,7 @@ def seed(mode: LayeringMode, positions: np.ndarray, velocities: np.ndarray, *,
         raise ParameterError("positions and velocities must be arrays of shape (n_disks, 2)")
     if not (np.isfinite(pos).all() and np.isfinite(vel).all()):
         raise ParameterError("positions and velocities must be finite")
-    _check_gamma(gamma)
+    gamma = _check_gamma(gamma)
     L, k = mode.L, mode.wavenumber
     x = mode.vector * (amplitude / k)
     # The seeded state must stay a state: the density and every second moment positive (and
@@ -171,10 +169,10 @@ def strip_fields(sums: np.ndarray, L: float, duration: float, n: int = 1,
     (``take_profile()``, time-integrated over ``duration``): velocities against the imposed
     shear, ``K`` about each strip's mean velocity, in units of gamma d; NaN if the strips are too
     few for the mode."""
-    _check_cell(L, n)
-    if not (math.isfinite(duration) and duration > 0):
-        raise ParameterError(f"duration must be finite and > 0 (got {duration!r})")
-    _check_gamma(gamma)
+    L, n = _check_cell(L, n)
+    duration = float(_checked("duration", duration, low=0.0, high=np.inf, low_inclusive=False,
+                              rule="0 < duration < inf"))
+    gamma = _check_gamma(gamma)
     _, nu, (u, v) = strip_means(sums, L, duration)
     count, _, _, cxx, cxy, cyy = np.asarray(sums, dtype=float).T
     per = np.maximum(count, 1e-300)  # an empty strip's sums are 0: its K is 0

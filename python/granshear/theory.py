@@ -292,7 +292,7 @@ def _checked(name, value, *, low, high, low_inclusive, rule):
     """``value`` as a float array, or ParameterError naming ``name`` and the allowed ``rule``."""
     try:
         x = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int beyond any float
         raise ParameterError(f"{name} = {value!r} is not a number: {rule}") from None
     too_low = x < low if low_inclusive else x <= low
     bad = ~np.isfinite(x) | too_low | (x >= high)
