@@ -67,5 +67,9 @@ fn main() {
         sim.heap_bytes().0 as f64 / sim.state.len() as f64,
         sim.heap_bytes().1 as f64 / sim.state.len() as f64,
     );
-    eprintln!("dt {}", sim.dt());
+    eprintln!(
+        "dt {}, {:.3} collisions a disk-step",
+        sim.dt(),
+        sim.total_collisions() as f64 / (sim.steps() * sim.state.len() as u64) as f64
+    );
 }

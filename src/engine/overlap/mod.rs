@@ -7,7 +7,7 @@ pub mod resolve;
 
 use crate::engine::overlap::controller::DtController;
 use crate::engine::overlap::neighbours::NeighbourList;
-use crate::engine::overlap::resolve::{resolve, Instants, Outcome};
+use crate::engine::overlap::resolve::{resolve, rest_speed, Instants, Outcome};
 use crate::engine::run_collisions;
 use crate::error::{Error, Result};
 use crate::geometry::boundary::LeesEdwards;
@@ -501,9 +501,11 @@ impl<L: ContactLaw> Simulation<L> {
         if !corrected {
             return (out, detected);
         }
+        let rest = rest_speed(fastest, &self.cell);
         for _ in 1..CONTACT_TIME_PASSES {
             let (last, start) = (&self.last_collision, self.time);
-            if !(self.neighbours).find_contacts_around(&self.state, &self.cell, dt, last, start) {
+            let (list, state, cell) = (&mut self.neighbours, &self.state, &self.cell);
+            if !list.find_contacts_around(state, cell, dt, last, start, rest) {
                 break;
             }
             let more = self.pass(dt, impacts, corrected, fastest);

@@ -259,8 +259,10 @@ impl NeighbourList {
     /// of the last detection's contacts that collided in the step (`last`: when each disk last
     /// collided; from `start` on, the step's start included), in place of that detection's
     /// contacts; the other pairs are as they were. Disks in the order of the contacts, each
-    /// pair once: the list does not depend on the thread count. False if there is nothing to
-    /// look at.
+    /// pair once: the list does not depend on the thread count. True if one of them
+    /// approaches faster than `rest` (in units of its contact distance, as
+    /// `Pass::contact_instant` tests), else a pass would execute none of them.
+    #[allow(clippy::too_many_arguments)]
     pub fn find_contacts_around(
         &mut self,
         state: &DiskState,
@@ -268,6 +270,7 @@ impl NeighbourList {
         dt: f64,
         last: &[f64],
         start: f64,
+        rest: f64,
     ) -> bool {
         if self.partner_starts.is_empty() {
             self.list_partners();
@@ -291,32 +294,26 @@ impl NeighbourList {
         }
         self.chunks.iter_mut().for_each(Vec::clear);
         let cols = Columns::listed(state, self.n_disks);
-        let sized = cols.sized();
-        for &a in moved.iter() {
-            let range = self.partner_starts[a as usize] as usize
-                ..self.partner_starts[a as usize + 1] as usize;
-            for p in &self.partners[range] {
-                let b = p.other;
-                if b < a && marks[b as usize] == generation {
-                    continue; // found from b
-                }
-                let (i, j) = if p.is_i { (a, b) } else { (b, a) };
-                let out = &mut self.chunks[p.row as usize];
-                let (sx, sy) = (p.image[0] as f64, p.image[1] as f64);
-                // SAFETY: a listed pair (its disks are below n_disks: see `Columns`).
-                unsafe {
-                    match (sized, p.image == [0, 0]) {
-                        (false, true) => geo.check::<false, false, false>(i, j, sx, sy, cols, out),
-                        (false, false) => geo.check::<false, false, true>(i, j, sx, sy, cols, out),
-                        (true, true) => geo.check::<false, true, false>(i, j, sx, sy, cols, out),
-                        (true, false) => geo.check::<false, true, true>(i, j, sx, sy, cols, out),
-                    }
-                }
-            }
+        let around = Around {
+            geo,
+            cols,
+            marks,
+            generation,
+            partners: &self.partners,
+            starts: &self.partner_starts,
+        };
+        if cols.sized() {
+            around.search::<true>(&moved, &mut self.chunks);
+        } else {
+            around.search::<false>(&moved, &mut self.chunks);
         }
-        let found = !moved.is_empty();
         self.scratch.u = moved;
-        found
+        self.contacts().any(|c| {
+            let (i, j) = (c.i as usize, c.j as usize);
+            let gx = cols.u[i] - cols.u[j] + c.du;
+            let gy = cols.v[i] - cols.v[j];
+            gx * c.dx + gy * c.dy < -rest * c.sigma
+        })
     }
 
     /// Each disk's listed pairs, from the rows.
@@ -325,49 +322,52 @@ impl NeighbourList {
         let starts = &mut self.partner_starts;
         starts.clear();
         starts.resize(n + 1, 0);
+        // SAFETY (the unchecked indexing below): every listed disk is below n_disks (see
+        // `Columns`), and starts has n_disks + 1 entries.
+        let mut count = |k: u32| unsafe { *starts.get_unchecked_mut(k as usize) += 1 };
         for r in &self.rows {
             for &[i, j] in &r.direct {
-                starts[i as usize] += 1;
-                starts[j as usize] += 1;
+                count(i);
+                count(j);
             }
             for p in &r.imaged {
-                starts[p.i as usize] += 1;
-                starts[p.j as usize] += 1;
+                count(p.i);
+                count(p.j);
             }
         }
         for k in 1..=n {
             starts[k] += starts[k - 1];
         }
-        // Filled from the back: each disk's count comes down to its first entry.
+        // Filled from the back: each disk's count comes down to its first entry, and every
+        // entry below starts[n] is written once.
+        let total = starts[n] as usize;
         let partners = &mut self.partners;
-        let blank = Partner {
-            other: 0,
-            row: 0,
-            image: [0, 0],
-            is_i: false,
-        };
         partners.clear();
-        partners.resize(starts[n] as usize, blank);
-        let mut put = |i: u32, j: u32, image: [i8; 2], row: u32| {
-            for (a, other, is_i) in [(i, j, true), (j, i, false)] {
-                let at = &mut starts[a as usize];
-                *at -= 1;
-                partners[*at as usize] = Partner {
-                    other,
-                    row,
-                    image,
-                    is_i,
-                };
-            }
+        partners.reserve(total);
+        let at = partners.as_mut_ptr();
+        let mut put = |a: u32, other: u32, is_i: bool, image: [i8; 2], row: u32| unsafe {
+            let slot = starts.get_unchecked_mut(a as usize);
+            *slot -= 1;
+            at.add(*slot as usize).write(Partner {
+                other,
+                row,
+                image,
+                is_i,
+            });
         };
         for (row, r) in self.rows.iter().enumerate() {
+            let row = row as u32;
             for &[i, j] in &r.direct {
-                put(i, j, [0, 0], row as u32);
+                put(i, j, true, [0, 0], row);
+                put(j, i, false, [0, 0], row);
             }
             for p in &r.imaged {
-                put(p.i, p.j, [p.sx, p.sy], row as u32);
+                put(p.i, p.j, true, [p.sx, p.sy], row);
+                put(p.j, p.i, false, [p.sx, p.sy], row);
             }
         }
+        // SAFETY: all `total` entries were written (above).
+        unsafe { partners.set_len(total) };
     }
 
     /// The contacts of the last detection, in their fixed order.
@@ -403,6 +403,45 @@ impl NeighbourList {
     /// The first slot of row `row` of cells (0..=rows); the disks are in cell order.
     pub fn row_start(&self, row: usize) -> usize {
         self.row_starts[row] as usize
+    }
+}
+
+/// The search of `find_contacts_around`: each marked disk's listed pairs, each pair once.
+struct Around<'a> {
+    geo: Geometry,
+    cols: Columns<'a>,
+    marks: &'a [u32],
+    generation: u32,
+    partners: &'a [Partner],
+    starts: &'a [u32],
+}
+
+impl Around<'_> {
+    /// The overlapping pairs of the disks `moved` (all marked), into the chunk of their row.
+    fn search<const SIZED: bool>(&self, moved: &[u32], chunks: &mut [Vec<Contact>]) {
+        let (geo, cols) = (self.geo, self.cols);
+        assert!(self.marks.len() == cols.x.len() && self.starts.len() == cols.x.len() + 1);
+        for &a in moved {
+            let (lo, hi) = (self.starts[a as usize], self.starts[a as usize + 1]);
+            for p in &self.partners[lo as usize..hi as usize] {
+                let b = p.other;
+                // SAFETY: a listed disk is below n_disks, the length of marks.
+                if b < a && unsafe { *self.marks.get_unchecked(b as usize) } == self.generation {
+                    continue; // found from b
+                }
+                let (i, j) = if p.is_i { (a, b) } else { (b, a) };
+                let out = &mut chunks[p.row as usize];
+                // SAFETY: a listed pair (its disks are below n_disks: see `Columns`).
+                unsafe {
+                    if p.image == [0, 0] {
+                        geo.check::<false, SIZED, false>(i, j, 0.0, 0.0, cols, out);
+                    } else {
+                        let (sx, sy) = (p.image[0] as f64, p.image[1] as f64);
+                        geo.check::<false, SIZED, true>(i, j, sx, sy, cols, out);
+                    }
+                }
+            }
+        }
     }
 }
 
@@ -728,9 +767,31 @@ mod tests {
         }
     }
 
+    /// The search after a pass says whether a pass would execute anything: false for a pair
+    /// that overlaps but recedes, or approaches slower than `rest`; true when it approaches.
+    #[test]
+    fn contacts_around_tell_whether_one_approaches() {
+        let start = 1.0;
+        for (speed, rest, want) in [(1.0, 0.0, false), (-1.0, 0.0, true), (-1e-3, 0.01, false)] {
+            let mut le = LeesEdwards::new(10.0, 0.0);
+            let mut s = DiskState::new(vec![5.0, 5.9], vec![5.0, 5.0], vec![0.0; 2], vec![0.0; 2]);
+            // Disk 1 is to the right of disk 0: it recedes when it moves right.
+            s.u[1] = speed;
+            let mut ids = vec![0, 1];
+            let mut nl = NeighbourList::new(2, 1.0, 0.5, 0.0);
+            nl.rebuild(&mut s, &mut ids, &mut le);
+            nl.find_contacts::<false>(&s, &le, 0.01);
+            assert_eq!(nl.contacts().count(), 1);
+            let last = [start, start - 1.0];
+            let any = nl.find_contacts_around(&s, &le, 0.01, &last, start, rest);
+            assert_eq!(any, want, "speed {speed}, rest {rest}");
+            assert_eq!(nl.contacts().count(), 1);
+        }
+    }
+
     /// The correction's search around the disks that collided in the step (a collision at the
     /// step's very start included) finds every overlapping pair that has such a disk, as brute
-    /// force does, each once.
+    /// force does, each once, and says whether one of them approaches.
     #[test]
     fn contacts_around_collided_disks_equal_brute_force() {
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(5);
@@ -773,10 +834,12 @@ mod tests {
                 }
                 checked += 1;
                 let collided = |k: u32| collided_in_step(last[k as usize], start);
-                let any = nl.find_contacts_around(&s, &le, 0.01, &last, start);
+                let any = nl.find_contacts_around(&s, &le, 0.01, &last, start, 0.0);
+                // True exactly when one of them approaches (brute force's test).
+                let approaching = brute_contacts(&s, &le, true);
                 assert_eq!(
                     any,
-                    contacts.iter().any(|&(i, j)| collided(i) || collided(j))
+                    approaching.iter().any(|&(i, j)| collided(i) || collided(j))
                 );
                 let mut found: Vec<(u32, u32)> = nl
                     .contacts()

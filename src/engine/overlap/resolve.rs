@@ -110,6 +110,13 @@ pub fn collided_in_step(last: f64, start: f64) -> bool {
     last >= start
 }
 
+/// The approach speed below which a pair counts as at rest: [`ROUNDING`] of the largest
+/// relative speed, from `fastest`, the fastest peculiar speed, and the image velocity.
+#[inline]
+pub fn rest_speed(fastest: f64, le: &LeesEdwards) -> f64 {
+    ROUNDING * (2.0 * fastest + le.image_velocity().abs())
+}
+
 /// Apply the contacts of the last detection to `state` (`corrected`: each at its contact
 /// instant, see `Pass::in_contact_order`; `fastest` is the fastest peculiar speed, whose
 /// [`ROUNDING`] is the approach speed below which a pair counts as at rest).
@@ -150,7 +157,7 @@ pub fn resolve<L: ContactLaw>(
         dt,
         impacts,
         corrected,
-        slow: ROUNDING * (2.0 * fastest + le.image_velocity().abs()),
+        slow: rest_speed(fastest, le),
         start,
         end: start + dt,
         strips,
