@@ -3,23 +3,19 @@
 //! Eight scenes (smooth, dense with the TC rule firing, dilute, without shear, rough, with the
 //! profile and impacts measured, a larger cell, two sizes), 200 collisions per disk each; a
 //! digest covers the final state, the batch sums, the profile and the counters.
+mod common;
+
 use granshear::engine::event::EventSimulation;
 use granshear::observe::ObserveSpec;
 use granshear::Params;
-use std::hash::{Hash, Hasher};
 
 fn digest(sim: &mut EventSimulation) -> u64 {
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    let s = sim.wrapped_state();
-    for v in [&s.x, &s.y, &s.u, &s.v, &s.w] {
-        for x in v.iter() {
-            x.to_bits().hash(&mut h);
-        }
-    }
-    format!("{:?}", sim.take_batch()).hash(&mut h);
-    format!("{:?}", sim.take_profile()).hash(&mut h);
-    (sim.steps(), sim.total_collisions(), sim.tc_fired()).hash(&mut h);
-    h.finish()
+    let sums = [
+        format!("{:?}", sim.take_batch()),
+        format!("{:?}", sim.take_profile()),
+    ];
+    let counters = (sim.steps(), sim.total_collisions(), sim.tc_fired());
+    common::digest(&sim.wrapped_state(), &sums, counters)
 }
 
 fn main() {

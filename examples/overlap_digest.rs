@@ -4,24 +4,20 @@
 //! profile and impacts measured, a large fixed step, a cell on the parallel paths), 100
 //! collisions per disk each, on the pool's threads (`RAYON_NUM_THREADS`); a digest covers the
 //! final state, the batch sums, the observers' sums and the counters.
+mod common;
+
 use granshear::engine::overlap::controller::DtController;
 use granshear::observe::ObserveSpec;
 use granshear::physics::laws::ContactLaw;
 use granshear::{Correction, Params, Simulation};
-use std::hash::{Hash, Hasher};
 
 fn digest<L: ContactLaw>(sim: &mut Simulation<L>) -> u64 {
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    let s = sim.wrapped_state();
-    for v in [&s.x, &s.y, &s.u, &s.v, &s.w] {
-        for x in v.iter() {
-            x.to_bits().hash(&mut h);
-        }
-    }
-    format!("{:?}", sim.take_batch()).hash(&mut h);
-    format!("{:?}", sim.observers().sums()).hash(&mut h);
-    (sim.steps(), sim.total_collisions(), sim.rebuilds()).hash(&mut h);
-    h.finish()
+    let sums = [
+        format!("{:?}", sim.take_batch()),
+        format!("{:?}", sim.observers().sums()),
+    ];
+    let counters = (sim.steps(), sim.total_collisions(), sim.rebuilds());
+    common::digest(&sim.wrapped_state(), &sums, counters)
 }
 
 fn run<L: ContactLaw>(name: &str, mut sim: Simulation<L>) {

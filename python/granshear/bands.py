@@ -39,6 +39,8 @@ from typing import Any
 
 import numpy as np
 
+from ._arrays import read_only
+
 __all__ = ["MODES", "BAND_THRESHOLD", "BAND_SHARE", "band_share", "DRIFT_PERIODS", "DRIFT_RTOL",
            "DRIFT_NSIGMA", "fourier_amplitudes", "fourier_modes", "Trend", "trend", "Drift",
            "assess_drift", "ProfileHistory"]
@@ -63,12 +65,6 @@ def band_share(mean_flow_T11: Any, kinetic_T11_imposed: Any, band_nu: Any, nu: A
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.fmax(np.asarray(mean_flow_T11) / np.asarray(kinetic_T11_imposed),
                        np.asarray(band_nu) / np.asarray(nu))
-
-
-def _frozen(a: Any, dtype: Any = np.float64) -> np.ndarray:
-    arr = np.array(a, dtype=dtype)
-    arr.flags.writeable = False
-    return arr
 
 
 def _phase_sums(values: Any, modes: Any) -> tuple[np.ndarray, np.ndarray, int]:
@@ -229,12 +225,12 @@ class ProfileHistory:
     @property
     def band_u(self) -> np.ndarray:
         """(P,) the largest velocity mode amplitude of each period, in gamma d."""
-        return _frozen(_nanmax(self.u_modes))
+        return read_only(_nanmax(self.u_modes))
 
     @property
     def band_nu(self) -> np.ndarray:
         """(P,) the largest concentration mode amplitude of each period."""
-        return _frozen(_nanmax(self.nu_modes))
+        return read_only(_nanmax(self.nu_modes))
 
     @property
     def band_ratio(self) -> np.ndarray:
@@ -242,14 +238,14 @@ class ProfileHistory:
         with np.errstate(invalid="ignore", divide="ignore"):
             r = np.fmax(self.band_u / self.velocity_noise,
                         self.band_nu / self.concentration_noise)
-        return _frozen(r)
+        return read_only(r)
 
     @property
     def band_share(self) -> np.ndarray:
         """(P,) how much each period's band matters (:func:`band_share`)."""
         imposed, measured = self.kinetic_stress_imposed[:, 0, 0], self.kinetic_stress[:, 0, 0]
         nu = np.array([np.mean(p.nu) for p in self.periods])
-        return _frozen(band_share(imposed - measured, imposed, self.band_nu, nu))
+        return read_only(band_share(imposed - measured, imposed, self.band_nu, nu))
 
     @property
     def band(self) -> bool:
@@ -267,25 +263,25 @@ class ProfileHistory:
 
         def stack(profiles: Any, attr: str, shape: tuple[int, ...]) -> np.ndarray:
             vals = [getattr(p, attr) if not isinstance(p, dict) else p[attr] for p in profiles]
-            return _frozen(np.array(vals, dtype=np.float64).reshape((len(vals),) + shape))
+            return read_only(np.array(vals, dtype=np.float64).reshape((len(vals),) + shape))
 
         def tensors(rows: list, key: str) -> np.ndarray:
             a = np.array([r[key] for r in rows], dtype=np.float64).reshape(-1, 3)
-            return _frozen(np.stack([a[:, [0, 1]], a[:, [1, 2]]], axis=1))
+            return read_only(np.stack([a[:, [0, 1]], a[:, [1, 2]]], axis=1))
 
         return cls(
             modes=tuple(modes), periods=tuple(periods),
-            u_modes=_frozen(np.array([fourier_amplitudes(p.u - p.u_imposed, modes)
+            u_modes=read_only(np.array([fourier_amplitudes(p.u - p.u_imposed, modes)
                                       for p in periods]).reshape(-1, k)),
-            nu_modes=_frozen(np.array([fourier_amplitudes(p.nu, modes)
+            nu_modes=read_only(np.array([fourier_amplitudes(p.nu, modes)
                                        for p in periods]).reshape(-1, k)),
             velocity_noise=stack(periods, "velocity_noise", ()),
             concentration_noise=stack(periods, "concentration_noise", ()),
             kinetic_stress=stack(periods, "kinetic_stress", (2, 2)),
             kinetic_stress_imposed=stack(periods, "kinetic_stress_imposed", (2, 2)),
-            batch_period=_frozen([b["period"] for b in batches], dtype=np.int64),
-            batch_time=_frozen([b["time"] for b in batches]),
-            batch_duration=_frozen([b["duration"] for b in batches]),
+            batch_period=read_only([b["period"] for b in batches], dtype=np.int64),
+            batch_time=read_only([b["time"] for b in batches]),
+            batch_duration=read_only([b["duration"] for b in batches]),
             batch_u_modes=stack(batches, "u_modes", (k,)),
             batch_nu_modes=stack(batches, "nu_modes", (k,)),
             batch_velocity_noise=stack(batches, "velocity_noise", ()),

@@ -23,10 +23,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._arrays import read_only
 from .bands import fourier_modes
 from .errors import ParameterError
 from .measure.profile import strip_means
-from .stability import _count, _frozen, linearise
+from .stability import _count, linearise
 from .theory import _checked
 
 __all__ = ["LayeringMode", "layering_mode", "seed", "strip_fields", "DEFAULT_AMPLITUDE"]
@@ -111,8 +112,8 @@ def layering_mode(*, nu: float, e: float, L: float, n: int = 1,
     x = x * phase
     left = W[0] * scale / phase
     return LayeringMode(nu=float(nu), e=float(e), L=float(L), n=int(n), rate=complex(s[0]),
-                        vector=_frozen(x), left=_frozen(left), rates=_frozen(s),
-                        second_moment=_frozen(lin.second_moment))
+                        vector=read_only(x, None), left=read_only(left, None),
+                        rates=read_only(s, None), second_moment=read_only(lin.second_moment, None))
 
 
 def seed(mode: LayeringMode, positions: np.ndarray, velocities: np.ndarray, *,

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._arrays import read_only
 from .scene import Scene
 
 if TYPE_CHECKING:
@@ -17,12 +18,6 @@ __all__ = ["Stress", "Period", "Result", "OverlapDiagnostics", "SoftDiagnostics"
            "EventDiagnostics", "Diagnostics"]
 
 _COMPONENTS = (("T11", 0, 0), ("T12", 0, 1), ("T21", 1, 0), ("T22", 1, 1))
-
-
-def _frozen(a: Any) -> np.ndarray:
-    arr = np.array(a, dtype=np.float64, order="C")
-    arr.flags.writeable = False
-    return arr
 
 
 @dataclass(frozen=True)
@@ -49,7 +44,7 @@ class Stress:
 
     @property
     def total(self) -> np.ndarray:
-        return _frozen(self.kinetic + self.collisional)
+        return read_only(self.kinetic + self.collisional)
 
     @property
     def shear_stress(self) -> float:

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from ._arrays import float_or_read_only, read_only
 from .theory import (
     _DTHETA,
     _K1,
@@ -294,12 +295,7 @@ def navier_stokes_temperature(*, nu, e, g0="henderson"):
 
     nu, e, g = _parameters(nu, e, g0)
     f2 = viscosity_enskog_elastic(1.0, nu=nu, g0=g)
-    return _frozen_float(np.sqrt(np.pi) * f2 / (4.0 * (1.0 - e * e) * nu * nu * g))
-
-
-def _frozen_float(x):
-    x = np.asarray(x, dtype=float)
-    return float(x) if x.ndim == 0 else x
+    return float_or_read_only(np.sqrt(np.pi) * f2 / (4.0 * (1.0 - e * e) * nu * nu * g))
 
 
 def _assemble(rhs, n=6):
@@ -685,12 +681,6 @@ def _critical_size(lin):
 # ---------------------------------------------------------------------------------------------
 
 
-def _frozen(x):
-    x = np.array(x)
-    x.flags.writeable = False
-    return x
-
-
 @dataclass(frozen=True, eq=False)
 class StabilityResult:
     """Growth rates of the modes of a Lees-Edwards cell of side ``L`` in uniform shear.
@@ -832,12 +822,12 @@ def stability(
         L=L,
         base=full(nu=lin.nu, e=lin.e, g0=g0),
         linearised=lin,
-        layering_n=_frozen(n),
-        layering_rate=_frozen(layering),
-        layering_hydrodynamic=_frozen(n * k1 * lam <= K_LAMBDA_MAX),
-        shearing_n=_frozen(sn),
-        shearing_m=_frozen(sm),
-        shearing_rate=_frozen(rate),
-        shearing_hydrodynamic=_frozen(hydro),
+        layering_n=read_only(n, dtype=None),
+        layering_rate=read_only(layering, dtype=None),
+        layering_hydrodynamic=read_only(n * k1 * lam <= K_LAMBDA_MAX, dtype=None),
+        shearing_n=read_only(sn, dtype=None),
+        shearing_m=read_only(sm, dtype=None),
+        shearing_rate=read_only(rate, dtype=None),
+        shearing_hydrodynamic=read_only(hydro, dtype=None),
         critical=crit,
     )

@@ -38,6 +38,8 @@ from typing import NamedTuple
 import numpy as np
 from scipy.special import ndtr
 
+from ._arrays import float_or_read_only
+
 try:
     from .errors import ParameterError
 except ImportError:  # the package's error module is not there: stay usable on our own
@@ -249,15 +251,6 @@ class TheoryResult:
         return -self.stress[..., 1, 0]
 
 
-def _frozen(x):
-    """Read-only float array, or a float for a 0-d array."""
-    x = np.array(x, dtype=float)
-    if x.ndim == 0:
-        return float(x)
-    x.flags.writeable = False
-    return x
-
-
 def _tensor(c):
     """(..., 3) components (11, 12, 22) -> symmetric (..., 2, 2) array."""
     rows = [np.stack([c[..., 0], c[..., 1]], -1), np.stack([c[..., 1], c[..., 2]], -1)]
@@ -270,16 +263,16 @@ def _result(limit, nu, e, g0, K, stress, dissipation, kinetic=None, collisional=
     anisotropy = np.stack([K[..., 0], K[..., 2], -K[..., 1]], -1) / trace[..., None]
     return TheoryResult(
         limit=limit,
-        nu=_frozen(nu),
-        e=_frozen(e),
-        g0=_frozen(g0),
-        second_moment=_frozen(_tensor(K)),
-        stress=_frozen(_tensor(stress)),
-        temperature=_frozen(trace / 2.0),
-        anisotropy=_frozen(anisotropy),
-        dissipation=_frozen(dissipation),
-        kinetic=None if kinetic is None else _frozen(_tensor(kinetic)),
-        collisional=None if collisional is None else _frozen(_tensor(collisional)),
+        nu=float_or_read_only(nu),
+        e=float_or_read_only(e),
+        g0=float_or_read_only(g0),
+        second_moment=float_or_read_only(_tensor(K)),
+        stress=float_or_read_only(_tensor(stress)),
+        temperature=float_or_read_only(trace / 2.0),
+        anisotropy=float_or_read_only(anisotropy),
+        dissipation=float_or_read_only(dissipation),
+        kinetic=None if kinetic is None else float_or_read_only(_tensor(kinetic)),
+        collisional=None if collisional is None else float_or_read_only(_tensor(collisional)),
     )
 
 

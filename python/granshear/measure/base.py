@@ -18,6 +18,8 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from .._arrays import read_only
+
 if TYPE_CHECKING:
     from .. import _core
     from ..bands import Drift
@@ -27,10 +29,8 @@ __all__ = ["Measurement", "RunView", "ZeroOffsetMeasurement", "frozen"]
 
 
 def frozen(a: Any) -> np.ndarray:
-    """A read-only float64 copy."""
-    arr = np.array(a, dtype=np.float64)
-    arr.flags.writeable = False
-    return arr
+    """A read-only float64 copy (for a measurement's results)."""
+    return read_only(a)
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from .. import _core
+from .._arrays import read_only
 from ..contact import Rough
 from ..errors import NoSteadyStateWarning
 from ..measure import Measurement, RunView
@@ -20,7 +21,6 @@ from ..result import (
     OverlapDiagnostics,
     Result,
     SoftDiagnostics,
-    _frozen,
 )
 from ..scene import Scene
 from .protocol import BATCHES, period_record, stress_scale, total, verdict
@@ -35,7 +35,7 @@ def diagnostics(core: Any, dt_history: list) -> Diagnostics:
     if isinstance(core, _core.OverlapDiagnostics):
         history = list(dt_history) + core.dt_history.tolist()
         return OverlapDiagnostics(
-            dt=core.dt, dt_history=_frozen(np.array(history, dtype=float).reshape(-1, 2)),
+            dt=core.dt, dt_history=read_only(np.array(history, dtype=float).reshape(-1, 2)),
             retunes=core.retunes, floor_bound=core.floor_bound, cap_bound=core.cap_bound,
             rebuilds=core.rebuilds)
     if isinstance(core, _core.SoftDiagnostics):
@@ -92,7 +92,7 @@ def strategy_fields(diag: Diagnostics) -> dict[str, Any]:
     the others)."""
     if isinstance(diag, OverlapDiagnostics):
         return dict(diagnostics=diag, dt_history=diag.dt_history, controller=diag.controller)
-    return dict(diagnostics=diag, dt_history=_frozen(np.zeros((0, 2))), controller={})
+    return dict(diagnostics=diag, dt_history=read_only(np.zeros((0, 2))), controller={})
 
 
 def steadiness(scene: Scene, st: RunState, measures: Sequence[Measurement],
@@ -149,9 +149,9 @@ def assemble(scene: Scene, sim: _core.Simulation, st: RunState,
         threads=sim.threads,
         strategy=sim.strategy,
         **strategy_fields(diag),
-        positions=_frozen(sim.positions()),
-        diameters=_frozen(sim.diameters()) if scene.diameters is not None else None,
-        velocities=_frozen(sim.velocities()),
+        positions=read_only(sim.positions()),
+        diameters=read_only(sim.diameters()) if scene.diameters is not None else None,
+        velocities=read_only(sim.velocities()),
         meta={"version": _core.__version__, "build": _core.BUILD_PROFILE,
               "collisions_per_disk_per_period": st.collisions_per_disk, "batches": BATCHES},
     )

@@ -15,7 +15,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from .. import _core
-from ..result import Period, Stress, _frozen
+from .._arrays import read_only
+from ..result import Period, Stress
 
 __all__ = ["BATCHES", "STEADY_RTOL", "stress_scale", "batch_tensors", "period_stress",
            "agree", "after_period", "verdict", "period_record", "total"]
@@ -56,8 +57,9 @@ def period_stress(batches: Batches, scale: float) -> Stress:
     def sem(a: np.ndarray) -> np.ndarray:
         return a.std(axis=0, ddof=1) / math.sqrt(n) if n > 1 else np.full((2, 2), np.nan)
 
-    return Stress(kinetic=_frozen(kin), collisional=_frozen(col), kinetic_err=_frozen(sem(kins)),
-                  collisional_err=_frozen(sem(cols)), total_err=_frozen(sem(kins + cols)))
+    return Stress(kinetic=read_only(kin), collisional=read_only(col),
+                  kinetic_err=read_only(sem(kins)), collisional_err=read_only(sem(cols)),
+                  total_err=read_only(sem(kins + cols)))
 
 
 def agree(a: Stress, b: Stress, rtol: float = STEADY_RTOL) -> bool:
