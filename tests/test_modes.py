@@ -89,8 +89,9 @@ def test_bad_parameters_are_named():
         seed(dilute, z, z, amplitude=0.5)
     with pytest.raises(gs.ParameterError, match="shape"):
         seed(mode, z, np.zeros((3, 2)))
-    with pytest.raises(gs.ParameterError, match=r"\bn = "):
-        layering_mode(nu=0.5, e=0.9, L=60.0, n=0)
+    for bad in (0, True, np.True_):
+        with pytest.raises(gs.ParameterError, match=r"\bn = "):
+            layering_mode(nu=0.5, e=0.9, L=60.0, n=bad)
     with pytest.raises(gs.ParameterError, match=r"\bL = "):
         layering_mode(nu=0.5, e=0.9, L=-1.0)
     # A side below a diameter (here subnormal: its wave number overflows), a wavelength below

@@ -741,6 +741,8 @@ class StabilityResult:
 
 
 def _count(name, value, low):
+    if isinstance(value, bool | np.bool_):  # an int to Python, but never a count
+        raise ParameterError(f"{name} = {value!r} is out of range: integer >= {low}, not a bool")
     x = _checked(name, value, low=low, high=np.inf, low_inclusive=True, rule=f"integer >= {low}")
     if x.ndim != 0 or x != int(x):
         raise ParameterError(f"{name} = {value!r} is out of range: integer >= {low}")
