@@ -46,6 +46,15 @@ fn one_two_and_three_threads_give_the_same_bits() {
 }
 
 #[test]
+fn the_contact_time_correction_gives_the_same_bits_on_two_threads() {
+    let mut p = scene(6);
+    p.correction = granshear::Correction::ContactTime;
+    let a = run(1, Simulation::new(p.clone()).unwrap(), 100);
+    assert!(a.5 > 0);
+    assert!(a == run(2, Simulation::new(p).unwrap(), 100));
+}
+
+#[test]
 fn rough_and_soft_disks_give_the_same_bits_on_two_threads() {
     let rough = |t| run(t, Simulation::new_rough(scene(4), 0.5, 0.3).unwrap(), 100);
     let a = rough(1);
