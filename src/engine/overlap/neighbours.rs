@@ -53,7 +53,7 @@ pub struct NeighbourList {
 }
 
 /// A listed pair seen from one of its disks.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Partner {
     other: u32,
     /// The row of cells whose contacts the pair is listed with.
@@ -101,6 +101,17 @@ impl NeighbourList {
         if !listed {
             return Err(Error::Checkpoint(
                 "the neighbour list names disks the state does not have".into(),
+            ));
+        }
+        // The rows' first slots: 0, rising, n at the end (the per-disk lists rely on it).
+        let s = &self.row_starts;
+        let ordered = s.len() == self.rows.len() + 1
+            && s[0] == 0
+            && s[s.len() - 1] as usize == n
+            && s.windows(2).all(|w| w[0] <= w[1]);
+        if !self.rows.is_empty() && !ordered {
+            return Err(Error::Checkpoint(
+                "the neighbour list's rows do not cover the disks in order".into(),
             ));
         }
         self.grid = None;
@@ -302,10 +313,11 @@ impl NeighbourList {
             partners: &self.partners,
             starts: &self.partner_starts,
         };
+        let parallel = state.len() >= parallel_min_disks();
         if cols.sized() {
-            around.search::<true>(&moved, &mut self.chunks);
+            around.search::<true>(&moved, &mut self.chunks, parallel);
         } else {
-            around.search::<false>(&moved, &mut self.chunks);
+            around.search::<false>(&moved, &mut self.chunks, parallel);
         }
         self.scratch.u = moved;
         self.contacts().any(|c| {
@@ -316,58 +328,24 @@ impl NeighbourList {
         })
     }
 
-    /// Each disk's listed pairs, from the rows.
+    /// Each disk's listed pairs, from the rows (in blocks of rows side by side from
+    /// `parallel_min_disks` on: the same lists).
     fn list_partners(&mut self) {
         let n = self.n_disks;
-        let starts = &mut self.partner_starts;
-        starts.clear();
-        starts.resize(n + 1, 0);
-        // SAFETY (the unchecked indexing below): every listed disk is below n_disks (see
-        // `Columns`), and starts has n_disks + 1 entries.
-        let mut count = |k: u32| unsafe { *starts.get_unchecked_mut(k as usize) += 1 };
-        for r in &self.rows {
-            for &[i, j] in &r.direct {
-                count(i);
-                count(j);
-            }
-            for p in &r.imaged {
-                count(p.i);
-                count(p.j);
-            }
-        }
-        for k in 1..=n {
-            starts[k] += starts[k - 1];
-        }
-        // Filled from the back: each disk's count comes down to its first entry, and every
-        // entry below starts[n] is written once.
-        let total = starts[n] as usize;
-        let partners = &mut self.partners;
-        partners.clear();
-        partners.reserve(total);
-        let at = partners.as_mut_ptr();
-        let mut put = |a: u32, other: u32, is_i: bool, image: [i8; 2], row: u32| unsafe {
-            let slot = starts.get_unchecked_mut(a as usize);
-            *slot -= 1;
-            at.add(*slot as usize).write(Partner {
-                other,
-                row,
-                image,
-                is_i,
-            });
+        let rows = self.rows.len();
+        let blocks = if n >= parallel_min_disks() {
+            (rows / PARTNER_BLOCK_ROWS).clamp(1, 64)
+        } else {
+            1
         };
-        for (row, r) in self.rows.iter().enumerate() {
-            let row = row as u32;
-            for &[i, j] in &r.direct {
-                put(i, j, true, [0, 0], row);
-                put(j, i, false, [0, 0], row);
-            }
-            for p in &r.imaged {
-                put(p.i, p.j, true, [p.sx, p.sy], row);
-                put(p.j, p.i, false, [p.sx, p.sy], row);
-            }
-        }
-        // SAFETY: all `total` entries were written (above).
-        unsafe { partners.set_len(total) };
+        build_partners(
+            &self.rows,
+            &self.row_starts,
+            n,
+            blocks,
+            &mut self.partner_starts,
+            &mut self.partners,
+        );
     }
 
     /// The contacts of the last detection, in their fixed order.
@@ -406,6 +384,171 @@ impl NeighbourList {
     }
 }
 
+/// Rows of cells per block of `list_partners`, at least.
+const PARTNER_BLOCK_ROWS: usize = 8;
+
+/// Each disk's listed pairs (`NeighbourList::partners`, by disk in slot order, each disk's in the
+/// reverse of the order the rows list them), built in `blocks` blocks of rows side by side: a
+/// block takes the disks of its rows, which only its rows, the row below and (for row 0) the
+/// top row list, and those rows are scanned in ascending order, as one block would: the lists
+/// are the same for any number of blocks.
+/// `n` is the number of disks, above every listed one (`Columns`).
+fn build_partners(
+    rows: &[RowPairs],
+    row_starts: &[u32],
+    n: usize,
+    blocks: usize,
+    starts: &mut Vec<u32>,
+    partners: &mut Vec<Partner>,
+) {
+    let n_rows = rows.len();
+    // The disks in cell order, from slot 0 to n (the blocks' slots, unchecked below).
+    assert!(row_starts.len() == n_rows + 1 && row_starts[0] == 0);
+    assert!(row_starts[n_rows] as usize == n && row_starts.windows(2).all(|w| w[0] <= w[1]));
+    let block_rows = |k: usize| k * n_rows / blocks..(k + 1) * n_rows / blocks;
+    let slots = |k: usize| {
+        let r = block_rows(k);
+        row_starts[r.start] as usize..row_starts[r.end] as usize
+    };
+    // The rows whose pairs can name a disk of block k, ascending.
+    let scanned = |k: usize| {
+        let r = block_rows(k);
+        let top = (r.start == 0 && r.end < n_rows).then_some(n_rows - 1);
+        (r.start.saturating_sub(1)..r.end).chain(top)
+    };
+    starts.clear();
+    starts.resize(n + 1, 0);
+    let lengths = || (0..blocks).map(|k| slots(k).len());
+    // Counts: each block of disks its own.
+    let mut counts = split_by(&mut starts[..n], lengths());
+    if blocks > 1 {
+        counts
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(k, c)| count_ends::<false>(rows, scanned(k), slots(k).start, c));
+    } else {
+        count_ends::<true>(rows, scanned(0), 0, counts[0]);
+    }
+    for k in 1..=n {
+        starts[k] += starts[k - 1];
+    }
+    let total = starts[n] as usize;
+    // Every pair has two ends, each named once by the block of its disk.
+    let listed: usize = rows.iter().map(|r| r.direct.len() + r.imaged.len()).sum();
+    assert_eq!(
+        total,
+        2 * listed,
+        "a row's pairs name disks of that row and the next only"
+    );
+    // Filled from the back: each disk's count comes down to its first entry. Block k's
+    // entries run from its first disk's first to its last disk's last.
+    partners.clear();
+    partners.reserve(total);
+    let first = |k: usize| match slots(k).start {
+        0 => 0,
+        s => starts[s - 1] as usize,
+    };
+    let bounds: Vec<usize> = (0..blocks).map(first).chain([total]).collect();
+    let mut ends = split_by(&mut starts[..n], lengths());
+    let spare = &mut partners.spare_capacity_mut()[..total];
+    let mut lists = split_by(spare, bounds.windows(2).map(|w| w[1] - w[0]));
+    if blocks > 1 {
+        (ends.par_iter_mut().zip(lists.par_iter_mut()))
+            .enumerate()
+            .for_each(|(k, (e, l))| {
+                fill_ends::<false>(rows, scanned(k), slots(k).start, bounds[k], e, l)
+            });
+    } else {
+        fill_ends::<true>(rows, scanned(0), 0, 0, ends[0], lists[0]);
+    }
+    // SAFETY: each disk's entries were counted and then written, one by one, from the end of
+    // its range down to its start: all `total` of them.
+    unsafe { partners.set_len(total) };
+}
+
+/// `counts[d] += 1` for each end of a pair of the rows `scanned` whose disk is `base + d` (`ALL`:
+/// every listed disk is one of them, unchecked).
+fn count_ends<const ALL: bool>(
+    rows: &[RowPairs],
+    scanned: impl Iterator<Item = usize>,
+    base: usize,
+    counts: &mut [u32],
+) {
+    for r in scanned {
+        // SAFETY: each_end passes d < counts.len().
+        each_end::<ALL>(&rows[r], base, counts.len(), |d, _, _, _| unsafe {
+            *counts.get_unchecked_mut(d) += 1
+        });
+    }
+}
+
+/// The entries of the disks `base + d` (`ALL` as for `count_ends`), `ends[d]` the end of each
+/// one's range of entries (`list` holds those from entry `at` on), from the back.
+fn fill_ends<const ALL: bool>(
+    rows: &[RowPairs],
+    scanned: impl Iterator<Item = usize>,
+    base: usize,
+    at: usize,
+    ends: &mut [u32],
+    list: &mut [std::mem::MaybeUninit<Partner>],
+) {
+    for r in scanned {
+        let row = r as u32;
+        each_end::<ALL>(&rows[r], base, ends.len(), |d, other, is_i, image| {
+            // SAFETY: each_end passes d < ends.len(); a disk's entries, counted in the same
+            // scan, lie within its range, which `list` holds.
+            unsafe {
+                let end = ends.get_unchecked_mut(d);
+                *end -= 1;
+                list.get_unchecked_mut(*end as usize - at).write(Partner {
+                    other,
+                    row,
+                    image,
+                    is_i,
+                });
+            }
+        });
+    }
+}
+
+/// Each end of each pair of `pairs` whose disk is one of `len` from slot `base` on (all of them
+/// when `ALL`), in the row's order (direct pairs, then those through an image; disk i before
+/// disk j): `f(disk - base, other disk, disk is i, image)`.
+#[inline(always)]
+fn each_end<const ALL: bool>(
+    pairs: &RowPairs,
+    base: usize,
+    len: usize,
+    mut f: impl FnMut(usize, u32, bool, [i8; 2]),
+) {
+    let mut end = |a: u32, other: u32, is_i: bool, image: [i8; 2]| {
+        let d = (a as usize).wrapping_sub(base);
+        if ALL || d < len {
+            f(d, other, is_i, image);
+        }
+    };
+    for &[i, j] in &pairs.direct {
+        end(i, j, true, [0, 0]);
+        end(j, i, false, [0, 0]);
+    }
+    for p in &pairs.imaged {
+        end(p.i, p.j, true, [p.sx, p.sy]);
+        end(p.j, p.i, false, [p.sx, p.sy]);
+    }
+}
+
+/// `s` cut into consecutive pieces of the given lengths (which add up to at most its length).
+fn split_by<T>(s: &mut [T], lengths: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
+    let mut rest = s;
+    let mut out = Vec::new();
+    for len in lengths {
+        let (piece, tail) = std::mem::take(&mut rest).split_at_mut(len);
+        out.push(piece);
+        rest = tail;
+    }
+    out
+}
+
 /// The search of `find_contacts_around`: each marked disk's listed pairs, each pair once.
 struct Around<'a> {
     geo: Geometry,
@@ -417,8 +560,36 @@ struct Around<'a> {
 }
 
 impl Around<'_> {
-    /// The overlapping pairs of the disks `moved` (all marked), into the chunk of their row.
-    fn search<const SIZED: bool>(&self, moved: &[u32], chunks: &mut [Vec<Contact>]) {
+    /// The overlapping pairs of the disks `moved` (all marked), into the chunk of their row, in
+    /// the order of `moved` (`parallel`: pieces of it side by side, their finds appended in
+    /// its order).
+    fn search<const SIZED: bool>(
+        &self,
+        moved: &[u32],
+        chunks: &mut [Vec<Contact>],
+        parallel: bool,
+    ) {
+        if !parallel {
+            return self.each_pair::<SIZED, _>(moved, chunks);
+        }
+        let pieces: Vec<Piece> = moved
+            .par_chunks(SEARCH_PIECE)
+            .map(|moved| {
+                let mut piece = Piece::default();
+                self.each_pair::<SIZED, _>(moved, &mut piece);
+                piece
+            })
+            .collect();
+        for piece in pieces {
+            for (row, c) in piece.rows.into_iter().zip(piece.found) {
+                chunks[row as usize].push(c);
+            }
+        }
+    }
+
+    /// The overlapping pairs of the disks `moved`, each pair once, into `finds`.
+    #[inline(always)]
+    fn each_pair<const SIZED: bool, F: Finds + ?Sized>(&self, moved: &[u32], finds: &mut F) {
         let (geo, cols) = (self.geo, self.cols);
         assert!(self.marks.len() == cols.x.len() && self.starts.len() == cols.x.len() + 1);
         for &a in moved {
@@ -430,20 +601,62 @@ impl Around<'_> {
                     continue; // found from b
                 }
                 let (i, j) = if p.is_i { (a, b) } else { (b, a) };
-                let out = &mut chunks[p.row as usize];
+                let out = finds.list(p.row);
                 // SAFETY: a listed pair (its disks are below n_disks: see `Columns`).
-                unsafe {
+                let found = unsafe {
                     if p.image == [0, 0] {
-                        geo.check::<false, SIZED, false>(i, j, 0.0, 0.0, cols, out);
+                        geo.check::<false, SIZED, false>(i, j, 0.0, 0.0, cols, out)
                     } else {
                         let (sx, sy) = (p.image[0] as f64, p.image[1] as f64);
-                        geo.check::<false, SIZED, true>(i, j, sx, sy, cols, out);
+                        geo.check::<false, SIZED, true>(i, j, sx, sy, cols, out)
                     }
+                };
+                if found {
+                    finds.kept(p.row);
                 }
             }
         }
     }
 }
+
+/// Where the search after a pass puts the contacts it finds.
+trait Finds {
+    /// The list a contact of row `row` goes onto.
+    fn list(&mut self, row: u32) -> &mut Vec<Contact>;
+    /// A contact of row `row` went onto its list.
+    fn kept(&mut self, row: u32);
+}
+
+/// Straight into the contacts of each row.
+impl Finds for [Vec<Contact>] {
+    #[inline(always)]
+    fn list(&mut self, row: u32) -> &mut Vec<Contact> {
+        &mut self[row as usize]
+    }
+    #[inline(always)]
+    fn kept(&mut self, _row: u32) {}
+}
+
+/// One piece of the parallel search: its finds in order, and the row of each.
+#[derive(Default)]
+struct Piece {
+    found: Vec<Contact>,
+    rows: Vec<u32>,
+}
+
+impl Finds for Piece {
+    #[inline(always)]
+    fn list(&mut self, _row: u32) -> &mut Vec<Contact> {
+        &mut self.found
+    }
+    #[inline(always)]
+    fn kept(&mut self, row: u32) {
+        self.rows.push(row);
+    }
+}
+
+/// Disks of the search after a pass per task, on the parallel paths.
+const SEARCH_PIECE: usize = 512;
 
 /// What the contact check of one step needs to know.
 #[derive(Clone, Copy)]
@@ -477,7 +690,8 @@ impl Geometry {
         }
     }
 
-    /// One pair, through the image (sx, sy) of j when `IMAGED` (else r_ij = r_i - r_j).
+    /// One pair, through the image (sx, sy) of j when `IMAGED` (else r_ij = r_i - r_j); true if
+    /// it went onto `out`.
     ///
     /// # Safety
     ///
@@ -492,7 +706,7 @@ impl Geometry {
         sy: f64,
         s: Columns<'_>,
         out: &mut Vec<Contact>,
-    ) {
+    ) -> bool {
         let (iu, ju) = (i as usize, j as usize);
         // SAFETY: iu, ju are below the length (the caller's promise).
         let (mut dx, mut dy) = unsafe { s.separation(iu, ju) };
@@ -506,7 +720,7 @@ impl Geometry {
             self.contact
         };
         if r2 >= sigma * sigma {
-            return;
+            return false;
         }
         let du = if IMAGED {
             -sy * self.image_velocity
@@ -517,7 +731,7 @@ impl Geometry {
         let gy = s.v[iu] - s.v[ju];
         // Approaching: g . k > 0 with k = -r_ij / |r_ij|.
         if APPROACHING && gx * dx + gy * dy >= 0.0 {
-            return;
+            return false;
         }
         let (px, py) = (dx - self.dt * gx, dy - self.dt * gy);
         out.push(Contact {
@@ -531,6 +745,7 @@ impl Geometry {
             first: px * px + py * py >= sigma * sigma,
             image: [sx as i8, sy as i8],
         });
+        true
     }
 }
 
@@ -711,6 +926,18 @@ mod tests {
             }
             assert!(matches!(bad.restore_scratch(), Err(Error::Checkpoint(_))));
         }
+        // Rows whose first slots do not run from 0 up to the number of disks.
+        for k in [0, 1, nl.row_starts.len() - 1] {
+            let mut bad = nl.clone();
+            bad.row_starts[k] = if k == 0 { 1 } else { n as u32 + 1 };
+            assert!(
+                matches!(bad.restore_scratch(), Err(Error::Checkpoint(_))),
+                "start {k}"
+            );
+        }
+        let mut bad = nl.clone();
+        bad.row_starts.pop();
+        assert!(matches!(bad.restore_scratch(), Err(Error::Checkpoint(_))));
     }
 
     #[test]
@@ -764,6 +991,54 @@ mod tests {
                 assert_eq!(found, brute_contacts(&s, &le, true), "L = {l}, step {step}");
             }
             assert!(nl.rebuilds() > 2);
+        }
+    }
+
+    /// The per-disk lists of the listed pairs: each disk's pairs in the reverse of the order
+    /// the rows list them, the same built in one block or in several side by side.
+    #[test]
+    fn partner_lists_are_the_listed_pairs_in_any_number_of_blocks() {
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(8);
+        for &(l, n) in &[(5.0, 16usize), (12.0, 130), (30.0, 800), (60.0, 3000)] {
+            let mut le = LeesEdwards::new(l, 1.0);
+            le.advance(0.37 * l);
+            let mut s = DiskState::new(
+                (0..n).map(|_| rng.random::<f64>() * l).collect(),
+                (0..n).map(|_| rng.random::<f64>() * l).collect(),
+                vec![0.0; n],
+                vec![0.0; n],
+            );
+            let mut ids: Vec<u32> = (0..n as u32).collect();
+            let mut nl = NeighbourList::new(n, 1.0, 0.5, le.offset);
+            nl.rebuild(&mut s, &mut ids, &mut le);
+            let mut want = vec![Vec::new(); n];
+            for (row, r) in nl.rows.iter().enumerate() {
+                let row = row as u32;
+                let pairs = r.direct.iter().map(|&[i, j]| (i, j, [0, 0]));
+                for (i, j, image) in pairs.chain(r.imaged.iter().map(|p| (p.i, p.j, [p.sx, p.sy])))
+                {
+                    let side = |other, is_i| Partner {
+                        other,
+                        row,
+                        image,
+                        is_i,
+                    };
+                    want[i as usize].push(side(j, true));
+                    want[j as usize].push(side(i, false));
+                }
+            }
+            want.iter_mut().for_each(|w| w.reverse());
+            let rows = nl.rows.len();
+            for blocks in [1, 2, 3, 7, rows].into_iter().filter(|&b| b <= rows) {
+                let (mut starts, mut partners) = (Vec::new(), Vec::new());
+                let (rows, starts_of_rows) = (&nl.rows, &nl.row_starts);
+                build_partners(rows, starts_of_rows, n, blocks, &mut starts, &mut partners);
+                for (k, w) in want.iter().enumerate() {
+                    let got = &partners[starts[k] as usize..starts[k + 1] as usize];
+                    assert_eq!(got, w.as_slice(), "L = {l}, {blocks} blocks, disk {k}");
+                }
+                assert_eq!(starts[n] as usize, partners.len());
+            }
         }
     }
 
