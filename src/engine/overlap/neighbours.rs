@@ -895,14 +895,12 @@ mod tests {
         out
     }
 
-    /// The check reads listed disks without bounds checks: a list restored with a disk the
-    /// state does not have is refused (both kinds of pair, either disk).
-    #[test]
-    fn restored_list_naming_a_missing_disk_is_refused() {
-        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
-        let (l, n) = (12.0, 120usize);
+    /// `n` disks at rest at random in a cell of side `l` whose offset is `offset`, and their
+    /// neighbour list (skin 0.5), rebuilt.
+    fn listed_at_random(seed: u64, l: f64, n: usize, offset: f64) -> NeighbourList {
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
         let mut le = LeesEdwards::new(l, 1.0);
-        le.offset = 3.0;
+        le.offset = offset;
         let mut s = DiskState::new(
             (0..n).map(|_| rng.random::<f64>() * l).collect(),
             (0..n).map(|_| rng.random::<f64>() * l).collect(),
@@ -912,6 +910,15 @@ mod tests {
         let mut ids: Vec<u32> = (0..n as u32).collect();
         let mut nl = NeighbourList::new(n, 1.0, 0.5, le.offset);
         nl.rebuild(&mut s, &mut ids, &mut le);
+        nl
+    }
+
+    /// The check reads listed disks without bounds checks: a list restored with a disk the
+    /// state does not have is refused (both kinds of pair, either disk).
+    #[test]
+    fn restored_list_naming_a_missing_disk_is_refused() {
+        let n = 120;
+        let nl = listed_at_random(3, 12.0, n, 3.0);
         assert!(nl.clone().restore_scratch().is_ok());
         let row = nl.rows.iter().position(|r| !r.imaged.is_empty()).unwrap();
         let direct = nl.rows.iter().position(|r| !r.direct.is_empty()).unwrap();
@@ -998,19 +1005,8 @@ mod tests {
     /// the rows list them, the same built in one block or in several side by side.
     #[test]
     fn partner_lists_are_the_listed_pairs_in_any_number_of_blocks() {
-        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(8);
         for &(l, n) in &[(5.0, 16usize), (12.0, 130), (30.0, 800), (60.0, 3000)] {
-            let mut le = LeesEdwards::new(l, 1.0);
-            le.advance(0.37 * l);
-            let mut s = DiskState::new(
-                (0..n).map(|_| rng.random::<f64>() * l).collect(),
-                (0..n).map(|_| rng.random::<f64>() * l).collect(),
-                vec![0.0; n],
-                vec![0.0; n],
-            );
-            let mut ids: Vec<u32> = (0..n as u32).collect();
-            let mut nl = NeighbourList::new(n, 1.0, 0.5, le.offset);
-            nl.rebuild(&mut s, &mut ids, &mut le);
+            let nl = listed_at_random(n as u64, l, n, 0.37 * l);
             let mut want = vec![Vec::new(); n];
             for (row, r) in nl.rows.iter().enumerate() {
                 let row = row as u32;
