@@ -656,7 +656,7 @@ impl Finds for Piece {
 }
 
 /// Disks of the search after a pass per task, on the parallel paths.
-const SEARCH_PIECE: usize = 512;
+const SEARCH_PIECE: usize = 128;
 
 /// What the contact check of one step needs to know.
 #[derive(Clone, Copy)]
