@@ -1,7 +1,7 @@
 """The smooth-disk step (and the event-driven collision rate) at two commits, side by side:
 
     python benches/compare_commits.py REV_BEFORE [REV_AFTER=HEAD] [--nu 0.3 0.6 --L 162.4 513.5]
-        [--J 1e4 1e5] [--threads 1] [--event] [--instructions]
+        [--J 1e4 1e5] [--threads 1] [--rule classic] [--event] [--instructions]
 
 Builds ``examples/profile_step`` of each commit in a temporary git worktree (release), then
 runs them alternately and prints each one's best disk-steps per second and the ratio after /
@@ -9,6 +9,8 @@ before, for every (nu, L), or with ``--J`` for every (nu, number of disks) (L fr
 J = 4 nu L^2 / pi). With ``--event`` it also builds a small event-driven driver against
 each commit (the module path of the event strategy moved between commits, so the driver is
 written into each worktree with that commit's path) and compares collisions per second.
+``--rule contact_time`` steps with the contact-time correction instead of the classic rule
+(the controller's dt in both).
 
 With ``--instructions`` it counts instructions instead of timing (valgrind's callgrind, one
 thread): the same for the same binary and input whatever else the machine does, so it tells a
@@ -79,9 +81,11 @@ def instructions(binary: Path, args: list[str]) -> int:
     return int(re.search(r"Collected : (\d+)", out.stderr).group(1))
 
 
-def per_unit(binary: Path, head: list[str], n: int) -> float:
-    """Instructions per step (or collision per disk) from runs of n and 2n."""
-    return (instructions(binary, [*head, str(2 * n)]) - instructions(binary, [*head, str(n)])) / n
+def per_unit(binary: Path, head: list[str], n: int, tail: list[str] = ()) -> float:
+    """Instructions per step (or collision per disk) from runs of n and 2n (the arguments
+    ``head``, the count, ``tail``)."""
+    return (instructions(binary, [*head, str(2 * n), *tail])
+            - instructions(binary, [*head, str(n), *tail])) / n
 
 
 def main() -> None:
@@ -96,6 +100,8 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--rule", choices=["classic", "contact_time"], default="classic",
+                    help="the overlap rule of the step")
     ap.add_argument("--event", action="store_true",
                     help="also compare the event-driven collision rate")
     ap.add_argument("--collisions-per-disk", type=int, default=100)
@@ -118,7 +124,8 @@ def main() -> None:
             for _ in range(args.rounds):
                 for (nu, L), name in itertools.product(cases, bins):
                     key = ("step", nu, L, name)
-                    r = rate(bins[name]["profile_step"], [str(nu), str(L), str(args.steps)],
+                    r = rate(bins[name]["profile_step"],
+                             [str(nu), str(L), str(args.steps), args.rule],
                              args.threads, "disk-steps/s")
                     best[key] = max(best.get(key, 0.0), r)
                     if args.event:
@@ -131,7 +138,8 @@ def main() -> None:
             for name in ("before", "after"):
                 subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
                                 str(Path(tmp) / name)], capture_output=True)
-    print(f"{args.before} -> {args.after}, best of {args.rounds} alternated runs")
+    print(f"{args.before} -> {args.after}, {args.rule} rule, best of {args.rounds} alternated "
+          "runs")
     kinds = [("step", "M disk-steps/s", args.threads)]
     if args.event:
         kinds.append(("event", "M collisions/s", 1))
@@ -147,11 +155,13 @@ def count_instructions(args: argparse.Namespace, cases: list) -> None:
         try:
             bins = {name: build(rev, Path(tmp) / name, args.event)
                     for name, rev in (("before", args.before), ("after", args.after))}
-            print(f"{args.before} -> {args.after}: instructions (callgrind), after / before")
+            print(f"{args.before} -> {args.after}, {args.rule} rule: instructions (callgrind), "
+                  "after / before")
             for nu, L in cases:
                 head = [str(nu), str(L)]
                 # profile_step takes its steps twice (warm-up, then timed).
-                b, a = (per_unit(bins[k]["profile_step"], head, args.steps) / 2 for k in bins)
+                b, a = (per_unit(bins[k]["profile_step"], head, args.steps, [args.rule]) / 2
+                        for k in bins)
                 print(f" step nu = {nu}, L = {L}: {b:.4g} -> {a:.4g} per step, "
                       f"ratio {a / b:.4f}")
                 if args.event:

@@ -103,13 +103,7 @@ impl NeighbourList {
                 "the neighbour list names disks the state does not have".into(),
             ));
         }
-        // The rows' first slots: 0, rising, n at the end (the per-disk lists rely on it).
-        let s = &self.row_starts;
-        let ordered = s.len() == self.rows.len() + 1
-            && s[0] == 0
-            && s[s.len() - 1] as usize == n
-            && s.windows(2).all(|w| w[0] <= w[1]);
-        if !self.rows.is_empty() && !ordered {
+        if !self.rows.is_empty() && !rows_cover_disks(&self.row_starts, self.rows.len(), n) {
             return Err(Error::Checkpoint(
                 "the neighbour list's rows do not cover the disks in order".into(),
             ));
@@ -384,6 +378,15 @@ impl NeighbourList {
     }
 }
 
+/// The first slots of `n_rows` rows (and the end) run from 0 up to `n` disks: every disk in one
+/// row, in cell order. Checked for a list read from a checkpoint; the per-disk lists rely on it.
+fn rows_cover_disks(row_starts: &[u32], n_rows: usize, n: usize) -> bool {
+    row_starts.len() == n_rows + 1
+        && row_starts[0] == 0
+        && row_starts[n_rows] as usize == n
+        && row_starts.windows(2).all(|w| w[0] <= w[1])
+}
+
 /// Rows of cells per block of `list_partners`, at least.
 const PARTNER_BLOCK_ROWS: usize = 8;
 
@@ -402,9 +405,8 @@ fn build_partners(
     partners: &mut Vec<Partner>,
 ) {
     let n_rows = rows.len();
-    // The disks in cell order, from slot 0 to n (the blocks' slots, unchecked below).
-    assert!(row_starts.len() == n_rows + 1 && row_starts[0] == 0);
-    assert!(row_starts[n_rows] as usize == n && row_starts.windows(2).all(|w| w[0] <= w[1]));
+    // The blocks' slots, read unchecked below.
+    assert!(rows_cover_disks(row_starts, n_rows, n));
     let block_rows = |k: usize| k * n_rows / blocks..(k + 1) * n_rows / blocks;
     let slots = |k: usize| {
         let r = block_rows(k);
