@@ -43,6 +43,27 @@ pub struct CellGrid {
     start: Vec<u32>,
     order: Vec<u32>,
     cell_of: Vec<u32>,
+    /// Per piece of the sort, per cell: a count, then where its next disk goes.
+    cursors: Vec<u32>,
+}
+
+/// Disks per piece of the sort, at least, and pieces at most (each counts into all cells).
+const SORT_PIECE_MIN: usize = 4096;
+const SORT_PIECES_MAX: usize = 4;
+
+/// The slots of `CellGrid::order`, written from several pieces of the sort at once.
+#[derive(Clone, Copy)]
+struct Slots(*mut u32);
+// SAFETY: the pieces write disjoint slots (`CellGrid::sort_in_pieces`).
+unsafe impl Send for Slots {}
+unsafe impl Sync for Slots {}
+
+impl Slots {
+    /// # Safety
+    /// `slot` is within the slice and no other thread writes or reads it meanwhile.
+    unsafe fn write(self, slot: usize, value: u32) {
+        unsafe { *self.0.add(slot) = value };
+    }
 }
 
 impl CellGrid {
@@ -69,46 +90,102 @@ impl CellGrid {
         &self.order
     }
 
-    /// Counting sort of disks with positions in [0, L) by cell.
+    /// Counting sort of disks with positions in [0, L) by cell: a cell's disks in ascending
+    /// index, whatever the thread count (from `parallel_min_disks` on, in pieces side by side).
     pub fn sort(&mut self, x: &[f64], y: &[f64]) {
         let n = x.len();
         self.order.resize(n, 0);
         self.cell_of.resize(n, 0);
-        self.start.iter_mut().for_each(|s| *s = 0);
         let (nx, w) = (self.nx, self.width);
         let cell = |((c, x), y): ((&mut u32, &f64), &f64)| {
             let cx = ((x / w) as usize).min(nx - 1);
             let cy = ((y / w) as usize).min(nx - 1);
             *c = (cy * nx + cx) as u32;
         };
-        if n >= parallel_min_disks() {
+        let pieces = if n >= parallel_min_disks() {
+            let threads = rayon::current_num_threads();
+            threads.min(SORT_PIECES_MAX).min(n / SORT_PIECE_MIN).max(1)
+        } else {
+            1
+        };
+        if pieces > 1 {
             self.cell_of.par_iter_mut().zip(x).zip(y).for_each(cell);
         } else {
             self.cell_of.iter_mut().zip(x).zip(y).for_each(cell);
         }
-        for &c in &self.cell_of {
-            self.start[c as usize + 1] += 1;
+        self.sort_in_pieces(pieces);
+    }
+
+    /// The counting sort of `cell_of` into `order` and `start`, the disks cut into `pieces`
+    /// runs: each run counts its disks per cell, then places them (a run's disks of a cell come
+    /// after those of the runs before it). The result is that of one piece.
+    fn sort_in_pieces(&mut self, pieces: usize) {
+        let (n, cells) = (self.cell_of.len(), self.nx * self.nx);
+        if n == 0 {
+            self.start.fill(0);
+            return;
         }
-        for c in 0..nx * nx {
-            self.start[c + 1] += self.start[c];
+        let run = n.div_ceil(pieces);
+        let pieces = n.div_ceil(run);
+        self.cursors.resize(pieces * cells, 0);
+        let count = |(counts, of): (&mut [u32], &[u32])| {
+            counts.fill(0);
+            for &c in of {
+                counts[c as usize] += 1;
+            }
+        };
+        let (cursors, of) = (&mut self.cursors, &self.cell_of);
+        if pieces > 1 {
+            cursors
+                .par_chunks_mut(cells)
+                .zip(of.par_chunks(run))
+                .for_each(count);
+        } else {
+            cursors
+                .chunks_mut(cells)
+                .zip(of.chunks(run))
+                .for_each(count);
         }
-        // `start[c]` serves as the insertion cursor and is shifted back afterwards.
-        for k in 0..n {
-            let c = self.cell_of[k] as usize;
-            self.order[self.start[c] as usize] = k as u32;
-            self.start[c] += 1;
+        // Each count becomes the first slot of its run's disks in its cell.
+        let mut next = 0u32;
+        for c in 0..cells {
+            self.start[c] = next;
+            for p in 0..pieces {
+                let k = p * cells + c;
+                let m = self.cursors[k];
+                self.cursors[k] = next;
+                next += m;
+            }
         }
-        for c in (1..=nx * nx).rev() {
-            self.start[c] = self.start[c - 1];
+        self.start[cells] = next;
+        let order = Slots(self.order.as_mut_ptr());
+        let place = |(p, (cursor, of)): (usize, (&mut [u32], &[u32]))| {
+            for (k, &c) in (p * run..).zip(of) {
+                let slot = &mut cursor[c as usize];
+                // SAFETY: the runs' cursors of a cell start at disjoint slots, each advanced
+                // once per disk of its run and cell: every slot below n is written once.
+                unsafe { order.write(*slot as usize, k as u32) };
+                *slot += 1;
+            }
+        };
+        let (cursors, of) = (&mut self.cursors, &self.cell_of);
+        if pieces > 1 {
+            let runs = cursors.par_chunks_mut(cells).zip(of.par_chunks(run));
+            runs.enumerate().for_each(place);
+        } else {
+            cursors
+                .chunks_mut(cells)
+                .zip(of.chunks(run))
+                .enumerate()
+                .for_each(place);
         }
-        self.start[0] = 0;
     }
 
     /// Heap bytes: (those per disk, those of the grid's cells).
     pub fn heap_bytes(&self) -> (usize, usize) {
         (
             4 * (self.order.capacity() + self.cell_of.capacity()),
-            4 * self.start.capacity(),
+            4 * (self.start.capacity() + self.cursors.capacity()),
         )
     }
 
@@ -124,8 +201,11 @@ impl CellGrid {
 
     /// After the disks were permuted into cell order, cell c holds slots start[c]..start[c+1].
     pub fn relabel_in_order(&mut self) {
-        for (k, o) in self.order.iter_mut().enumerate() {
-            *o = k as u32;
+        let label = |(k, o): (usize, &mut u32)| *o = k as u32;
+        if self.order.len() >= parallel_min_disks() {
+            self.order.par_iter_mut().enumerate().for_each(label);
+        } else {
+            self.order.iter_mut().enumerate().for_each(label);
         }
     }
 
@@ -332,6 +412,39 @@ fn push_if_near(
 mod tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
+
+    /// The sort in any number of pieces is the stable sort by cell: the disks of a cell in
+    /// ascending index, the cells in order.
+    #[test]
+    fn sort_in_pieces_is_the_stable_sort_by_cell() {
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+        for &(l, n) in &[
+            (10.0, 0usize),
+            (10.0, 1),
+            (10.0, 7),
+            (30.0, 500),
+            (80.0, 5000),
+        ] {
+            let x: Vec<f64> = (0..n).map(|_| rng.random::<f64>() * l).collect();
+            let y: Vec<f64> = (0..n).map(|_| rng.random::<f64>() * l).collect();
+            let mut grid = CellGrid::new(l, 1.3, n);
+            grid.sort(&x, &y);
+            let of = grid.cell_of.clone();
+            let mut want: Vec<u32> = (0..n as u32).collect();
+            want.sort_by_key(|&k| of[k as usize]);
+            let cells = grid.nx * grid.nx;
+            let want_start: Vec<u32> = (0..=cells)
+                .map(|c| of.iter().filter(|&&o| (o as usize) < c).count() as u32)
+                .collect();
+            for pieces in 1..=6 {
+                grid.order.fill(u32::MAX);
+                grid.start.fill(u32::MAX);
+                grid.sort_in_pieces(pieces);
+                assert_eq!(grid.order, want, "{pieces} pieces, {n} disks");
+                assert_eq!(grid.start, want_start, "{pieces} pieces, {n} disks");
+            }
+        }
+    }
 
     #[test]
     fn grid_pairs_equal_brute_force_pairs() {

@@ -856,7 +856,11 @@ fn permute(state: &mut DiskState, ids: &mut Vec<u32>, order: &[u32], scratch: &m
         gather(v);
     }
     scratch.u.clear();
-    scratch.u.extend(order.iter().map(|&k| ids[k as usize]));
+    if parallel {
+        (scratch.u).par_extend(order.par_iter().map(|&k| ids[k as usize]));
+    } else {
+        scratch.u.extend(order.iter().map(|&k| ids[k as usize]));
+    }
     std::mem::swap(ids, &mut scratch.u);
 }
 
