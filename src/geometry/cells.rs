@@ -43,7 +43,8 @@ pub struct CellGrid {
     start: Vec<u32>,
     order: Vec<u32>,
     cell_of: Vec<u32>,
-    /// Per piece of the sort, per cell: a count, then where its next disk goes.
+    /// Per piece of the sort, per cell: a count, then where its next disk goes (empty on the
+    /// serial paths; at most two counts a disk).
     cursors: Vec<u32>,
 }
 
@@ -102,18 +103,15 @@ impl CellGrid {
             let cy = ((y / w) as usize).min(nx - 1);
             *c = (cy * nx + cx) as u32;
         };
-        let pieces = if n >= parallel_min_disks() {
-            let threads = rayon::current_num_threads();
-            threads.min(SORT_PIECES_MAX).min(n / SORT_PIECE_MIN).max(1)
-        } else {
-            1
-        };
-        if pieces > 1 {
-            self.cell_of.par_iter_mut().zip(x).zip(y).for_each(cell);
-        } else {
+        if n < parallel_min_disks() {
             self.cell_of.iter_mut().zip(x).zip(y).for_each(cell);
+            self.sort_in_one_piece();
+            return;
         }
-        self.sort_in_pieces(pieces);
+        self.cell_of.par_iter_mut().zip(x).zip(y).for_each(cell);
+        // At most two counts a disk in all (sparse scenes have more cells than disks).
+        let most = (n / SORT_PIECE_MIN).min(2 * n / (nx * nx));
+        self.sort_in_pieces(rayon::current_num_threads().min(SORT_PIECES_MAX).min(most));
     }
 
     /// The counting sort of `cell_of` into `order` and `start`, the disks cut into `pieces`
@@ -121,31 +119,21 @@ impl CellGrid {
     /// after those of the runs before it). The result is that of one piece.
     fn sort_in_pieces(&mut self, pieces: usize) {
         let (n, cells) = (self.cell_of.len(), self.nx * self.nx);
-        if n == 0 {
-            self.start.fill(0);
+        let run = n.div_ceil(pieces.max(1)).max(1);
+        let pieces = n.div_ceil(run);
+        if pieces <= 1 {
+            self.sort_in_one_piece();
             return;
         }
-        let run = n.div_ceil(pieces);
-        let pieces = n.div_ceil(run);
         self.cursors.resize(pieces * cells, 0);
-        let count = |(counts, of): (&mut [u32], &[u32])| {
+        let (cursors, of) = (&mut self.cursors, &self.cell_of);
+        let runs = cursors.par_chunks_mut(cells).zip(of.par_chunks(run));
+        runs.for_each(|(counts, of)| {
             counts.fill(0);
             for &c in of {
                 counts[c as usize] += 1;
             }
-        };
-        let (cursors, of) = (&mut self.cursors, &self.cell_of);
-        if pieces > 1 {
-            cursors
-                .par_chunks_mut(cells)
-                .zip(of.par_chunks(run))
-                .for_each(count);
-        } else {
-            cursors
-                .chunks_mut(cells)
-                .zip(of.chunks(run))
-                .for_each(count);
-        }
+        });
         // Each count becomes the first slot of its run's disks in its cell.
         let mut next = 0u32;
         for c in 0..cells {
@@ -159,7 +147,9 @@ impl CellGrid {
         }
         self.start[cells] = next;
         let order = Slots(self.order.as_mut_ptr());
-        let place = |(p, (cursor, of)): (usize, (&mut [u32], &[u32]))| {
+        let (cursors, of) = (&mut self.cursors, &self.cell_of);
+        let runs = cursors.par_chunks_mut(cells).zip(of.par_chunks(run));
+        runs.enumerate().for_each(|(p, (cursor, of))| {
             for (k, &c) in (p * run..).zip(of) {
                 let slot = &mut cursor[c as usize];
                 // SAFETY: the runs' cursors of a cell start at disjoint slots, each advanced
@@ -167,18 +157,28 @@ impl CellGrid {
                 unsafe { order.write(*slot as usize, k as u32) };
                 *slot += 1;
             }
-        };
-        let (cursors, of) = (&mut self.cursors, &self.cell_of);
-        if pieces > 1 {
-            let runs = cursors.par_chunks_mut(cells).zip(of.par_chunks(run));
-            runs.enumerate().for_each(place);
-        } else {
-            cursors
-                .chunks_mut(cells)
-                .zip(of.chunks(run))
-                .enumerate()
-                .for_each(place);
+        });
+    }
+
+    /// The counting sort in one piece, `start` serving as the insertion cursor.
+    fn sort_in_one_piece(&mut self) {
+        let cells = self.nx * self.nx;
+        self.start.iter_mut().for_each(|s| *s = 0);
+        for &c in &self.cell_of {
+            self.start[c as usize + 1] += 1;
         }
+        for c in 0..cells {
+            self.start[c + 1] += self.start[c];
+        }
+        for (k, &c) in self.cell_of.iter().enumerate() {
+            let c = c as usize;
+            self.order[self.start[c] as usize] = k as u32;
+            self.start[c] += 1;
+        }
+        for c in (1..=cells).rev() {
+            self.start[c] = self.start[c - 1];
+        }
+        self.start[0] = 0;
     }
 
     /// Heap bytes: (those per disk, those of the grid's cells).
