@@ -28,9 +28,8 @@ if TYPE_CHECKING:
 __all__ = ["Measurement", "RunView", "ZeroOffsetMeasurement", "frozen"]
 
 
-def frozen(a: Any) -> np.ndarray:
-    """A read-only float64 copy (for a measurement's results)."""
-    return read_only(a)
+#: A read-only float64 copy, the name a measurement's results are made with.
+frozen = read_only
 
 
 @dataclass(frozen=True)

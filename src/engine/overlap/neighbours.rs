@@ -5,7 +5,7 @@
 //! pair's image stays fixed. Rebuilding wraps both, sorts the disks into cell order (so that a
 //! cell's disks are neighbours in memory) and finds the pairs again on a cell grid.
 
-use crate::engine::overlap::resolve::collided_in_step;
+use crate::engine::overlap::resolve::{approaches, collided_in_step};
 use crate::error::{Error, Result};
 use crate::geometry::boundary::LeesEdwards;
 use crate::geometry::cells::{pairs_within_brute_force, CellGrid, RowPairs};
@@ -265,8 +265,8 @@ impl NeighbourList {
     /// collided; from `start` on, the step's start included), in place of that detection's
     /// contacts; the other pairs are as they were. Disks in the order of the contacts, each
     /// pair once: the list does not depend on the thread count. True if one of them
-    /// approaches faster than `rest` (in units of its contact distance, as
-    /// `Pass::contact_instant` tests), else a pass would execute none of them.
+    /// approaches faster than `rest` (`resolve::approaches`, the pass's own test), else a
+    /// pass would execute none of them.
     #[allow(clippy::too_many_arguments)]
     pub fn find_contacts_around(
         &mut self,
@@ -318,7 +318,7 @@ impl NeighbourList {
             let (i, j) = (c.i as usize, c.j as usize);
             let gx = cols.u[i] - cols.u[j] + c.du;
             let gy = cols.v[i] - cols.v[j];
-            gx * c.dx + gy * c.dy < -rest * c.sigma
+            approaches(c.dx, c.dy, gx, gy, c.sigma, rest)
         })
     }
 

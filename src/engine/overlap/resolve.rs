@@ -117,6 +117,14 @@ pub fn rest_speed(fastest: f64, le: &LeesEdwards) -> f64 {
     ROUNDING * (2.0 * fastest + le.image_velocity().abs())
 }
 
+/// Whether a pair at r_ij = (dx, dy) with relative velocity g = (gx, gy) and contact distance
+/// `sigma` approaches faster than `rest` (`rest_speed`): g . r_ij < -rest sigma. A pass
+/// executes only such pairs, and the search after a pass asks for one.
+#[inline(always)]
+pub fn approaches(dx: f64, dy: f64, gx: f64, gy: f64, sigma: f64, rest: f64) -> bool {
+    gx * dx + gy * dy < -rest * sigma
+}
+
 /// Apply the contacts of the last detection to `state` (`corrected`: each at its contact
 /// instant, see `Pass::in_contact_order`; `fastest` is the fastest peculiar speed, whose
 /// [`ROUNDING`] is the approach speed below which a pair counts as at rest).
@@ -324,7 +332,7 @@ impl<L: ContactLaw> Pass<'_, L> {
             return None;
         }
         let (gx, gy) = (s.u[i] - s.u[j] + c.du, s.v[i] - s.v[j]);
-        if gx * dx + gy * dy >= -self.slow * c.sigma {
+        if !approaches(dx, dy, gx, gy, c.sigma, self.slow) {
             return None;
         }
         let since = |t: f64| {
