@@ -314,7 +314,7 @@ impl EventSimulation {
             last_collision: vec![f64::NEG_INFINITY; n],
             stencil: Stencil::default(),
             found: vec![Event::collision(0.0, 0, 0, 0, 0); 64],
-            queue: EventQueue::default(),
+            queue: EventQueue::new(period_end, n),
             now,
             period_end,
             static_offset,
@@ -392,7 +392,7 @@ impl EventSimulation {
         if cp.last_collision.len() != n || !(cp.now >= 0.0 && cp.now <= sim.period_end) {
             return bad("the clock and collision times");
         }
-        let Some(queue) = EventQueue::from_vec(cp.queue) else {
+        let Some(queue) = EventQueue::from_vec(cp.queue, sim.period_end, n) else {
             return bad("the events");
         };
         if !queue.to_vec().iter().all(|e| e.names_disks_below(n)) {
