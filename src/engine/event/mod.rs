@@ -97,8 +97,8 @@ struct Disk {
     cell: Cell,
 }
 
-/// Everything a run needs to go on bit for bit: the lazy disk states, the queue (its heap
-/// array), the cell lists, the clock, the counters, the open batch and the observers.
+/// Everything a run needs to go on bit for bit: the lazy disk states, the queue (its events,
+/// earliest first), the cell lists, the clock, the counters, the open batch and the observers.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct EventCheckpoint {
     params: Params,

@@ -164,6 +164,10 @@ impl EventQueue {
         let next = self.heads[k];
         let node = Node { ev, next };
         let slot = if self.free == NONE {
+            if self.nodes.len() == self.nodes.capacity() {
+                // Grow by an eighth, not twice over: the nodes are most of the queue's memory.
+                self.nodes.reserve_exact(self.nodes.len() / 8 + 64);
+            }
             self.nodes.push(node);
             self.nodes.len() - 1
         } else {
