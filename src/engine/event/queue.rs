@@ -1,6 +1,6 @@
-//! The priority queue of predicted events: a calendar of buckets of time before a binary heap. An event carries the
-//! event counters ("stamps") its disks had when it was predicted; it is stale, and dropped when
-//! it comes up, if either disk has had an event since.
+//! The priority queue of predicted events: a calendar of buckets of time before a binary heap.
+//! An event carries the event counters ("stamps") its disks had when it was predicted; it is
+//! stale, and dropped when it comes up, if either disk has had an event since.
 
 use super::grid::Face;
 use std::cmp::Ordering;
