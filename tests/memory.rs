@@ -22,3 +22,22 @@ fn the_stepper_needs_at_most_100_bytes_a_disk_plus_the_grid() {
         );
     }
 }
+
+/// The event strategy's memory as docs/performance.md states it ("Memory", J = 1e3 to 1e5: 150-153,
+/// 134-140 and 202-209 bytes a disk at nu = 0.1, 0.3, 0.6), with some room: the disks and cell
+/// links 76 bytes a disk, the queue of predicted events (stale ones included), the grid.
+#[test]
+fn the_event_strategy_holds_its_stated_bytes_a_disk() {
+    use granshear::engine::event::EventSimulation;
+    for (nu, most) in [(0.1, 170.0), (0.3, 155.0), (0.6, 215.0)] {
+        let l = (10_000.0 * std::f64::consts::FRAC_PI_4 / nu).sqrt();
+        let mut sim = EventSimulation::new(Params::new(nu, 0.5, l), None).unwrap();
+        let n = sim.n_disks() as u64;
+        sim.run_collisions(10 * n, u64::MAX).unwrap();
+        let (disks, queue, grid) = sim.heap_bytes();
+        let j = n as f64;
+        assert!(disks as f64 / j <= 80.0, "nu = {nu}: disks {disks} B");
+        let all = (disks + queue + grid) as f64 / j;
+        assert!(all <= most, "nu = {nu}: {all} B a disk");
+    }
+}
