@@ -163,7 +163,7 @@ impl CellGrid {
     /// The counting sort in one piece, `start` serving as the insertion cursor.
     fn sort_in_one_piece(&mut self) {
         let cells = self.nx * self.nx;
-        self.start.iter_mut().for_each(|s| *s = 0);
+        self.start.fill(0);
         for &c in &self.cell_of {
             self.start[c as usize + 1] += 1;
         }

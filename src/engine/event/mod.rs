@@ -392,12 +392,12 @@ impl EventSimulation {
         if cp.last_collision.len() != n || !(cp.now >= 0.0 && cp.now <= sim.period_end) {
             return bad("the clock and collision times");
         }
+        if !cp.queue.iter().all(|e| e.names_disks_below(n)) {
+            return bad("the events");
+        }
         let Some(queue) = EventQueue::from_vec(cp.queue, sim.period_end, n) else {
             return bad("the events");
         };
-        if !queue.to_vec().iter().all(|e| e.names_disks_below(n)) {
-            return bad("the events");
-        }
         let strips = cp.observers.profile.as_ref().map_or(0, |p| p.strips);
         let sums_fit = cp
             .observers

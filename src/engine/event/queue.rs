@@ -57,6 +57,14 @@ impl Event {
             }
     }
 
+    /// The event's place in the queue's order. Times are >= 0 and finite, so their bit
+    /// patterns order like the numbers.
+    #[inline(always)]
+    fn key(&self) -> (u64, u32, u32, u32, u32) {
+        let t = self.time.to_bits();
+        (t, self.disk, self.other, self.stamp, self.other_stamp)
+    }
+
     pub fn kind(&self) -> Kind {
         match self.other.checked_sub(CROSSING) {
             None => Kind::Collision(self.other),
@@ -65,16 +73,8 @@ impl Event {
     }
 }
 
-// Earliest first (the heap is a max-heap), ties by disk, then partner or face, then stamps:
-// a total order, so the queue pops the same sequence whatever its layout. Times are >= 0 and
-// finite, so their bit patterns order like the numbers.
-impl Event {
-    #[inline(always)]
-    fn key(&self) -> (u64, u32, u32, u32, u32) {
-        let t = self.time.to_bits();
-        (t, self.disk, self.other, self.stamp, self.other_stamp)
-    }
-}
+// Earliest first (the heap is a max-heap), ties by disk, then partner or face, then stamps
+// (`Event::key`): a total order, so the queue pops the same sequence whatever its layout.
 impl Ord for Event {
     #[inline(always)]
     fn cmp(&self, other: &Self) -> Ordering {
