@@ -169,8 +169,13 @@ impl SlidingGrid {
         seen.iter().all(|&s| s)
     }
 
+    /// The number of cells; `index` runs over 0..cells(), row by row.
+    pub fn cells(&self) -> usize {
+        self.head.len()
+    }
+
     #[inline]
-    fn index(&self, cell: Cell) -> usize {
+    pub fn index(&self, cell: Cell) -> usize {
         cell.row as usize * self.nx + cell.col as usize
     }
 

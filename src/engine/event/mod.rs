@@ -30,6 +30,11 @@
 //! present from the lazy state, so a run does not depend on when it is read. A checkpoint holds
 //! the lazy state itself (queue, cell lists, counters), so a restored run goes on bit for bit.
 //!
+//! The disks' records are kept in cell order: at the start and at each zero of the offset they
+//! are sorted by cell, row by row, so that the disks of a stencil lie in a few runs of nearby
+//! records (in cache in large cells). `ids` names the disk of each record; every output, and
+//! every sum over all disks, goes in the disks' own order, so the sorting shows in no result.
+//!
 //! Inelastic collapse (infinitely many collisions in finite time, at low e and high nu) is
 //! handled by the TC model of Luding & McNamara (1998): a collision of a disk whose previous
 //! collision was less than `tc` ago is elastic (for rough disks: e = 1 and no tangential
@@ -106,6 +111,7 @@ pub struct EventCheckpoint {
     rough: Option<Rough>,
     grid: SlidingGrid,
     disks: Vec<Disk>,
+    ids: Vec<u32>,
     spins: Vec<f64>,
     diameters: Vec<f64>,
     last_collision: Vec<f64>,
@@ -126,7 +132,7 @@ pub struct EventCheckpoint {
 }
 
 impl EventCheckpoint {
-    pub const MAGIC: &'static [u8; 8] = b"GSHRev02";
+    pub const MAGIC: &'static [u8; 8] = b"GSHRev03";
 
     /// The bytes of the checkpoint, behind the magic.
     pub fn to_bytes(&self) -> Vec<u8> {
@@ -164,7 +170,10 @@ pub struct EventSimulation {
     /// The sliding cell; its offset is D at `now`.
     cell: LeesEdwards,
     grid: SlidingGrid,
+    /// The disks' records, in cell order since the last zero of the offset (see the header),
+    /// and the disk (its index in the scene's state) of each record. Records are "slots" below.
     disks: Vec<Disk>,
+    ids: Vec<u32>,
     /// Spins, constant in flight (rough disks only; empty for smooth ones).
     spins: Vec<f64>,
     /// Diameters (empty: equal disks of diameter 1; masses are d^2).
@@ -309,6 +318,7 @@ impl EventSimulation {
             dissipative,
             cell,
             disks,
+            ids: (0..n as u32).collect(),
             spins: state.w,
             diameters: state.d,
             last_collision: vec![f64::NEG_INFINITY; n],
@@ -343,6 +353,7 @@ impl EventSimulation {
             rough: self.rough,
             grid: self.grid.clone(),
             disks: self.disks.clone(),
+            ids: self.ids.clone(),
             spins: self.spins.clone(),
             diameters: self.diameters.clone(),
             last_collision: self.last_collision.clone(),
@@ -392,6 +403,9 @@ impl EventSimulation {
         if cp.last_collision.len() != n || !(cp.now >= 0.0 && cp.now <= sim.period_end) {
             return bad("the clock and collision times");
         }
+        if !is_permutation(&cp.ids) {
+            return bad("the disks' ids");
+        }
         if !cp.queue.iter().all(|e| e.names_disks_below(n)) {
             return bad("the events");
         }
@@ -409,6 +423,9 @@ impl EventSimulation {
         }
         sim.grid = cp.grid;
         sim.disks = cp.disks;
+        sim.ids = cp.ids;
+        sim.spins = cp.spins;
+        sim.diameters = cp.diameters;
         sim.last_collision = cp.last_collision;
         sim.queue = queue;
         sim.now = cp.now;
@@ -442,6 +459,7 @@ impl EventSimulation {
     pub fn heap_bytes(&self) -> (usize, usize, usize) {
         let (links, heads) = self.grid.heap_bytes();
         let disks = std::mem::size_of::<Disk>() * self.disks.capacity()
+            + 4 * self.ids.capacity()
             + 8 * (self.spins.capacity()
                 + self.diameters.capacity()
                 + self.last_collision.capacity());
@@ -488,24 +506,31 @@ impl EventSimulation {
     /// last event and wrapped into the cell, with its spin and diameter (if the scene has
     /// them). Reading it changes nothing.
     pub fn wrapped_state(&self) -> DiskState {
-        let n = self.disks.len();
-        let (mut xs, mut ys, mut us) = (
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-        );
-        for d in &self.disks {
+        let slots = self.slots();
+        let (mut xs, mut ys, mut us, mut vs) = (vec![], vec![], vec![], vec![]);
+        for &slot in &slots {
+            let d = &self.disks[slot];
             let h = self.now - d.t;
             let (mut x, mut y, mut u) = (d.x + d.u * h, d.y + d.v * h, d.u);
             self.cell.wrap(&mut x, &mut y, &mut u);
             xs.push(x);
             ys.push(y);
             us.push(u);
+            vs.push(d.v);
         }
-        let mut s = DiskState::new(xs, ys, us, self.disks.iter().map(|d| d.v).collect());
-        s.w = self.spins.clone();
-        s.d = self.diameters.clone();
+        let mut s = DiskState::new(xs, ys, us, vs);
+        s.w = in_order(&self.spins, &slots);
+        s.d = in_order(&self.diameters, &slots);
         s
+    }
+
+    /// The slot of each disk, in the disks' own order (the inverse of `ids`).
+    fn slots(&self) -> Vec<usize> {
+        let mut slots = vec![0; self.ids.len()];
+        for (slot, &id) in self.ids.iter().enumerate() {
+            slots[id as usize] = slot;
+        }
+        slots
     }
 
     /// Total peculiar momentum sum_i m_i C_i (conserved by flight, wraps and collisions).
@@ -738,7 +763,7 @@ impl EventSimulation {
         if !finite {
             return Err(Error::NonFinite {
                 step: self.steps,
-                disk: i,
+                disk: self.ids[i] as usize,
             });
         }
 
@@ -812,13 +837,14 @@ impl EventSimulation {
     /// D is zero again: bring every disk to the present (a snapshot for the spectrum: the field
     /// is exactly periodic now), restart the clock at 0 and predict every event anew.
     fn new_period(&mut self) -> Result<()> {
-        for i in 0..self.disks.len() as u32 {
-            self.advance::<false>(i)?;
+        let slots = self.slots();
+        for &slot in &slots {
+            self.advance::<false>(slot as u32)?;
         }
         if let Some(spectrum) = self.observers.spectrum.as_mut() {
-            let x: Vec<f64> = self.disks.iter().map(|d| d.x).collect();
-            let y: Vec<f64> = self.disks.iter().map(|d| d.y).collect();
-            spectrum.add_snapshot(&x, &y, &self.diameters);
+            let x: Vec<f64> = slots.iter().map(|&k| self.disks[k].x).collect();
+            let y: Vec<f64> = slots.iter().map(|&k| self.disks[k].y).collect();
+            spectrum.add_snapshot(&x, &y, &in_order(&self.diameters, &slots));
         }
         let p = self.period_end;
         for d in &mut self.disks {
@@ -869,7 +895,7 @@ impl EventSimulation {
             if !(d.x.is_finite() && d.y.is_finite()) {
                 return Err(Error::NonFinite {
                     step: self.steps,
-                    disk: i as usize,
+                    disk: self.ids[i as usize] as usize,
                 });
             }
         }
@@ -880,7 +906,8 @@ impl EventSimulation {
     fn open_flights(&self) -> ([f64; 3], [f64; 4]) {
         let gamma = self.params.shear_rate;
         let (mut sum, mut spin) = ([0.0; 3], [0.0; 4]);
-        for (k, d) in self.disks.iter().enumerate() {
+        for k in self.slots() {
+            let d = &self.disks[k];
             let c = d.u - self.cell.stream_velocity(d.y);
             let h = self.now - d.t;
             let m = mass(&self.diameters, k);
@@ -901,7 +928,8 @@ impl EventSimulation {
     fn open_strips(&self, strips: usize) -> Vec<[f64; 6]> {
         let (gamma, l) = (self.params.shear_rate, self.params.box_length);
         let mut sums = vec![[0.0; 6]; strips];
-        for (k, d) in self.disks.iter().enumerate() {
+        for k in self.slots() {
+            let d = &self.disks[k];
             let h = self.now - d.t;
             if h > 0.0 {
                 let c = d.u - self.cell.stream_velocity(d.y);
@@ -915,11 +943,10 @@ impl EventSimulation {
     /// Sort the disks (all at now) into cells and predict every event afresh.
     fn predict_all(&mut self) -> Result<()> {
         self.queue.clear();
+        self.sort_into_cells();
         self.grid.clear();
         for i in 0..self.disks.len() as u32 {
-            let d = &mut self.disks[i as usize];
-            d.cell = self.grid.locate(d.x, d.y, self.now);
-            self.grid.insert(d.cell, i);
+            self.grid.insert(self.disks[i as usize].cell, i);
         }
         for i in 0..self.disks.len() as u32 {
             self.schedule_exit(i);
@@ -928,6 +955,30 @@ impl EventSimulation {
             self.predict_contacts::<false>(i, true)?;
         }
         Ok(())
+    }
+
+    /// Find each disk's cell (all at now) and put the records in cell order, row by row (a
+    /// cell's disks in their order before).
+    fn sort_into_cells(&mut self) {
+        let mut start = vec![0u32; self.grid.cells() + 1];
+        for d in &mut self.disks {
+            d.cell = self.grid.locate(d.x, d.y, self.now);
+            start[self.grid.index(d.cell) + 1] += 1;
+        }
+        for c in 1..start.len() {
+            start[c] += start[c - 1];
+        }
+        let mut order = vec![0; self.disks.len()];
+        for (slot, d) in self.disks.iter().enumerate() {
+            let first = &mut start[self.grid.index(d.cell)];
+            order[*first as usize] = slot;
+            *first += 1;
+        }
+        self.disks = in_order(&self.disks, &order);
+        self.ids = in_order(&self.ids, &order);
+        self.last_collision = in_order(&self.last_collision, &order);
+        self.spins = in_order(&self.spins, &order);
+        self.diameters = in_order(&self.diameters, &order);
     }
 
     /// The next events of disk i (at now): its exit from its cell, and its contacts.
@@ -998,7 +1049,7 @@ impl EventSimulation {
         if overflow {
             return Err(Error::NonFinite {
                 step: self.steps,
-                disk: i as usize,
+                disk: self.ids[i as usize] as usize,
             });
         }
         Ok(())
@@ -1015,6 +1066,26 @@ impl Stepper for EventSimulation {
     fn open_duration(&self) -> f64 {
         self.time() - self.batch_start
     }
+}
+
+/// `values` taken at `order` (nothing from nothing: a scene without spins or sizes).
+fn in_order<T: Copy>(values: &[T], order: &[usize]) -> Vec<T> {
+    if values.is_empty() {
+        return Vec::new();
+    }
+    order.iter().map(|&k| values[k]).collect()
+}
+
+/// Whether `ids` holds each of 0..len once.
+fn is_permutation(ids: &[u32]) -> bool {
+    let mut seen = vec![false; ids.len()];
+    ids.iter().all(|&k| {
+        let fresh = seen.get(k as usize) == Some(&false);
+        if fresh {
+            seen[k as usize] = true;
+        }
+        fresh
+    })
 }
 
 /// The TC time when none is given: [`DEFAULT_TC`] over gamma, or without shear times d over the

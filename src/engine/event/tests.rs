@@ -927,6 +927,72 @@ fn bad_checkpoints_are_errors_not_panics() {
     let mut cp = sim.checkpoint();
     cp.params.box_length = f64::NAN;
     assert!(EventSimulation::from_checkpoint(cp).is_err());
+    let mut cp = sim.checkpoint();
+    cp.ids[1] = cp.ids[0];
+    assert!(EventSimulation::from_checkpoint(cp).is_err());
+}
+
+/// Whether the records are in cell order, row by row.
+fn in_cell_order(sim: &EventSimulation) -> bool {
+    let cells: Vec<usize> = sim.disks.iter().map(|d| sim.grid.index(d.cell)).collect();
+    cells.windows(2).all(|w| w[0] <= w[1])
+}
+
+#[test]
+fn the_records_are_sorted_into_cells_at_each_zero_of_the_offset() {
+    let mut sim = sheared(0.3, 0.5, 20.82, 3);
+    assert!(in_cell_order(&sim));
+    assert_ne!(sim.ids, (0..sim.n_disks() as u32).collect::<Vec<_>>());
+    while sim.time() < 2.5 {
+        sim.step().unwrap();
+    }
+    assert!(
+        !in_cell_order(&sim),
+        "disks changed cells within the period"
+    );
+    sim.run_collisions_until(u64::MAX, u64::MAX, true).unwrap();
+    assert!(close(sim.time(), 3.0) && in_cell_order(&sim));
+}
+
+#[test]
+fn numbering_the_disks_otherwise_numbers_the_results_otherwise() {
+    // The same disks listed in reverse: the records are sorted into the same cells, and each
+    // disk's result comes out under its own number, bit for bit. Sums over all disks go in the
+    // disks' order, so the kinetic sums may differ by rounding; the collisions' go in event
+    // order and agree to the bit.
+    let sim = sheared(0.4, 0.7, 15.0, 2);
+    let s = sim.wrapped_state();
+    let n = s.len();
+    let rev = |v: &[f64]| v.iter().rev().copied().collect::<Vec<f64>>();
+    let flipped = DiskState::new(rev(&s.x), rev(&s.y), rev(&s.u), rev(&s.v));
+    let p = sim.params().clone();
+    let mut a = EventSimulation::with_state(p.clone(), None, s, 0.0).unwrap();
+    let mut b = EventSimulation::with_state(p, None, flipped, 0.0).unwrap();
+    for sim in [&mut a, &mut b] {
+        sim.run_collisions(100 * n as u64, u64::MAX).unwrap();
+    }
+    let (sa, sb) = (a.wrapped_state(), b.wrapped_state());
+    assert!(a.time() > 3.0, "several zeros of the offset");
+    for k in 0..n {
+        let (i, j) = (k, n - 1 - k);
+        assert_eq!(
+            [sa.x[i], sa.y[i], sa.u[i], sa.v[i]].map(f64::to_bits),
+            [sb.x[j], sb.y[j], sb.u[j], sb.v[j]].map(f64::to_bits),
+            "disk {k}"
+        );
+    }
+    let (ba, bb) = (a.take_batch(), b.take_batch());
+    assert_eq!(
+        format!("{:?}", ba.collisions),
+        format!("{:?}", bb.collisions)
+    );
+    assert_eq!(
+        (ba.steps, ba.zero_offset_instants),
+        (bb.steps, bb.zero_offset_instants)
+    );
+    for (ka, kb) in ba.kinetic.iter().zip(bb.kinetic) {
+        assert!((ka - kb).abs() <= 1e-12 * ka.abs(), "{ka} against {kb}");
+    }
 }
 
 #[test]
