@@ -24,8 +24,9 @@ fn the_stepper_needs_at_most_100_bytes_a_disk_plus_the_grid() {
 }
 
 /// The event strategy's memory as docs/performance.md states it ("Memory", J = 1e3 to 1e5:
-/// 150-153, 134-140 and 202-209 bytes a disk at nu = 0.1, 0.3, 0.6), with some room: the disks
-/// and cell links 76 bytes a disk, the queue of predicted events (stale ones included), the grid.
+/// 154-157, 138-144 and 206-213 bytes a disk at nu = 0.1, 0.3, 0.6), with some room: the disks,
+/// cell links and ids 80 bytes a disk, the queue of predicted events (stale ones included), the
+/// grid.
 #[test]
 fn the_event_strategy_holds_its_stated_bytes_a_disk() {
     use granshear::engine::event::EventSimulation;
