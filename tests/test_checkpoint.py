@@ -132,7 +132,7 @@ def test_core_state_bytes_are_checked():
         gs._core.Simulation.from_checkpoint(b"GSHRcp01" + b"\x00" * 7)
 
 
-@pytest.mark.parametrize("magic", [b"GSHRcp02", b"GSHRev01"])
+@pytest.mark.parametrize("magic", [b"GSHRcp02", b"GSHRev01", b"GSHRev02"])
 def test_states_of_an_earlier_layout_are_refused_by_name(magic):
     """The scene gained fields since these layouts: their bytes would be misread, not refused,
     by the present decoder, so the magic itself is refused."""

@@ -237,8 +237,8 @@ fn with_spins(mut state: DiskState, shear_rate: f64) -> DiskState {
 }
 
 /// Magics of the layouts earlier versions wrote (the scene gained the contact-time correction
-/// and v0 since): refused by name rather than misread.
-const EARLIER_LAYOUTS: [&[u8; 8]; 2] = [b"GSHRcp02", b"GSHRev01"];
+/// and v0 since, the event strategy's records their ids): refused by name rather than misread.
+const EARLIER_LAYOUTS: [&[u8; 8]; 3] = [b"GSHRcp02", b"GSHRev01", b"GSHRev02"];
 
 /// The engine a checkpoint holds, going on bit for bit.
 pub fn restore(bytes: &[u8]) -> Result<Box<dyn Engine>> {
