@@ -403,7 +403,7 @@ impl EventSimulation {
         if cp.last_collision.len() != n || !(cp.now >= 0.0 && cp.now <= sim.period_end) {
             return bad("the clock and collision times");
         }
-        if !is_permutation(&cp.ids) {
+        if cp.ids.len() != n || !is_permutation(&cp.ids) {
             return bad("the disks' ids");
         }
         if !cp.queue.iter().all(|e| e.names_disks_below(n)) {

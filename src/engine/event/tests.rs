@@ -930,6 +930,10 @@ fn bad_checkpoints_are_errors_not_panics() {
     let mut cp = sim.checkpoint();
     cp.ids[1] = cp.ids[0];
     assert!(EventSimulation::from_checkpoint(cp).is_err());
+    let mut cp = sim.checkpoint();
+    let last = cp.ids.len() as u32 - 1;
+    cp.ids.retain(|&k| k != last);
+    assert!(EventSimulation::from_checkpoint(cp).is_err());
 }
 
 /// Whether the records are in cell order, row by row.
