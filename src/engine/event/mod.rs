@@ -13,7 +13,8 @@
 //! diameters.
 //!
 //! One event ([`EventSimulation::step`]):
-//! 1. take the earliest prediction; drop it if stale;
+//! 1. take the earliest prediction; drop it if stale (the queue drops a later bucket's stale
+//!    ones as the bucket comes in);
 //! 2. advance its disks to its time, adding their flights to the time integrals, exactly: the
 //!    kinetic one (sum m C C), the spin sums (rough disks) and the profile's strips (if
 //!    measured; a flight is split where it crosses a strip boundary);
@@ -639,7 +640,11 @@ impl EventSimulation {
 
     fn step_as<const PLAIN: bool>(&mut self) -> Result<bool> {
         loop {
-            let Some(ev) = self.queue.pop_before(self.period_end) else {
+            let disks = &self.disks;
+            let Some(ev) = self
+                .queue
+                .pop_kept_before(self.period_end, |e| current(disks, e))
+            else {
                 if self.period_end == f64::INFINITY {
                     return Ok(false);
                 }
@@ -647,7 +652,7 @@ impl EventSimulation {
                 self.new_period()?;
                 break;
             };
-            if !self.is_current(&ev) {
+            if !current(&self.disks, &ev) {
                 continue;
             }
             self.set_clock(ev.time)?;
@@ -660,15 +665,6 @@ impl EventSimulation {
         self.steps += 1;
         self.batch.steps += 1;
         Ok(true)
-    }
-
-    /// Whether neither disk of `ev` has had an event since it was predicted.
-    fn is_current(&self, ev: &Event) -> bool {
-        self.disks[ev.disk as usize].stamp == ev.stamp
-            && match ev.kind() {
-                Kind::Collision(j) => self.disks[j as usize].stamp == ev.other_stamp,
-                Kind::Crossing(_) => true,
-            }
     }
 
     /// Move the clock to the next event at `t` (the offset with it). An error once more than
@@ -1066,6 +1062,16 @@ impl Stepper for EventSimulation {
     fn open_duration(&self) -> f64 {
         self.time() - self.batch_start
     }
+}
+
+/// Whether neither disk of `ev` has had an event since it was predicted.
+#[inline(always)]
+fn current(disks: &[Disk], ev: &Event) -> bool {
+    disks[ev.disk as usize].stamp == ev.stamp
+        && match ev.kind() {
+            Kind::Collision(j) => disks[j as usize].stamp == ev.other_stamp,
+            Kind::Crossing(_) => true,
+        }
 }
 
 /// `values` taken at `order` (nothing from nothing: a scene without spins or sizes).

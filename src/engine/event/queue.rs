@@ -1,6 +1,7 @@
 //! The priority queue of predicted events: a calendar of buckets of time before a binary heap.
 //! An event carries the event counters ("stamps") its disks had when it was predicted; it is
-//! stale, and dropped when it comes up, if either disk has had an event since.
+//! stale if either disk has had an event since, and is dropped when its bucket comes in or
+//! when it comes up.
 
 use super::grid::Face;
 use std::cmp::Ordering;
@@ -181,8 +182,15 @@ impl EventQueue {
     }
 
     /// The earliest event, if it comes before `end`.
-    #[inline]
+    #[cfg(test)]
     pub fn pop_before(&mut self, end: f64) -> Option<Event> {
+        self.pop_kept_before(end, |_| true)
+    }
+
+    /// The earliest event, if it comes before `end`; a later bucket's events that `keep`
+    /// rejects as the bucket comes in are dropped (`keep` must reject an event for good).
+    #[inline]
+    pub fn pop_kept_before(&mut self, end: f64, keep: impl Fn(&Event) -> bool) -> Option<Event> {
         loop {
             if let Some(e) = self.near.peek() {
                 return if e.time < end { self.near.pop() } else { None };
@@ -195,7 +203,9 @@ impl EventQueue {
             let mut slot = std::mem::replace(&mut self.heads[self.current], NONE);
             while slot != NONE {
                 let node = &mut self.nodes[slot as usize];
-                self.near.push(node.ev);
+                if keep(&node.ev) {
+                    self.near.push(node.ev);
+                }
                 let next = std::mem::replace(&mut node.next, self.free);
                 self.free = slot;
                 self.later -= 1;
@@ -300,7 +310,8 @@ mod tests {
 
         /// Pushes and pops interleaved, across the buckets (times on a coarse grid, so that
         /// many tie), a clear, and a checkpoint's round trip halfway: the calendar pops what a
-        /// sorted list of the same events would, in the same order.
+        /// sorted list of the same events would, in the same order, but for events that
+        /// `keep` rejects (some stale ones), which it may drop.
         #[test]
         fn pops_the_least_event_as_a_sorted_list_would(
             ops in prop::collection::vec((0u32..40, 0u32..6, 0u32..4, 0u32..3), 1..400),
@@ -308,6 +319,14 @@ mod tests {
             infinite in any::<bool>(),
         ) {
             let horizon = if infinite { f64::INFINITY } else { 10.0 };
+            let keep = |e: &Event| !(e.stamp == 1 && e.other % 2 == 1);
+            // The least kept event before `end` (dropping rejected ones before it).
+            let next_kept = |mut pop: Box<dyn FnMut() -> Option<Event> + '_>| loop {
+                match pop() {
+                    Some(e) if !keep(&e) => continue,
+                    other => return other,
+                }
+            };
             let mut q = EventQueue::new(horizon, n_disks);
             let mut reference = Vec::new();
             let mut now = 0.0;
@@ -330,17 +349,20 @@ mod tests {
                     }
                     _ => {
                         let end = if t % 5 == 0 { now + 1.0 } else { f64::INFINITY };
-                        let (a, b) = (q.pop_before(end), least(&mut reference, end));
+                        let a = next_kept(Box::new(|| q.pop_kept_before(end, keep)));
+                        let b = next_kept(Box::new(|| least(&mut reference, end)));
                         prop_assert!(same(a, b), "{a:?} against {b:?}");
                         if let Some(e) = a {
                             now = e.time;
                         }
                     }
                 }
-                prop_assert_eq!(q.len(), reference.len());
+                let kept = reference.iter().filter(|e| keep(e)).count();
+                prop_assert!((kept..=reference.len()).contains(&q.len()));
             }
             loop {
-                let (a, b) = (q.pop_before(f64::INFINITY), least(&mut reference, f64::INFINITY));
+                let a = next_kept(Box::new(|| q.pop_kept_before(f64::INFINITY, keep)));
+                let b = next_kept(Box::new(|| least(&mut reference, f64::INFINITY)));
                 prop_assert!(same(a, b));
                 if a.is_none() {
                     break;
