@@ -108,6 +108,18 @@ impl DiskState {
     }
 }
 
+/// Whether `ids` holds each of 0..ids.len() once (a stored order of the disks).
+pub fn is_permutation(ids: &[u32]) -> bool {
+    let mut seen = vec![false; ids.len()];
+    ids.iter().all(|&k| match seen.get_mut(k as usize) {
+        Some(s) if !*s => {
+            *s = true;
+            true
+        }
+        _ => false,
+    })
+}
+
 /// Mass of disk k given the diameters `d` (d_k^2; 1 for all when `d` is empty: equal disks).
 #[inline]
 pub fn mass(d: &[f64], k: usize) -> f64 {

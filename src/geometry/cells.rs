@@ -160,25 +160,14 @@ impl CellGrid {
         });
     }
 
-    /// The counting sort in one piece, `start` serving as the insertion cursor.
+    /// The counting sort in one piece.
     fn sort_in_one_piece(&mut self) {
-        let cells = self.nx * self.nx;
-        self.start.fill(0);
-        for &c in &self.cell_of {
-            self.start[c as usize + 1] += 1;
-        }
-        for c in 0..cells {
-            self.start[c + 1] += self.start[c];
-        }
-        for (k, &c) in self.cell_of.iter().enumerate() {
-            let c = c as usize;
-            self.order[self.start[c] as usize] = k as u32;
-            self.start[c] += 1;
-        }
-        for c in (1..=cells).rev() {
-            self.start[c] = self.start[c - 1];
-        }
-        self.start[0] = 0;
+        counting_sort(
+            &self.cell_of,
+            self.nx * self.nx,
+            &mut self.start,
+            &mut self.order,
+        );
     }
 
     /// Heap bytes: (those per disk, those of the grid's cells).
@@ -406,6 +395,30 @@ fn push_if_near(
             sy: sy as i8,
         });
     }
+}
+
+/// A stable counting sort of 0..keys.len() by key (keys below `buckets`): `order` lists them
+/// by key, a key's in ascending index, and `start[b]` is the place of key b's first (`start`
+/// has buckets + 1 entries, the last `keys.len()`); `start` serves as the insertion cursor.
+pub fn counting_sort(keys: &[u32], buckets: usize, start: &mut Vec<u32>, order: &mut Vec<u32>) {
+    start.clear();
+    start.resize(buckets + 1, 0);
+    order.resize(keys.len(), 0);
+    for &k in keys {
+        start[k as usize + 1] += 1;
+    }
+    for b in 0..buckets {
+        start[b + 1] += start[b];
+    }
+    for (i, &k) in keys.iter().enumerate() {
+        let k = k as usize;
+        order[start[k] as usize] = i as u32;
+        start[k] += 1;
+    }
+    for b in (1..=buckets).rev() {
+        start[b] = start[b - 1];
+    }
+    start[0] = 0;
 }
 
 #[cfg(test)]

@@ -51,6 +51,7 @@ use self::queue::{Event, EventQueue, Kind};
 use crate::engine::{run_collisions, Stepper};
 use crate::error::{Error, Result};
 use crate::geometry::boundary::{wrap_coordinate, LeesEdwards};
+use crate::geometry::cells::counting_sort;
 use crate::geometry::contact::ROUNDING;
 use crate::init::initial_state;
 use crate::observe::histogram::LogHistogram;
@@ -61,7 +62,7 @@ use crate::params::{Params, MAX_DISKS};
 use crate::physics::laws::{smooth_impulse, Rough};
 use crate::physics::sums::BatchStats;
 use crate::scene::{Law, Scene, Strategy};
-use crate::state::{mass, relative_inertia, DiskState};
+use crate::state::{is_permutation, mass, relative_inertia, DiskState};
 
 /// The TC time when none is given, in units of 1/gamma (without shear: of d over the rms speed
 /// of the initial state). At gamma = 1, L = 20.82 the mean free time is about 0.45 at nu = 0.3,
@@ -510,7 +511,7 @@ impl EventSimulation {
         let slots = self.slots();
         let (mut xs, mut ys, mut us, mut vs) = (vec![], vec![], vec![], vec![]);
         for &slot in &slots {
-            let d = &self.disks[slot];
+            let d = &self.disks[slot as usize];
             let h = self.now - d.t;
             let (mut x, mut y, mut u) = (d.x + d.u * h, d.y + d.v * h, d.u);
             self.cell.wrap(&mut x, &mut y, &mut u);
@@ -526,10 +527,10 @@ impl EventSimulation {
     }
 
     /// The slot of each disk, in the disks' own order (the inverse of `ids`).
-    fn slots(&self) -> Vec<usize> {
+    fn slots(&self) -> Vec<u32> {
         let mut slots = vec![0; self.ids.len()];
         for (slot, &id) in self.ids.iter().enumerate() {
-            slots[id as usize] = slot;
+            slots[id as usize] = slot as u32;
         }
         slots
     }
@@ -835,11 +836,11 @@ impl EventSimulation {
     fn new_period(&mut self) -> Result<()> {
         let slots = self.slots();
         for &slot in &slots {
-            self.advance::<false>(slot as u32)?;
+            self.advance::<false>(slot)?;
         }
         if let Some(spectrum) = self.observers.spectrum.as_mut() {
-            let x: Vec<f64> = slots.iter().map(|&k| self.disks[k].x).collect();
-            let y: Vec<f64> = slots.iter().map(|&k| self.disks[k].y).collect();
+            let x: Vec<f64> = slots.iter().map(|&k| self.disks[k as usize].x).collect();
+            let y: Vec<f64> = slots.iter().map(|&k| self.disks[k as usize].y).collect();
             spectrum.add_snapshot(&x, &y, &in_order(&self.diameters, &slots));
         }
         let p = self.period_end;
@@ -902,7 +903,7 @@ impl EventSimulation {
     fn open_flights(&self) -> ([f64; 3], [f64; 4]) {
         let gamma = self.params.shear_rate;
         let (mut sum, mut spin) = ([0.0; 3], [0.0; 4]);
-        for k in self.slots() {
+        for k in self.slots().into_iter().map(|k| k as usize) {
             let d = &self.disks[k];
             let c = d.u - self.cell.stream_velocity(d.y);
             let h = self.now - d.t;
@@ -924,7 +925,7 @@ impl EventSimulation {
     fn open_strips(&self, strips: usize) -> Vec<[f64; 6]> {
         let (gamma, l) = (self.params.shear_rate, self.params.box_length);
         let mut sums = vec![[0.0; 6]; strips];
-        for k in self.slots() {
+        for k in self.slots().into_iter().map(|k| k as usize) {
             let d = &self.disks[k];
             let h = self.now - d.t;
             if h > 0.0 {
@@ -956,20 +957,13 @@ impl EventSimulation {
     /// Find each disk's cell (all at now) and put the records in cell order, row by row (a
     /// cell's disks in their order before).
     fn sort_into_cells(&mut self) {
-        let mut start = vec![0u32; self.grid.cells() + 1];
+        let mut cells = Vec::with_capacity(self.disks.len());
         for d in &mut self.disks {
             d.cell = self.grid.locate(d.x, d.y, self.now);
-            start[self.grid.index(d.cell) + 1] += 1;
+            cells.push(self.grid.index(d.cell) as u32);
         }
-        for c in 1..start.len() {
-            start[c] += start[c - 1];
-        }
-        let mut order = vec![0; self.disks.len()];
-        for (slot, d) in self.disks.iter().enumerate() {
-            let first = &mut start[self.grid.index(d.cell)];
-            order[*first as usize] = slot;
-            *first += 1;
-        }
+        let (mut start, mut order) = (Vec::new(), Vec::new());
+        counting_sort(&cells, self.grid.cells(), &mut start, &mut order);
         self.disks = in_order(&self.disks, &order);
         self.ids = in_order(&self.ids, &order);
         self.last_collision = in_order(&self.last_collision, &order);
@@ -1075,23 +1069,11 @@ fn current(disks: &[Disk], ev: &Event) -> bool {
 }
 
 /// `values` taken at `order` (nothing from nothing: a scene without spins or sizes).
-fn in_order<T: Copy>(values: &[T], order: &[usize]) -> Vec<T> {
+fn in_order<T: Copy>(values: &[T], order: &[u32]) -> Vec<T> {
     if values.is_empty() {
         return Vec::new();
     }
-    order.iter().map(|&k| values[k]).collect()
-}
-
-/// Whether `ids` holds each of 0..len once.
-fn is_permutation(ids: &[u32]) -> bool {
-    let mut seen = vec![false; ids.len()];
-    ids.iter().all(|&k| {
-        let fresh = seen.get(k as usize) == Some(&false);
-        if fresh {
-            seen[k as usize] = true;
-        }
-        fresh
-    })
+    order.iter().map(|&k| values[k as usize]).collect()
 }
 
 /// The TC time when none is given: [`DEFAULT_TC`] over gamma, or without shear times d over the

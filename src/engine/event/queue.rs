@@ -297,6 +297,14 @@ mod tests {
         (reference[k].time < end).then(|| reference.swap_remove(k))
     }
 
+    /// The first event `pop` gives that `keep` accepts (or none).
+    fn next_kept(
+        pop: impl FnMut() -> Option<Event>,
+        keep: impl Fn(&Event) -> bool,
+    ) -> Option<Event> {
+        std::iter::from_fn(pop).find(|e| keep(e))
+    }
+
     fn same(a: Option<Event>, b: Option<Event>) -> bool {
         match (a, b) {
             (Some(a), Some(b)) => a.key() == b.key(),
@@ -320,13 +328,6 @@ mod tests {
         ) {
             let horizon = if infinite { f64::INFINITY } else { 10.0 };
             let keep = |e: &Event| !(e.stamp == 1 && e.other % 2 == 1);
-            // The least kept event before `end` (dropping rejected ones before it).
-            let next_kept = |mut pop: Box<dyn FnMut() -> Option<Event> + '_>| loop {
-                match pop() {
-                    Some(e) if !keep(&e) => continue,
-                    other => return other,
-                }
-            };
             let mut q = EventQueue::new(horizon, n_disks);
             let mut reference = Vec::new();
             let mut now = 0.0;
@@ -349,8 +350,8 @@ mod tests {
                     }
                     _ => {
                         let end = if t % 5 == 0 { now + 1.0 } else { f64::INFINITY };
-                        let a = next_kept(Box::new(|| q.pop_kept_before(end, keep)));
-                        let b = next_kept(Box::new(|| least(&mut reference, end)));
+                        let a = next_kept(|| q.pop_kept_before(end, keep), keep);
+                        let b = next_kept(|| least(&mut reference, end), keep);
                         prop_assert!(same(a, b), "{a:?} against {b:?}");
                         if let Some(e) = a {
                             now = e.time;
@@ -361,8 +362,8 @@ mod tests {
                 prop_assert!((kept..=reference.len()).contains(&q.len()));
             }
             loop {
-                let a = next_kept(Box::new(|| q.pop_kept_before(f64::INFINITY, keep)));
-                let b = next_kept(Box::new(|| least(&mut reference, f64::INFINITY)));
+                let a = next_kept(|| q.pop_kept_before(f64::INFINITY, keep), keep);
+                let b = next_kept(|| least(&mut reference, f64::INFINITY), keep);
                 prop_assert!(same(a, b));
                 if a.is_none() {
                     break;

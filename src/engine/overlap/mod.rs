@@ -17,7 +17,7 @@ use crate::parallel_min_disks;
 use crate::params::{Correction, Params};
 use crate::physics::laws::{ContactLaw, Rough, Smooth, SpringDashpot};
 use crate::physics::sums::{BatchStats, CollisionSums};
-use crate::state::{relative_inertia, DiskState};
+use crate::state::{is_permutation, relative_inertia, DiskState};
 use rayon::prelude::*;
 
 /// Disks per chunk of the free-flight pass; partial sums are added in chunk order, so the
@@ -242,9 +242,7 @@ impl<L: ContactLaw> Simulation<L> {
         let law = cp.law;
         let n = cp.state.len();
         let fits = cp.ids.len() == n && cp.neighbours.n_disks() == n;
-        let mut sorted = cp.ids.clone();
-        sorted.sort_unstable();
-        if !fits || sorted.iter().enumerate().any(|(k, &id)| id as usize != k) {
+        if !fits || !is_permutation(&cp.ids) {
             return Err(Error::Checkpoint(
                 "state and neighbour list do not fit".into(),
             ));
