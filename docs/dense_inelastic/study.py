@@ -51,9 +51,10 @@ def run(seeds: int, cpd: int, v0: float | None = None, **kw) -> dict:
             coll.append(r.collisions)
     v = np.array(vals)
     out = dict(mean=v.mean(0).tolist(), err=(v.std(0, ddof=1) / np.sqrt(seeds)).tolist(),
-               wall=wall / seeds, steady=sum(steady))
+               wall=wall / seeds, steady=sum(steady), values=v.tolist())
     if fired:
         out["tc_fired_per_event"] = float(np.mean(fired))
+        out["tc_fired"] = fired
     return out
 
 

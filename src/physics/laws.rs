@@ -139,7 +139,7 @@ impl Smooth {
 }
 
 impl ContactLaw for Smooth {
-    #[inline]
+    #[inline(always)]
     fn collide(&self, c: &Contact, _dt: f64, s: &mut Velocities, sums: &mut CollisionSums) {
         let (i, j) = s.slots(c);
         let (mi, mj) = (s.mass(c.i as usize), s.mass(c.j as usize));

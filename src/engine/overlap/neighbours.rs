@@ -589,17 +589,42 @@ impl Around<'_> {
         }
     }
 
-    /// The overlapping pairs of the disks `moved`, each pair once, into `finds`.
+    /// The overlapping pairs of the disks `moved`, each pair once, into `finds`. Most partners
+    /// are apart: a direct pair's distance is tested first, from either side (|r_ab| is
+    /// |r_ba| to the bit), and only a pair that overlaps is oriented, skipped if found from
+    /// its other disk, and checked in full (the same contacts, in the same order, as checking
+    /// every pair in full).
     #[inline(always)]
     fn each_pair<const SIZED: bool, F: Finds + ?Sized>(&self, moved: &[u32], finds: &mut F) {
         let (geo, cols) = (self.geo, self.cols);
         assert!(self.marks.len() == cols.x.len() && self.starts.len() == cols.x.len() + 1);
+        assert!(!SIZED || cols.d.len() == cols.x.len());
+        let contact2 = geo.contact * geo.contact;
         for &a in moved {
             let (lo, hi) = (self.starts[a as usize], self.starts[a as usize + 1]);
+            let au = a as usize;
+            let (xa, ya) = (cols.x[au], cols.y[au]);
             for p in &self.partners[lo as usize..hi as usize] {
                 let b = p.other;
+                let bu = b as usize;
+                if p.image == [0, 0] {
+                    // SAFETY: a listed disk is below n_disks, the length of the columns.
+                    let (dx, dy) =
+                        unsafe { (xa - cols.x.get_unchecked(bu), ya - cols.y.get_unchecked(bu)) };
+                    let sigma2 = if SIZED {
+                        // SAFETY: as above; d has the columns' length (asserted).
+                        let s =
+                            0.5 * unsafe { cols.d.get_unchecked(au) + cols.d.get_unchecked(bu) };
+                        s * s
+                    } else {
+                        contact2
+                    };
+                    if dx * dx + dy * dy >= sigma2 {
+                        continue;
+                    }
+                }
                 // SAFETY: a listed disk is below n_disks, the length of marks.
-                if b < a && unsafe { *self.marks.get_unchecked(b as usize) } == self.generation {
+                if b < a && unsafe { *self.marks.get_unchecked(bu) } == self.generation {
                     continue; // found from b
                 }
                 let (i, j) = if p.is_i { (a, b) } else { (b, a) };

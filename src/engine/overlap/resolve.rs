@@ -270,27 +270,39 @@ impl<L: ContactLaw> Pass<'_, L> {
         s: &mut Velocities,
         out: &mut Outcome,
     ) {
-        if self.rows[rows.clone()].iter().all(Vec::is_empty) {
+        let block = &self.rows[rows];
+        if block.iter().all(Vec::is_empty) {
             return;
         }
         SCRATCH.with_borrow_mut(|w| {
-            w.fill(self.rows[rows].iter().flatten(), s.base, s.u.len());
-            self.run_queue(w, s, out);
-            w.release(s.base);
+            // A contact that shares no disk with another is on its own: it executes at once
+            // (in the contacts' order, as every other contact's instant is unaffected), the
+            // others go through the queue.
+            w.count_disks(block.iter().flatten(), s.base, s.u.len());
+            w.shared.clear();
+            for c in block.iter().flatten() {
+                if w.on_its_own(c, s.base) {
+                    if let Some(p) = self.contact_instant(c, s) {
+                        self.collide_at(c, &p, s, out, true);
+                    }
+                } else {
+                    w.shared.push(*c);
+                }
+            }
+            w.release(block.iter().flatten(), s.base);
+            if !w.shared.is_empty() {
+                w.link(s.base);
+                self.run_queue(w, s, out);
+            }
         });
     }
 
+    /// The contacts that share a disk, in the order of their contact instants.
     fn run_queue(&self, w: &mut Scratch, s: &mut Velocities, out: &mut Outcome) {
-        // A contact that shares no disk with another is on its own: it executes at once.
-        for k in 0..w.contacts.len() {
-            let Some(p) = self.contact_instant(&w.contacts[k], s) else {
-                continue;
-            };
-            if w.shares_a_disk(k, s.base) {
+        for k in 0..w.shared.len() {
+            if let Some(p) = self.contact_instant(&w.shared[k], s) {
                 w.queue.push((p.tau.to_bits(), Reverse(k as u32), 0));
                 w.pending[k] = p;
-            } else {
-                self.collide_at(&w.contacts[k], &p, s, out, true);
             }
         }
         while let Some((_, Reverse(k), ver)) = w.queue.pop() {
@@ -298,16 +310,16 @@ impl<L: ContactLaw> Pass<'_, L> {
             if ver != w.version[k] || w.runs[k] >= MAX_REPEATS {
                 continue;
             }
-            self.collide_at(&w.contacts[k], &w.pending[k], s, out, w.runs[k] == 0);
+            self.collide_at(&w.shared[k], &w.pending[k], s, out, w.runs[k] == 0);
             w.runs[k] += 1;
             // The other contacts of both disks start from their new lines.
-            let c = w.contacts[k];
+            let c = w.shared[k];
             for disk in [c.i, c.j] {
                 let mut end = w.head[disk as usize - s.base];
                 while end != NONE {
                     let k2 = end as usize / 2;
                     w.version[k2] += 1;
-                    if let Some(p2) = self.contact_instant(&w.contacts[k2], s) {
+                    if let Some(p2) = self.contact_instant(&w.shared[k2], s) {
                         w.queue
                             .push((p2.tau.to_bits(), Reverse(k2 as u32), w.version[k2]));
                         w.pending[k2] = p2;
@@ -316,13 +328,18 @@ impl<L: ContactLaw> Pass<'_, L> {
                 }
             }
         }
+        // Leave `head` all NONE again.
+        for c in &w.shared {
+            w.head[c.i as usize - s.base] = NONE;
+            w.head[c.j as usize - s.base] = NONE;
+        }
     }
 
     /// Where and when a contact of the block touched, with the present positions and
     /// velocities: `None` unless the pair overlaps and approaches (faster than rounding: a
     /// pair that a fully inelastic impulse has just stopped is at rest); tau no earlier than
     /// either disk's last collision of the step, nor than its start.
-    #[inline]
+    #[inline(always)]
     fn contact_instant(&self, c: &Contact, s: &Velocities) -> Option<Touch> {
         let (i, j) = s.slots(c);
         let (dx, dy) =
@@ -354,6 +371,7 @@ impl<L: ContactLaw> Pass<'_, L> {
     /// The collision of contact `c` at `p`, and both disks' remaining flight with their new
     /// velocities. `first`: the contact's first execution in the pass (what the step
     /// controller counts).
+    #[inline(always)]
     fn collide_at(
         &self,
         c: &Contact,
@@ -422,13 +440,17 @@ impl<L: ContactLaw> Pass<'_, L> {
 /// The work space of one block's queue (one per thread, reused from step to step).
 #[derive(Default)]
 struct Scratch {
-    contacts: Vec<Contact>,
-    /// The contacts of each disk, as linked lists of ends (end 2 k + side is disk i (side 0)
-    /// or j (side 1) of contact k): the first end of each disk of the view (`NONE` when it
-    /// has no contact), and the next end of the same disk.
+    /// Per disk of the view: how many of the block's contacts it is in (0 between blocks).
+    count: Vec<u8>,
+    /// The contacts that share a disk with another, in the block's order.
+    shared: Vec<Contact>,
+    /// Their disks' contacts, as linked lists of ends (end 2 k + side is disk i (side 0) or
+    /// j (side 1) of shared contact k): the first end of each disk of the view (`NONE` when
+    /// it has none), and the next end of the same disk.
     head: Vec<u32>,
     next: Vec<u32>,
-    /// Per contact: its prediction's version, how often it executed, its latest prediction.
+    /// Per shared contact: its prediction's version, how often it executed, its latest
+    /// prediction.
     version: Vec<u32>,
     runs: Vec<u32>,
     pending: Vec<Touch>,
@@ -439,17 +461,45 @@ struct Scratch {
 const NONE: u32 = u32::MAX;
 
 impl Scratch {
-    /// Take in the contacts of a view of `len` disks from slot `base` on.
-    fn fill<'a>(&mut self, contacts: impl Iterator<Item = &'a Contact>, base: usize, len: usize) {
-        self.contacts.clear();
-        self.contacts.extend(contacts.copied());
-        let n = self.contacts.len();
-        if self.head.len() < len {
+    /// Count the contacts of each disk of a view of `len` disks from slot `base` on.
+    fn count_disks<'a>(
+        &mut self,
+        contacts: impl Iterator<Item = &'a Contact>,
+        base: usize,
+        len: usize,
+    ) {
+        if self.count.len() < len {
+            self.count.resize(len, 0);
             self.head.resize(len, NONE);
         }
+        for c in contacts {
+            for disk in [c.i, c.j] {
+                let n = &mut self.count[disk as usize - base];
+                *n = n.saturating_add(1);
+            }
+        }
+    }
+
+    /// Contact `c` is the only one of both its disks.
+    #[inline]
+    fn on_its_own(&self, c: &Contact, base: usize) -> bool {
+        self.count[c.i as usize - base] == 1 && self.count[c.j as usize - base] == 1
+    }
+
+    /// Leave `count` all 0 again.
+    fn release<'a>(&mut self, contacts: impl Iterator<Item = &'a Contact>, base: usize) {
+        for c in contacts {
+            self.count[c.i as usize - base] = 0;
+            self.count[c.j as usize - base] = 0;
+        }
+    }
+
+    /// The linked lists and fresh per-contact records of the shared contacts.
+    fn link(&mut self, base: usize) {
+        let n = self.shared.len();
         self.next.clear();
         self.next.resize(2 * n, NONE);
-        for (k, c) in self.contacts.iter().enumerate() {
+        for (k, c) in self.shared.iter().enumerate() {
             for (side, disk) in [c.i, c.j].into_iter().enumerate() {
                 let end = (2 * k + side) as u32;
                 let head = &mut self.head[disk as usize - base];
@@ -464,22 +514,6 @@ impl Scratch {
         self.pending.clear();
         self.pending.resize(n, Touch::default());
         self.queue.clear();
-    }
-
-    /// Contact k has a disk in another contact.
-    fn shares_a_disk(&self, k: usize, base: usize) -> bool {
-        let c = &self.contacts[k];
-        [c.i, c.j]
-            .iter()
-            .any(|&d| self.next[self.head[d as usize - base] as usize] != NONE)
-    }
-
-    /// Leave `head` all `NONE` again.
-    fn release(&mut self, base: usize) {
-        for c in &self.contacts {
-            self.head[c.i as usize - base] = NONE;
-            self.head[c.j as usize - base] = NONE;
-        }
     }
 }
 
