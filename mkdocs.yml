@@ -53,7 +53,9 @@ exclude_docs: |
   size_study/part*/
   stability/onset_study/part*/
   accuracy/correction_study.*
-  dense_inelastic/
+  dense_inelastic/*.json
+  dense_inelastic/*.txt
+  dense_inelastic/*.py
 
 nav:
   - Home: index.md
