@@ -41,15 +41,18 @@ ESTIMATES = (
 #: Those the reference line of a scene averages (the small-knob ones).
 LIMITS = {("event", 1e-8), ("event", 1e-10), ("overlap classic -> 0", 0.0),
           ("overlap contact_time -> 0", 0.0), ("soft -> 0", 0.0)}
+#: The cell of the figures, `gs.CLASSIC_L[32]` = 20.817 (to 0.01).
+CELL = 20.82
 COLOURS = {0.0: "tab:blue", 0.1: "tab:orange", 0.2: "tab:green", 0.3: "tab:red"}
 
 
 def load(paths: list[str]) -> dict:
-    """(nu, e, method, knob) -> row, later files first; v0 scenes left out."""
+    """(nu, e, method, knob) -> row, later files first; v0 scenes and other cells than
+    L = 20.82 (rows without an L are of that cell) left out."""
     rows = {}
     for path in paths:
         for r in json.load(open(path))["rows"]:
-            if r.get("v0") is None:
+            if r.get("v0") is None and abs(r.get("L", CELL) - CELL) < 0.01:
                 rows[(r["nu"], r["e"], r["method"], r["knob"])] = r
     return rows
 

@@ -2,9 +2,10 @@
 (issue 14, item 2)
 
     python docs/dense_inelastic/study.py [--seeds 4] [--cpd 500] [--scenes 0.6,0.2 0.7,0.2]
-        [--soft] [--ladders event classic contact_time] [--out FILE.json]
+        [--soft] [--ladders event classic contact_time] [--L 20.82] [--tcs 1e-6 1e-8]
+        [--out FILE.json]
 
-For each scene, L = 20.82: the event-driven strategy over a ladder of TC times (how many
+For each scene, L = 20.82 (or --L): the event-driven strategy over a ladder of TC times (how many
 collisions the TC rule makes elastic, and the stresses), and the overlap method over a ladder
 of tolerances with the classic rule and with the contact-time correction, each ladder
 extrapolated to a zero tolerance (granshear.accuracy.extrapolate). With ``--soft``, instead:
@@ -32,7 +33,8 @@ TOLERANCES = (0.004, 0.002, 0.001)
 SOFT_FRACTIONS = (0.08, 0.04, 0.02)
 
 
-def run(seeds: int, cpd: int, v0: float | None = None, **kw) -> dict:
+def run(seeds: int, cpd: int, v0: float | None = None, L: float = gs.CLASSIC_L[32],
+        **kw) -> dict:
     if v0 is not None:
         kw["contact"] = gs.Smooth(kw.pop("e"), v0=v0)
     vals, fired, coll, steady, wall = [], [], [], [], 0.0
@@ -40,7 +42,7 @@ def run(seeds: int, cpd: int, v0: float | None = None, **kw) -> dict:
         t = time.perf_counter()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", gs.NoSteadyStateWarning)
-            r = gs.simulate(gs.Scene(L=gs.CLASSIC_L[32], seed=seed, **kw),
+            r = gs.simulate(gs.Scene(L=L, seed=seed, **kw),
                             collisions_per_disk=cpd, progress=False, threads=1)
         wall += time.perf_counter() - t
         T = r.stress.kinetic + r.stress.collisional
@@ -64,24 +66,24 @@ def fmt(r: dict) -> str:
 
 def soft_ladder(a: argparse.Namespace, nu: float, e: float) -> list[dict]:
     """Soft disks at SOFT_FRACTIONS of the mean free time, and the line through them to 0."""
-    t_free = gs.Scene(nu=nu, e=e, L=gs.CLASSIC_L[32]).free_time
+    t_free = gs.Scene(nu=nu, e=e, L=a.L).free_time
     rows, ladder = [], []
     for frac in a.soft_fractions:
         try:
-            r = run(a.seeds, a.cpd, a.v0, nu=nu, e=e, strategy="soft",
+            r = run(a.seeds, a.cpd, a.v0, a.L, nu=nu, e=e, strategy="soft",
                     contact_time=frac * t_free)
         except gs.ParameterError as err:
             print(f"  soft: refused ({err})", flush=True)
             return rows
         print(f"  soft t_c {frac:g} t_free: {fmt(r)}  steady {r['steady']}/{a.seeds}, "
               f"{r['wall']:.1f} s/run", flush=True)
-        rows.append(dict(nu=nu, e=e, v0=a.v0, method="soft", knob=frac, **r))
+        rows.append(dict(nu=nu, e=e, v0=a.v0, L=a.L, method="soft", knob=frac, **r))
         ladder.append(r)
     ext = [extrapolate(a.soft_fractions[:len(ladder)], [r["mean"][q] for r in ladder],
                        [r["err"][q] for r in ladder]) for q in range(3)]
     print("  soft extrapolated to 0: " + "  ".join(f"{m:.4f} +- {s:.4f}" for m, s in ext),
           flush=True)
-    rows.append(dict(nu=nu, e=e, v0=a.v0, method="soft -> 0", knob=0.0,
+    rows.append(dict(nu=nu, e=e, v0=a.v0, L=a.L, method="soft -> 0", knob=0.0,
                      mean=[m for m, _ in ext], err=[s for _, s in ext]))
     return rows
 
@@ -101,38 +103,43 @@ def main() -> None:
     ap.add_argument("--ladders", nargs="+", default=["event", "classic", "contact_time"],
                     choices=["event", "classic", "contact_time"],
                     help="which ladders to run (default all three)")
+    ap.add_argument("--L", type=float, default=gs.CLASSIC_L[32],
+                    help="the cell's side (default the paper's 20.82)")
+    ap.add_argument("--tcs", type=float, nargs="+", default=list(TCS),
+                    help="the event-driven strategy's TC times")
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
     rows = []
     for nu, e in (tuple(float(x) for x in sc.split(",")) for sc in a.scenes):
         v0 = "" if a.v0 is None else f", v0 = {a.v0:g}"
-        print(f"nu = {nu}, e = {e}{v0}, L = 20.82 (T11, T22, -T21)", flush=True)
+        print(f"nu = {nu}, e = {e}{v0}, L = {a.L:g} (T11, T22, -T21)", flush=True)
         if a.soft:
             rows += soft_ladder(a, nu, e)
             continue
-        for tc in TCS if "event" in a.ladders else ():
-            r = run(a.seeds, a.cpd, a.v0, nu=nu, e=e, strategy="event", tc=tc)
+        for tc in a.tcs if "event" in a.ladders else ():
+            r = run(a.seeds, a.cpd, a.v0, a.L, nu=nu, e=e, strategy="event", tc=tc)
             print(f"  event tc {tc:g}: {fmt(r)}  TC-elastic per event "
                   f"{r['tc_fired_per_event']:.3f}, steady {r['steady']}/{a.seeds}, "
                   f"{r['wall']:.1f} s/run", flush=True)
-            rows.append(dict(nu=nu, e=e, v0=a.v0, method="event", knob=tc, **r))
+            rows.append(dict(nu=nu, e=e, v0=a.v0, L=a.L, method="event", knob=tc, **r))
         for rule in (None, "contact_time"):
             if (rule or "classic") not in a.ladders:
                 continue
             ladder = []
             for tol in TOLERANCES:
-                r = run(a.seeds, a.cpd, a.v0, nu=nu, e=e, tolerance=tol, correction=rule)
+                r = run(a.seeds, a.cpd, a.v0, a.L, nu=nu, e=e, tolerance=tol, correction=rule)
                 print(f"  overlap {rule or 'classic'} tol {tol:g}: {fmt(r)}  steady "
                       f"{r['steady']}/{a.seeds}, {r['wall']:.1f} s/run", flush=True)
-                rows.append(dict(nu=nu, e=e, v0=a.v0, method=f"overlap {rule or 'classic'}",
-                                 knob=tol, **r))
+                rows.append(dict(nu=nu, e=e, v0=a.v0, L=a.L,
+                                 method=f"overlap {rule or 'classic'}", knob=tol, **r))
                 ladder.append(r)
             ext = [extrapolate(TOLERANCES, [r["mean"][q] for r in ladder],
                                [r["err"][q] for r in ladder]) for q in range(3)]
             print(f"  overlap {rule or 'classic'} extrapolated to 0: "
                   + "  ".join(f"{m:.4f} +- {s:.4f}" for m, s in ext), flush=True)
-            rows.append(dict(nu=nu, e=e, v0=a.v0, method=f"overlap {rule or 'classic'} -> 0",
-                             knob=0.0, mean=[m for m, _ in ext], err=[s for _, s in ext]))
+            rows.append(dict(nu=nu, e=e, v0=a.v0, L=a.L,
+                             method=f"overlap {rule or 'classic'} -> 0", knob=0.0,
+                             mean=[m for m, _ in ext], err=[s for _, s in ext]))
     if a.out:
         with open(a.out, "w") as f:
             json.dump(dict(args=vars(a), rows=rows), f, indent=1)

@@ -18,7 +18,9 @@ def cell(r: dict) -> str:
 
 
 def main() -> None:
-    rows = [r for path in sys.argv[1:] for r in json.load(open(path))["rows"]]
+    # The cell of the table: rows of other cells (study.py --L) are left out.
+    rows = [r for path in sys.argv[1:] for r in json.load(open(path))["rows"]
+            if abs(r.get("L", 20.82) - 20.82) < 0.01]
     scenes = sorted({(r["nu"], r["e"], r.get("v0")) for r in rows},
                     key=lambda s: (s[0], s[1], s[2] or 0.0))
     print("| nu | e | v0 | event tc 1e-4 | 1e-6 (default) | 1e-8 | 1e-10 | classic -> 0 "

@@ -918,7 +918,13 @@ mod tests {
                 let gx = ui - uj + sep.du;
                 let gy = s.v[i] - s.v[j];
                 let closing = gx * sep.dx + gy * sep.dy < 0.0;
-                if sep.dx * sep.dx + sep.dy * sep.dy < 1.0 && (closing || !approaching) {
+                // Disks of several sizes touch at (d_i + d_j) / 2.
+                let sigma = if s.d.is_empty() {
+                    1.0
+                } else {
+                    0.5 * (s.d[i] + s.d[j])
+                };
+                if sep.dx * sep.dx + sep.dy * sep.dy < sigma * sigma && (closing || !approaching) {
                     out.push((i as u32, j as u32));
                 }
             }
@@ -1093,12 +1099,14 @@ mod tests {
 
     /// The correction's search around the disks that collided in the step (a collision at the
     /// step's very start included) finds every overlapping pair that has such a disk, as brute
-    /// force does, each once, and says whether one of them approaches.
+    /// force does, each once, and says whether one of them approaches; equal disks and disks
+    /// of two sizes (1 and 1.4).
     #[test]
     fn contacts_around_collided_disks_equal_brute_force() {
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(5);
         let start = 2.5;
-        for &(l, n) in &[(5.0, 16usize), (12.0, 130), (30.0, 800), (60.0, 3000)] {
+        let scenes = [(5.0, 16usize), (12.0, 130), (30.0, 800), (60.0, 3000)];
+        for (&(l, n), sized) in scenes.iter().flat_map(|sc| [(sc, false), (sc, true)]) {
             let mut le = LeesEdwards::new(l, 1.0);
             le.advance(0.37 * l);
             let mut s = DiskState::new(
@@ -1107,8 +1115,16 @@ mod tests {
                 (0..n).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect(),
                 (0..n).map(|_| rng.random::<f64>() * 2.0 - 1.0).collect(),
             );
+            let contact = if sized {
+                s.d = (0..n)
+                    .map(|_| if rng.random::<f64>() < 0.5 { 1.0 } else { 1.4 })
+                    .collect();
+                1.4
+            } else {
+                1.0
+            };
             let mut ids: Vec<u32> = (0..n as u32).collect();
-            let mut nl = NeighbourList::new(n, 1.0, 0.5, le.offset);
+            let mut nl = NeighbourList::new(n, contact, 0.5, le.offset);
             let mut checked = 0;
             for round in 0..20 {
                 if nl.is_stale() {
@@ -1153,7 +1169,7 @@ mod tests {
                     .filter(|&(i, j)| collided(i) || collided(j))
                     .collect();
                 want.sort_unstable();
-                assert_eq!(found, want, "L = {l}, round {round}");
+                assert_eq!(found, want, "L = {l}, sized {sized}, round {round}");
             }
             assert!(checked >= 10, "{checked} rounds checked");
         }
