@@ -12,7 +12,8 @@ A later file's row replaces an earlier one's for the same scene, method and knob
   either way.
 - `ladders.png`: T11 along each ladder (TC time, tolerance, contact time) at nu = 0.6 and 0.7,
   with the weighted line of each overlap and soft ladder down to its value at zero.
-- `seeds.png` (from rows that keep each seed's value): each seed's T11 at each TC time.
+- `seeds.png` (from rows that keep each seed's value, of any cell): each seed's T11 at each
+  TC time.
 """
 
 from __future__ import annotations
@@ -46,13 +47,19 @@ CELL = 20.82
 COLOURS = {0.0: "tab:blue", 0.1: "tab:orange", 0.2: "tab:green", 0.3: "tab:red"}
 
 
-def load(paths: list[str]) -> dict:
-    """(nu, e, method, knob) -> row, later files first; v0 scenes and other cells than
-    L = 20.82 (rows without an L are of that cell) left out."""
+def load(paths: list[str], every_cell: bool = False) -> dict:
+    """(nu, e, method, knob) -> row, later files first; v0 scenes left out, and other cells
+    than L = 20.82 (rows without an L are of that cell), unless `every_cell`: then keyed by
+    (L, nu, e, method, knob)."""
     rows = {}
     for path in paths:
         for r in json.load(open(path))["rows"]:
-            if r.get("v0") is None and abs(r.get("L", CELL) - CELL) < 0.01:
+            if r.get("v0") is not None:
+                continue
+            cell = r.get("L", CELL)
+            if every_cell:
+                rows[(round(cell, 2), r["nu"], r["e"], r["method"], r["knob"])] = r
+            elif abs(cell - CELL) < 0.01:
                 rows[(r["nu"], r["e"], r["method"], r["knob"])] = r
     return rows
 
@@ -150,15 +157,20 @@ def ladders(rows: dict, out: Path) -> None:
 
 
 def seeds(rows: dict, out: Path) -> None:
-    kept = sorted({(nu, e) for (nu, e, m, _), r in rows.items() if m == "event" and "values" in r})
+    """`rows` keyed by cell too (`load(..., every_cell=True)`)."""
+    kept = sorted({(cell, nu, e) for (cell, nu, e, m, _), r in rows.items()
+                   if m == "event" and "values" in r})
     if not kept:
         return
-    fig, axes = plt.subplots(1, len(kept), figsize=(4.5 * len(kept), 4), sharey=True,
-                             squeeze=False)
+    cells = sorted({cell for cell, _, _ in kept})
+    pairs = sorted({(nu, e) for _, nu, e in kept})
+    fig, axes = plt.subplots(len(cells), len(pairs), figsize=(4.5 * len(pairs), 3.6 * len(cells)),
+                             sharey=True, squeeze=False)
     rng = np.random.default_rng(0)
-    for ax, (nu, e) in zip(axes[0], kept, strict=True):
+    for cell, nu, e in kept:
+        ax = axes[cells.index(cell)][pairs.index((nu, e))]
         for n, tc in enumerate(TCS):
-            r = rows.get((nu, e, "event", tc))
+            r = rows.get((cell, nu, e, "event", tc))
             if r is None or "values" not in r:
                 continue
             v = np.array(r["values"])[:, 0]
@@ -168,9 +180,10 @@ def seeds(rows: dict, out: Path) -> None:
                         fmt="_k", ms=12, capsize=3)
         ax.set_xticks(range(len(TCS)), [f"{tc:g}" for tc in TCS])
         ax.set_xlabel("TC time")
-        ax.set_title(f"nu = {nu}, e = {e}: each seed's T11", fontsize=9)
+        ax.set_title(f"nu = {nu}, e = {e}, L = {cell:g}: each seed's T11", fontsize=9)
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("T11")
+    for row in axes:
+        row[0].set_ylabel("T11")
     fig.tight_layout()
     fig.savefig(out / "seeds.png", dpi=130)
     plt.close(fig)
@@ -185,7 +198,7 @@ def main() -> None:
     out = Path(a.out)
     estimates(rows, out)
     ladders(rows, out)
-    seeds(rows, out)
+    seeds(load(a.parts, every_cell=True), out)
 
 
 if __name__ == "__main__":
