@@ -27,6 +27,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from table import PAPER_L, in_paper_cell  # noqa: E402  (beside this script)
 
 TCS = (1e-4, 1e-6, 1e-8, 1e-10)
 #: The estimates of the limit, in the order drawn: (method, knob, label).
@@ -42,26 +43,24 @@ ESTIMATES = (
 #: Those the reference line of a scene averages (the small-knob ones).
 LIMITS = {("event", 1e-8), ("event", 1e-10), ("overlap classic -> 0", 0.0),
           ("overlap contact_time -> 0", 0.0), ("soft -> 0", 0.0)}
-#: The cell of the figures, `gs.CLASSIC_L[32]` = 20.817 (to 0.01).
-CELL = 20.82
 COLOURS = {0.0: "tab:blue", 0.1: "tab:orange", 0.2: "tab:green", 0.3: "tab:red"}
 
 
-def load(paths: list[str], every_cell: bool = False) -> dict:
-    """(nu, e, method, knob) -> row, later files first; v0 scenes left out, and other cells
-    than L = 20.82 (rows without an L are of that cell), unless `every_cell`: then keyed by
-    (L, nu, e, method, knob)."""
+def load(paths: list[str]) -> dict:
+    """(L, nu, e, method, knob) -> row, a later file's row replacing an earlier one's; v0
+    scenes left out (L rounded to 0.01; rows without an L are of the paper's cell)."""
     rows = {}
     for path in paths:
         for r in json.load(open(path))["rows"]:
-            if r.get("v0") is not None:
-                continue
-            cell = r.get("L", CELL)
-            if every_cell:
-                rows[(round(cell, 2), r["nu"], r["e"], r["method"], r["knob"])] = r
-            elif abs(cell - CELL) < 0.01:
-                rows[(r["nu"], r["e"], r["method"], r["knob"])] = r
+            if r.get("v0") is None:
+                cell = PAPER_L if in_paper_cell(r) else round(r["L"], 2)
+                rows[(cell, r["nu"], r["e"], r["method"], r["knob"])] = r
     return rows
+
+
+def paper_cell(rows: dict) -> dict:
+    """The rows of the paper's cell, keyed (nu, e, method, knob)."""
+    return {key[1:]: r for key, r in rows.items() if key[0] == PAPER_L}
 
 
 def scenes(rows: dict) -> list[tuple[float, float]]:
@@ -157,7 +156,7 @@ def ladders(rows: dict, out: Path) -> None:
 
 
 def seeds(rows: dict, out: Path) -> None:
-    """`rows` keyed by cell too (`load(..., every_cell=True)`)."""
+    """`rows` of every cell, as `load` keys them."""
     kept = sorted({(cell, nu, e) for (cell, nu, e, m, _), r in rows.items()
                    if m == "event" and "values" in r})
     if not kept:
@@ -196,9 +195,9 @@ def main() -> None:
     a = ap.parse_args()
     rows = load(a.parts)
     out = Path(a.out)
-    estimates(rows, out)
-    ladders(rows, out)
-    seeds(load(a.parts, every_cell=True), out)
+    estimates(paper_cell(rows), out)
+    ladders(paper_cell(rows), out)
+    seeds(rows, out)
 
 
 if __name__ == "__main__":

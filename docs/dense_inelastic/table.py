@@ -17,10 +17,18 @@ def cell(r: dict) -> str:
     return f"{r['mean'][0]:.3f} ± {r['err'][0]:.3f}"
 
 
+#: The paper's cell, `gs.CLASSIC_L[32]` = 20.817, that the table and the figures describe.
+PAPER_L = 20.82
+
+
+def in_paper_cell(row: dict) -> bool:
+    """A row of the paper's cell (rows written before `study.py --L` carry no L: they are)."""
+    return abs(row.get("L", PAPER_L) - PAPER_L) < 0.01
+
+
 def main() -> None:
-    # The cell of the table: rows of other cells (study.py --L) are left out.
     rows = [r for path in sys.argv[1:] for r in json.load(open(path))["rows"]
-            if abs(r.get("L", 20.82) - 20.82) < 0.01]
+            if in_paper_cell(r)]
     scenes = sorted({(r["nu"], r["e"], r.get("v0")) for r in rows},
                     key=lambda s: (s[0], s[1], s[2] or 0.0))
     print("| nu | e | v0 | event tc 1e-4 | 1e-6 (default) | 1e-8 | 1e-10 | classic -> 0 "
