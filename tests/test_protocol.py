@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+import granshear as gs
 from granshear import _core
 from granshear.run import protocol
 
@@ -117,3 +118,42 @@ def test_period_record_leaves_overlaps_out_for_the_event_strategy():
     e = protocol.period_record(1, p, scale=SCALE, n_disks=10, gamma=1.0, wall=0.5,
                                overlaps=False)
     assert e.mean_overlap is None and e.repeat_fraction is None and e.dt_mean is None
+
+
+def test_errors_larger_than_the_values_agree_with_nothing():
+    """The 3-sigma branch needs values its errors resolve: a period whose batches scatter by
+    more than their mean (a flow that jammed within it) agrees only within the tolerance."""
+    calm = protocol.period_stress(period([1.0 + 0.01 * (-1) ** k for k in range(10)]), SCALE)
+    wild = protocol.period_stress(period([0.1] * 9 + [30.0]), SCALE)
+    assert wild.total_err[0, 0] > wild.total[0, 0] / 3  # not resolved from zero
+    x, y, err = wild.total[0, 0], calm.total[0, 0], np.hypot(wild.total_err[0, 0],
+                                                             calm.total_err[0, 0])
+    assert abs(x - y) <= 3 * err  # the old rule would have called them agreed
+    assert not protocol.agree(wild, calm) and not protocol.agree(calm, wild)
+    # Resolved values still agree through their errors.
+    noisy = protocol.period_stress(period([1.0 + 0.2 * (-1) ** k for k in range(10)]), SCALE)
+    assert noisy.total[0, 0] > 3 * noisy.total_err[0, 0]
+    assert protocol.agree(noisy, calm)
+    # And any two agree within the tolerance, errors or none.
+    assert protocol.agree(wild, wild)
+
+
+def test_a_run_without_steady_state_names_bursts_of_collisions():
+    bursty = [1.0, 0.01, 0.02]
+    steady, reason = protocol.verdict(None, max_periods=3, durations=bursty)
+    assert not steady and "spread 100-fold" in reason and "v0" in reason
+    assert "spread" not in protocol.verdict(None, max_periods=3, durations=[1.0, 0.5])[1]
+    assert "spread" not in protocol.verdict(None, max_periods=3, durations=[0.0, 1.0])[1]
+
+
+def test_a_jammed_event_driven_start_is_not_called_steady():
+    """nu = 0.7, e = 0.2, tc = 1e-10, periods of 500 collisions per disk: the starting lattice
+    jams in the second period (its collisions in a hundredth of the first period's time, T11
+    about 100 with batch errors as large). It used to agree with the first period through those
+    errors and be measured as steady, T11 = 76; now the run finds no steady state and says why."""
+    with pytest.warns(gs.NoSteadyStateWarning, match="jammed or collapsed in bursts"):
+        r = gs.simulate(nu=0.7, e=0.2, L=gs.CLASSIC_L[32], seed=0, strategy="event", tc=1e-10,
+                        collisions_per_disk=500, progress=False, threads=1)
+    assert not r.steady
+    durations = [p.duration for p in r.periods]
+    assert max(durations) > 100 * min(durations)

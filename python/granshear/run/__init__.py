@@ -3,8 +3,9 @@
 The run goes in periods in which each disk has ``collisions_per_disk`` collisions on average.
 Each period is split into ``BATCHES`` batches of equal collision count; the stresses of a period
 are its ratio of sums, their errors the standard error of the batch means. Two successive
-periods that agree (within 5% or 3 combined standard errors, for T11, T22 and -T21 of the total)
-mark the steady state; the next period is the measured one (:mod:`.protocol`, pure).
+periods that agree (within 5% or 3 combined standard errors, for T11, T22 and -T21 of the total,
+the errors counting only for values they resolve) mark the steady state; the next period is the
+measured one (:mod:`.protocol`, pure).
 
 With the profile measured (``measure=(..., "profile")``) the strip sums are taken at every batch,
 and a run must also not drift (:mod:`granshear.bands`: no significant trend of the kinetic T11

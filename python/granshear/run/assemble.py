@@ -103,7 +103,8 @@ def steadiness(scene: Scene, st: RunState, measures: Sequence[Measurement],
     steady, reason = verdict(st.steady_at, max_periods=st.max_periods,
                              steady_possible=scene.steady_possible,
                              drift_reason=drift.reason if drift is not None else None,
-                             drifting=drift is not None and drift.drifting)
+                             drifting=drift is not None and drift.drifting,
+                             durations=[total(p).duration for p in st.periods])
     if not steady:
         warnings.warn(f"{scene}: {reason}", NoSteadyStateWarning, stacklevel=5)
     return steady, reason

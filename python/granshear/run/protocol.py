@@ -4,7 +4,8 @@ steady-state decision (SPEC section 4).
 A period is ``BATCHES`` batches (``_core.Batch``) of equal collision count. Its stresses are
 the ratio of its summed sums; their errors the standard error of the batch means. Two
 successive periods that agree (within ``STEADY_RTOL`` or 3 combined standard errors, for T11,
-T22 and -T21 of the total) mark the steady state; the next period is the measured one.
+T22 and -T21 of the total, the errors counting only for values they resolve) mark the steady
+state; the next period is the measured one.
 """
 
 from __future__ import annotations
@@ -18,11 +19,14 @@ from .. import _core
 from .._arrays import read_only
 from ..result import Period, Stress
 
-__all__ = ["BATCHES", "STEADY_RTOL", "stress_scale", "batch_tensors", "period_stress",
+__all__ = ["BATCHES", "STEADY_RTOL", "BURSTS", "stress_scale", "batch_tensors", "period_stress",
            "agree", "after_period", "verdict", "period_record", "total"]
 
 BATCHES = 10
 STEADY_RTOL = 0.05
+#: Periods of equal collision counts whose durations differ more than this many times: the
+#: collision rate jumped (a flow that jammed or collapsed), named when no steady state is found.
+BURSTS = 10.0
 
 Batches = Sequence[_core.Batch]
 
@@ -64,11 +68,16 @@ def period_stress(batches: Batches, scale: float) -> Stress:
 
 def agree(a: Stress, b: Stress, rtol: float = STEADY_RTOL) -> bool:
     """Whether T11, T22 and T21 of the totals agree within ``rtol`` of ``b`` or 3 combined
-    standard errors."""
+    standard errors. The errors count only where both values are resolved (each more than 3
+    of its own standard errors from zero): a period whose batches scatter by more than its
+    mean (a flow that jammed or collapsed within it) agrees with nothing through its errors."""
     for i, j in ((0, 0), (1, 1), (1, 0)):
         x, y = a.total[i, j], b.total[i, j]
-        err = math.hypot(a.total_err[i, j], b.total_err[i, j])
-        if not abs(x - y) <= max(rtol * abs(y), 3.0 * err):
+        ex, ey = a.total_err[i, j], b.total_err[i, j]
+        resolved = abs(x) > 3.0 * ex and abs(y) > 3.0 * ey
+        within = abs(x - y) <= rtol * abs(y) or (
+            resolved and abs(x - y) <= 3.0 * math.hypot(ex, ey))
+        if not within:
             return False
     return True
 
@@ -90,12 +99,20 @@ def after_period(periods: Sequence[Batches], steady_at: int | None, *, scale: fl
 
 
 def verdict(steady_at: int | None, *, max_periods: int, steady_possible: bool = True,
-            drift_reason: str | None = None, drifting: bool = False) -> tuple[bool, str]:
-    """Whether the run is steady, and why (or why not)."""
+            drift_reason: str | None = None, drifting: bool = False,
+            durations: Sequence[float] = ()) -> tuple[bool, str]:
+    """Whether the run is steady, and why (or why not); ``durations`` are the periods' (a
+    spread of more than ``BURSTS`` times is named as the likely cause)."""
     if not steady_possible:
         return False, "e = 1: nothing dissipates the viscous heating, no steady state"
     if steady_at is None:
-        return False, f"no two successive periods agreed in {max_periods} periods"
+        reason = f"no two successive periods agreed in {max_periods} periods"
+        lo, hi = min(durations, default=0.0), max(durations, default=0.0)
+        if lo > 0.0 and hi > BURSTS * lo:
+            reason += (f"; their durations spread {hi / lo:.0f}-fold "
+                       "for the same collisions: the flow jammed or collapsed in bursts (longer "
+                       "periods, a larger tc, or gs.Smooth(e, v0=...) for slow impacts elastic)")
+        return False, reason
     reason = f"periods {steady_at - 1} and {steady_at} agree"
     if drift_reason is not None:
         if drifting:
