@@ -338,3 +338,27 @@ def test_plot_snapshot_and_spectrum(tmp_path):
     _, ax = plt.subplots()
     assert microstructure.snapshot(positions, side, ax=ax) is ax.figure
     plt.close("all")
+
+
+def test_snapshot_colours_each_disk_and_its_images_by_its_value(tmp_path):
+    matplotlib = pytest.importorskip("matplotlib")
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from granshear.plot import microstructure
+
+    rng = np.random.default_rng(3)
+    side = 12.0
+    positions = rng.uniform(0.0, side, (40, 2))
+    values = rng.uniform(-1.0, 1.0, 40)
+    fig = microstructure.snapshot(positions, side, offset=2.5, values=values, label="v",
+                                  value_range=(-1.0, 1.0))
+    disks = fig.axes[0].collections[0]
+    centres, _, _, disk = microstructure.sliding_images(positions, side, 2.5, None, 0.0, side)
+    assert len(disk) > len(positions)  # some disks cut by the border show twice
+    np.testing.assert_array_equal(disks.get_array(), values[disk])
+    assert disks.get_clim() == (-1.0, 1.0)
+    assert fig.axes[1].get_ylabel() == "v"  # the colour bar
+    with pytest.raises(ValueError, match="values must have shape"):
+        microstructure.snapshot(positions, side, values=values[:-1])
+    plt.close("all")

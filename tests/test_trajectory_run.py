@@ -236,8 +236,15 @@ def test_the_images_around_the_cell_slide_by_the_offset():
     from granshear.plot import sliding_images
 
     pos = np.array([[1.0, 2.0], [7.5, 9.5]])
-    centres, sizes, own = sliding_images(pos, L, 3.0, None, -2.0, L + 2.0)
+    centres, sizes, own, disk = sliding_images(pos, L, 3.0, None, -2.0, L + 2.0)
     np.testing.assert_array_equal(centres[own], pos)
+    np.testing.assert_array_equal(disk[own], [0, 1])
+    # Each image is its own disk moved by n (L, 0) + m (D, L).
+    shift = centres - pos[disk]
+    m = np.round(shift[:, 1] / L)
+    np.testing.assert_allclose(shift[:, 1], m * L)
+    n = (shift[:, 0] - 3.0 * m) / L
+    np.testing.assert_allclose(n, np.round(n), atol=1e-12)
     above = {tuple(c) for c in centres if c[1] > L}
     assert (1.0 + 3.0, 2.0 + L) in above and (1.0 + 3.0 - L, 2.0 + L) not in above
     below = {tuple(c) for c in centres if c[1] < 0}

@@ -115,7 +115,7 @@ def animate(frames: Iterable[Any], path: str | os.PathLike, *, L: float | None =
         frame = frames[k]
         offset = float(_get(frame, "offset", 0.0))
         sizes = diameters if diameters is not None else _get(frame, "diameters")
-        centres, d, own = sliding_images(_get(frame, "positions"), side, offset, sizes, lo, hi)
+        centres, d, own, _ = sliding_images(_get(frame, "positions"), side, offset, sizes, lo, hi)
         for old in drawn:
             old.remove()
         disks = EllipseCollection(

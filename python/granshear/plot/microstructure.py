@@ -21,7 +21,8 @@ def sliding_images(positions, L: float, offset: float, diameters, lo: float, hi:
 
     Returns
     -------
-    centres (n, 2), diameters (n,), and ``own`` (n,) bool: True for the disks in the cell itself.
+    centres (n, 2), diameters (n,), ``own`` (n,) bool: True for the disks in the cell itself,
+    and ``disk`` (n,): the index of the disk each image is of.
     """
     side = float(L)
     positions = np.asarray(positions, dtype=np.float64) % side
@@ -30,7 +31,8 @@ def sliding_images(positions, L: float, offset: float, diameters, lo: float, hi:
         raise ValueError(f"diameters must have shape ({len(positions)},), got {sizes.shape}")
     reach = 0.5 * (sizes.max() if len(sizes) else 1.0)
     offset = float(offset) % side
-    centres, radii, own = [], [], []
+    centres, radii, own, disk = [], [], [], []
+    index = np.arange(len(positions))
     for m in range(math.floor((lo - reach) / side) - 1, math.ceil((hi + reach) / side) + 1):
         slide = m * offset
         for n in range(math.floor((lo - reach - slide) / side) - 1,
@@ -40,7 +42,9 @@ def sliding_images(positions, L: float, offset: float, diameters, lo: float, hi:
             centres.append(image[keep])
             radii.append(sizes[keep])
             own.append(np.full(int(keep.sum()), m == 0 and n == 0))
-    return np.concatenate(centres), np.concatenate(radii), np.concatenate(own)
+            disk.append(index[keep])
+    return (np.concatenate(centres), np.concatenate(radii), np.concatenate(own),
+            np.concatenate(disk))
 
 
 def snapshot(
@@ -49,6 +53,10 @@ def snapshot(
     *,
     offset: float = 0.0,
     diameters=None,
+    values=None,
+    cmap=None,
+    value_range: tuple[float, float] | None = None,
+    label: str | None = None,
     ax=None,
     path=None,
     title: str | None = None,
@@ -71,6 +79,10 @@ def snapshot(
         Lees-Edwards offset D in d: the row of images above the cell is shifted by +D in x.
     diameters : array_like, shape (J,), optional
         Disk diameters in d (default: all 1).
+    values : array_like, shape (J,), optional
+        A number per disk (a speed, an order parameter, ...): each disk and its images are
+        filled by it through ``cmap`` (default "viridis"), over ``value_range`` (default the
+        values' own), with a colour bar named ``label``. Without it the disks are grey.
     ax : matplotlib.axes.Axes, optional
         Axes to draw in; a new figure is made when None.
     path : str or path-like, optional
@@ -92,7 +104,11 @@ def snapshot(
     side = float(L)
     if not (math.isfinite(side) and side > 0.0):
         raise ValueError(f"L = {L} must be a finite length > 0 (in d)")
-    images, sizes, _ = sliding_images(positions, side, offset, diameters, 0.0, side)
+    images, sizes, _, disk = sliding_images(positions, side, offset, diameters, 0.0, side)
+    if values is not None:
+        values = np.asarray(values, dtype=np.float64)
+        if values.shape != (len(positions),):
+            raise ValueError(f"values must have shape ({len(positions)},), got {values.shape}")
 
     if ax is None:
         fig, ax = plt.subplots(figsize=(6.0, 6.6))
@@ -111,8 +127,15 @@ def snapshot(
         edgecolors="0.15",
         linewidths=0.3,
     )
+    if values is not None:
+        disks.set_array(values[disk])
+        disks.set_cmap(cmap or "viridis")
+        lo, hi = value_range if value_range is not None else (values.min(), values.max())
+        disks.set_clim(lo, hi)
     ax.add_collection(disks)
     disks.set_clip_path(border)  # after add_collection, which clips to the axes
+    if values is not None:
+        fig.colorbar(disks, ax=ax, label=label, shrink=0.8)
     margin = 0.09 * side
     arrow = {"arrowstyle": "-|>", "linewidth": 1.5, "color": "black", "mutation_scale": 15}
     ax.annotate(
