@@ -166,8 +166,12 @@ def seeds(rows: dict, out: Path) -> None:
     fig, axes = plt.subplots(len(cells), len(pairs), figsize=(4.5 * len(pairs), 3.6 * len(cells)),
                              sharey=True, squeeze=False)
     rng = np.random.default_rng(0)
+    for row in axes:  # a cell without this scene keeps its panel empty: not drawn
+        for ax in row:
+            ax.set_visible(False)
     for cell, nu, e in kept:
         ax = axes[cells.index(cell)][pairs.index((nu, e))]
+        ax.set_visible(True)
         for n, tc in enumerate(TCS):
             r = rows.get((cell, nu, e, "event", tc))
             if r is None or "values" not in r:

@@ -3,7 +3,7 @@
 
     python docs/dense_inelastic/study.py [--seeds 4] [--cpd 500] [--scenes 0.6,0.2 0.7,0.2]
         [--soft] [--ladders event classic contact_time] [--L 20.82] [--tcs 1e-6 1e-8]
-        [--out FILE.json]
+        [--max-periods 6] [--drift] [--out FILE.json]
 
 For each scene, L = 20.82 (or --L): the event-driven strategy over a ladder of TC times (how many
 collisions the TC rule makes elastic, and the stresses), and the overlap method over a ladder
@@ -11,7 +11,9 @@ of tolerances with the classic rule and with the contact-time correction, each l
 extrapolated to a zero tolerance (granshear.accuracy.extrapolate). With ``--soft``, instead:
 soft disks over a ladder of contact times (fractions of the mean free time of the kinetic
 theory), extrapolated to a zero contact time the same way. Total T11, T22, -T21 with the
-standard error over seeds; wall time per run.
+standard error over seeds; wall time per run; per seed its values, the period measured and
+each period's T11, temperature and duration. ``--max-periods`` is simulate's; ``--drift``
+measures the profile as well, whose drift test sends a run that still drifts on.
 """
 
 from __future__ import annotations
@@ -34,26 +36,30 @@ SOFT_FRACTIONS = (0.08, 0.04, 0.02)
 
 
 def run(seeds: int, cpd: int, v0: float | None = None, L: float = gs.CLASSIC_L[32],
-        **kw) -> dict:
+        max_periods: int = 6, drift: bool = False, **kw) -> dict:
     if v0 is not None:
         kw["contact"] = gs.Smooth(kw.pop("e"), v0=v0)
-    vals, fired, coll, steady, wall = [], [], [], [], 0.0
+    vals, fired, coll, steady, measured, history, wall = [], [], [], [], [], [], 0.0
     for seed in range(seeds):
         t = time.perf_counter()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", gs.NoSteadyStateWarning)
-            r = gs.simulate(gs.Scene(L=L, seed=seed, **kw),
-                            collisions_per_disk=cpd, progress=False, threads=1)
+            r = gs.simulate(gs.Scene(L=L, seed=seed, **kw), collisions_per_disk=cpd,
+                            max_periods=max_periods, progress=False, threads=1,
+                            measure=("stress", "profile") if drift else ("stress",))
         wall += time.perf_counter() - t
         T = r.stress.kinetic + r.stress.collisional
         vals.append([T[0, 0], T[1, 1], -T[1, 0]])
         steady.append(bool(r.steady))
+        measured.append(r.measured_period)
+        history.append([[p.stress.total[0, 0], p.temperature, p.duration] for p in r.periods])
         if r.strategy == "event":
             fired.append(r.diagnostics.tc_fired / max(r.diagnostics.events, 1))
             coll.append(r.collisions)
     v = np.array(vals)
     out = dict(mean=v.mean(0).tolist(), err=(v.std(0, ddof=1) / np.sqrt(seeds)).tolist(),
-               wall=wall / seeds, steady=sum(steady), values=v.tolist())
+               wall=wall / seeds, steady=sum(steady), values=v.tolist(), measured=measured,
+               periods=history)
     if fired:
         out["tc_fired_per_event"] = float(np.mean(fired))
         out["tc_fired"] = fired
@@ -70,8 +76,8 @@ def soft_ladder(a: argparse.Namespace, nu: float, e: float) -> list[dict]:
     rows, ladder = [], []
     for frac in a.soft_fractions:
         try:
-            r = run(a.seeds, a.cpd, a.v0, a.L, nu=nu, e=e, strategy="soft",
-                    contact_time=frac * t_free)
+            r = run(a.seeds, a.cpd, a.v0, a.L, a.max_periods, a.drift, nu=nu, e=e,
+                    strategy="soft", contact_time=frac * t_free)
         except gs.ParameterError as err:
             print(f"  soft: refused ({err})", flush=True)
             return rows
@@ -107,6 +113,10 @@ def main() -> None:
                     help="the cell's side (default the paper's 20.82)")
     ap.add_argument("--tcs", type=float, nargs="+", default=list(TCS),
                     help="the event-driven strategy's TC times")
+    ap.add_argument("--max-periods", type=int, default=6,
+                    help="simulate's max_periods (a run not steady by then measures its last)")
+    ap.add_argument("--drift", action="store_true",
+                    help='measure the profile too: its drift test sends a drifting run on')
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
     rows = []
@@ -117,7 +127,8 @@ def main() -> None:
             rows += soft_ladder(a, nu, e)
             continue
         for tc in a.tcs if "event" in a.ladders else ():
-            r = run(a.seeds, a.cpd, a.v0, a.L, nu=nu, e=e, strategy="event", tc=tc)
+            r = run(a.seeds, a.cpd, a.v0, a.L, a.max_periods, a.drift, nu=nu, e=e,
+                    strategy="event", tc=tc)
             print(f"  event tc {tc:g}: {fmt(r)}  TC-elastic per event "
                   f"{r['tc_fired_per_event']:.3f}, steady {r['steady']}/{a.seeds}, "
                   f"{r['wall']:.1f} s/run", flush=True)
@@ -127,7 +138,8 @@ def main() -> None:
                 continue
             ladder = []
             for tol in TOLERANCES:
-                r = run(a.seeds, a.cpd, a.v0, a.L, nu=nu, e=e, tolerance=tol, correction=rule)
+                r = run(a.seeds, a.cpd, a.v0, a.L, a.max_periods, a.drift, nu=nu, e=e,
+                        tolerance=tol, correction=rule)
                 print(f"  overlap {rule or 'classic'} tol {tol:g}: {fmt(r)}  steady "
                       f"{r['steady']}/{a.seeds}, {r['wall']:.1f} s/run", flush=True)
                 rows.append(dict(nu=nu, e=e, v0=a.v0, L=a.L,
