@@ -354,11 +354,13 @@ def test_snapshot_colours_each_disk_and_its_images_by_its_value(tmp_path):
     fig = microstructure.snapshot(positions, side, offset=2.5, values=values, label="v",
                                   value_range=(-1.0, 1.0))
     disks = fig.axes[0].collections[0]
-    centres, _, _, disk = microstructure.sliding_images(positions, side, 2.5, None, 0.0, side)
+    *_, disk = microstructure.sliding_images(positions, side, 2.5, None, 0.0, side)
     assert len(disk) > len(positions)  # some disks cut by the border show twice
     np.testing.assert_array_equal(disks.get_array(), values[disk])
     assert disks.get_clim() == (-1.0, 1.0)
     assert fig.axes[1].get_ylabel() == "v"  # the colour bar
     with pytest.raises(ValueError, match="values must have shape"):
         microstructure.snapshot(positions, side, values=values[:-1])
+    with pytest.raises(ValueError, match="values must be finite"):
+        microstructure.snapshot(positions, side, values=np.where(values > 0, np.nan, values))
     plt.close("all")

@@ -109,6 +109,8 @@ def snapshot(
         values = np.asarray(values, dtype=np.float64)
         if values.shape != (len(positions),):
             raise ValueError(f"values must have shape ({len(positions)},), got {values.shape}")
+        if not np.isfinite(values).all():
+            raise ValueError("values must be finite numbers, one per disk")
 
     if ax is None:
         fig, ax = plt.subplots(figsize=(6.0, 6.6))
