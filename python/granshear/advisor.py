@@ -432,7 +432,7 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
     if scene.real_nu >= DENSE_INELASTIC[0] and scene.e <= DENSE_INELASTIC[1] and scene.tc is None:
         warnings.append(
             "dense and strongly inelastic: the event-driven pilot, the bias's anchor, uses the "
-            "default TC time, up to 1.4% off in such flows (docs/dense_inelastic.md); give the "
+            "default TC time, up to 2% off in such flows (docs/dense_inelastic.md); give the "
             "scene tc=1e-8 for an anchor that has converged")
     return Advice(warnings=tuple(warnings), scene=advised, target=float(target),
                   collisions_per_disk=int(pick.collisions_per_disk or 0),
