@@ -65,12 +65,18 @@ COARSE = 2.5
 NEAR = {"1e-2": 1.01, "1e-3": 1.001}
 
 
+def frame_system(f: dict) -> tuple[freud.box.Box, np.ndarray]:
+    """A frame as freud takes it: the sliding cell as a tilted box, and the disks in it."""
+    L, offset = f["L"], f["offset"]
+    return (freud.box.Box(Lx=L, Ly=L, xy=offset / L, is2D=True),
+            cell_to_box(f["positions"], L, offset))
+
+
 def frame_order(f: dict) -> tuple[dict[str, float], PerDisk]:
     """psi_6 and the near-contact clusters of one frame, through the sliding box, and per disk
     its psi_6 ("order") and the size of its cluster of contacts within 1.001 d ("clusters")."""
-    L, offset = f["L"], f["offset"]
-    box = freud.box.Box(Lx=L, Ly=L, xy=offset / L, is2D=True)
-    points = cell_to_box(f["positions"], L, offset)
+    L = f["L"]
+    box, points = frame_system(f)
     hexatic = freud.order.Hexatic(k=6)
     hexatic.compute((box, points), neighbors=dict(num_neighbors=6, exclude_ii=True))
     psi = hexatic.particle_order
@@ -82,15 +88,19 @@ def frame_order(f: dict) -> tuple[dict[str, float], PerDisk]:
     out = dict(psi6_local=float(np.mean(np.abs(psi))), psi6_global=float(abs(mean)),
                psi6_angle=float(np.degrees(np.angle(mean)) / 6),
                psi6_strip_max=float(np.abs(in_strip).max()))
+    query = freud.locality.AABBQuery(box, points)
+    per_disk = dict(order=psi)
     for name, r_max in NEAR.items():
-        near = dict(r_max=r_max, exclude_ii=True)
+        # One neighbour list a threshold: the near contacts and their clusters.
+        nlist = query.query(points, dict(r_max=r_max, exclude_ii=True)).toNeighborList()
         clusters = freud.cluster.Cluster()
-        clusters.compute((box, points), neighbors=near)
-        nlist = freud.locality.AABBQuery(box, points).query(points, near).toNeighborList()
+        clusters.compute((box, points), neighbors=nlist)
         out[f"touching_{name}"] = np.unique(nlist.query_point_indices).size / len(points)
         sizes = np.bincount(clusters.cluster_idx)
         out[f"largest_{name}"] = sizes.max() / len(points)
-    return out, dict(order=psi, clusters=sizes[clusters.cluster_idx])
+        if name == "1e-3":
+            per_disk["clusters"] = sizes[clusters.cluster_idx]
+    return out, per_disk
 
 
 def strip_profiles(frames: list[dict], L: float, gamma: float) -> dict[str, float]:
@@ -143,9 +153,7 @@ def run(nu: float, e: float, L: float, seed: int, cpd: int, tc: float, v0: float
 
 def coarse(f: dict, psi: np.ndarray) -> np.ndarray:
     """Each disk's psi_6 averaged over the disks within COARSE of it (itself included)."""
-    L, offset = f["L"], f["offset"]
-    box = freud.box.Box(Lx=L, Ly=L, xy=offset / L, is2D=True)
-    points = cell_to_box(f["positions"], L, offset)
+    box, points = frame_system(f)
     nlist = freud.locality.AABBQuery(box, points).query(
         points, dict(r_max=COARSE, exclude_ii=False)).toNeighborList()
     n = len(points)

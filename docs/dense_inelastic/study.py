@@ -39,7 +39,7 @@ def run(seeds: int, cpd: int, v0: float | None = None, L: float = gs.CLASSIC_L[3
         max_periods: int = 6, drift: bool = False, **kw) -> dict:
     if v0 is not None:
         kw["contact"] = gs.Smooth(kw.pop("e"), v0=v0)
-    vals, fired, coll, steady, measured, history, wall = [], [], [], [], [], [], 0.0
+    vals, fired, steady, measured, history, wall = [], [], [], [], [], 0.0
     for seed in range(seeds):
         t = time.perf_counter()
         with warnings.catch_warnings():
@@ -55,7 +55,6 @@ def run(seeds: int, cpd: int, v0: float | None = None, L: float = gs.CLASSIC_L[3
         history.append([[p.stress.total[0, 0], p.temperature, p.duration] for p in r.periods])
         if r.strategy == "event":
             fired.append(r.diagnostics.tc_fired / max(r.diagnostics.events, 1))
-            coll.append(r.collisions)
     v = np.array(vals)
     out = dict(mean=v.mean(0).tolist(), err=(v.std(0, ddof=1) / np.sqrt(seeds)).tolist(),
                wall=wall / seeds, steady=sum(steady), values=v.tolist(), measured=measured,
