@@ -84,6 +84,49 @@ def test_a_drifting_sequence_is_not_steady():
     assert not steady and "no two successive periods agreed in 4 periods" in reason
 
 
+def test_a_slow_rise_that_passes_two_periods_is_a_drift():
+    """Total T11 rising 4% a period: each period agrees with the one before (within 5%), so the
+    two-period test alone calls period 2 steady and measures period 3, on the way up. The
+    stresses' drift test sees the rise across periods 2-3 and sends the run on to the end."""
+    noise = [0.0, 0.004, -0.004, 0.002, -0.002, 0.003, -0.003, 0.001, -0.001, 0.0]
+    rise = 0.04 * 1.5 / 10  # per batch: 4% a period of the total T11 (kinetic 1 + 0.5)
+    periods, steady_at, done = [], None, False
+    decisions = []
+    for k in range(5):
+        periods.append(period([1.0 + rise * (10 * k + j) + noise[j] for j in range(10)]))
+        if k:  # within 5% of the period before
+            assert protocol.agree(protocol.period_stress(periods[-1], SCALE),
+                                  protocol.period_stress(periods[-2], SCALE))
+        steady_at, done = protocol.after_period(periods, steady_at, scale=SCALE, max_periods=5)
+        decisions.append(steady_at)
+    assert decisions == [None, 2, None, None, None] and done
+    d = protocol.stress_drift(periods, SCALE)
+    assert d.drifting and d.window == (3, 5) and "drifting: T11 rose" in d.reason
+    steady, reason = protocol.verdict(steady_at, max_periods=5, drift_reason=d.reason,
+                                      drifting=d.drifting)
+    assert not steady and reason == f"{d.reason} (no steady state in 5 periods)"
+    # Batches 20-49: a change of 29 rises on a mean of 1.5 + 34.5 rises.
+    assert d.trends["total_T11"].relative_change == pytest.approx(29 * rise / (1.5 + 34.5 * rise),
+                                                                  rel=0.02)
+    # The same periods without the rise: steady at 2, measured at 3, no drift.
+    flat = [period([1.0 + n for n in noise]) for _ in range(3)]
+    assert protocol.after_period(flat[:2], None, scale=SCALE, max_periods=5) == (2, False)
+    assert protocol.after_period(flat, 2, scale=SCALE, max_periods=5) == (2, True)
+    assert not protocol.stress_drift(flat, SCALE).drifting
+
+
+def test_the_stress_drift_judges_two_periods_at_least():
+    """A trend within the second period alone (10% across its ten batches, its mean that of the
+    first) does not stop the two-period test: a line through one short period's batches is
+    mostly noise. From the third period on the same trend counts."""
+    p1 = period([1.0] * 10)
+    p2 = period([0.95 + 0.1 * j / 9 for j in range(10)])
+    assert protocol.stress_drift([p1, p2], SCALE).window is None
+    assert protocol.after_period([p1, p2], None, scale=SCALE, max_periods=6) == (2, False)
+    d = protocol.stress_drift([p1, p2, p2], SCALE)
+    assert d.window == (2, 3) and not d.drifting  # the saw-tooth has no trend across both
+
+
 def test_agreement_within_the_relative_tolerance_or_three_sigma():
     tight = period([1.0] * 10)
     # Total T11 = 1.5 (kinetic 1 + collisional 0.5); identical batches: no error bars.

@@ -9,6 +9,7 @@ cap, wrap rounding, slow insertion) are its regression tests.
 
 import math
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -119,10 +120,13 @@ def test_near_jamming_state_stays_valid(e):
 def test_near_jamming_step_does_not_collapse(e):
     """Four seeds: the step stays above 1e-3 tolerance d / (gamma d), the stresses stay
     physical (the paper's largest dense values are below 10; 1e3 is a generous bound) and
-    overlaps below 0.2 d."""
+    overlaps below 0.2 d. (Not whether the run is steady: in periods of 100 collisions per disk
+    the stresses of this near-jammed flow jump by a factor 2 from period to period.)"""
     for seed in (1, 2, 3, 4):
-        r = gs.simulate(nu=0.8, e=e, L=gs.CLASSIC_L[32], seed=seed, collisions_per_disk=100,
-                        progress=False, threads=1)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", gs.NoSteadyStateWarning)
+            r = gs.simulate(nu=0.8, e=e, L=gs.CLASSIC_L[32], seed=seed,
+                            collisions_per_disk=100, progress=False, threads=1)
         check_result(r, max_overlap=0.2)
         assert r.dt_history[:, 1].min() > 1e-3 * r.scene.tolerance, f"seed {seed}"
         assert np.all(np.abs(r.stress.total) < 1e3), f"seed {seed}"

@@ -28,7 +28,8 @@ initial state, excepted) changes across the window by more than ``DRIFT_RTOL`` o
 ``DRIFT_NSIGMA`` standard errors of that change (the rule of the steady-state test of two
 periods, applied to a trend), and, for a band amplitude, by more than its random level. The
 quantities are the kinetic T11 against the imposed profile (it takes in the mean-flow energy of a
-growing band) and the largest velocity and concentration band amplitudes.
+growing band) and the largest velocity and concentration band amplitudes. Every run applies the
+same test to its total stresses (:func:`granshear.run.protocol.stress_drift`).
 """
 
 from __future__ import annotations
@@ -139,7 +140,8 @@ def trend(t: Any, values: Any, *, rtol: float = DRIFT_RTOL, nsigma: float = DRIF
 class Drift:
     """The drift test over the last periods (see the module's docstring): ``drifting``, a
     sentence saying why (or why not), the ``window`` of periods (first, last) and the trend of
-    each quantity by name (``kinetic_T11_imposed``, ``band_u``, ``band_nu``)."""
+    each quantity by name (``kinetic_T11_imposed``, ``band_u``, ``band_nu``; the stresses'
+    ``total_T11``, ``total_T22``, ``total_minus_T21``)."""
 
     drifting: bool
     reason: str
@@ -147,7 +149,8 @@ class Drift:
     trends: dict[str, Trend] = field(default_factory=dict)
 
 
-_LABELS = {"kinetic_T11_imposed": "kinetic T11 (against the imposed profile)",
+_LABELS = {"total_T11": "T11", "total_T22": "T22", "total_minus_T21": "-T21",
+           "kinetic_T11_imposed": "kinetic T11 (against the imposed profile)",
            "band_u": "the velocity band amplitude", "band_nu": "the concentration band amplitude"}
 
 

@@ -23,7 +23,7 @@ from ..result import (
     SoftDiagnostics,
 )
 from ..scene import Scene
-from .protocol import BATCHES, period_record, stress_scale, total, verdict
+from .protocol import BATCHES, period_record, stress_drift, stress_scale, total, verdict
 from .state import RunState
 
 __all__ = ["assemble", "diagnostics"]
@@ -97,9 +97,12 @@ def strategy_fields(diag: Diagnostics) -> dict[str, Any]:
 
 def steadiness(scene: Scene, st: RunState, measures: Sequence[Measurement],
                view: RunView) -> tuple[bool, str]:
-    """Whether the run is steady and why; warns ``NoSteadyStateWarning`` when it is not."""
-    drift = next((d for m in measures
-                  if (d := m.drift(st.states[m.name], view)) is not None), None)
+    """Whether the run is steady and why; warns ``NoSteadyStateWarning`` when it is not. The
+    reason names the first drift found (the stresses', then each measurement's), or else the
+    first measurement's test that found none."""
+    measured = [d for m in measures if (d := m.drift(st.states[m.name], view)) is not None]
+    drifts = [stress_drift(st.periods, stress_scale(scene.L, scene.gamma)), *measured]
+    drift = next((d for d in drifts if d.drifting), measured[0] if measured else None)
     steady, reason = verdict(st.steady_at, max_periods=st.max_periods,
                              steady_possible=scene.steady_possible,
                              drift_reason=drift.reason if drift is not None else None,

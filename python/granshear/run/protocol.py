@@ -5,7 +5,10 @@ A period is ``BATCHES`` batches (``_core.Batch``) of equal collision count. Its 
 the ratio of its summed sums; their errors the standard error of the batch means. Two
 successive periods that agree (within ``STEADY_RTOL`` or 3 combined standard errors, for T11,
 T22 and -T21 of the total, the errors counting only for values they resolve) mark the steady
-state; the next period is the measured one.
+state; the next period is the measured one. The stresses must not drift either: a straight line
+through the batch stresses of the last periods (:func:`granshear.bands.assess_drift`, the first
+period excepted, at least two periods) whose change passes 5% and 3 standard errors sends the
+run on (a slow rise passes the two-period test).
 """
 
 from __future__ import annotations
@@ -17,10 +20,11 @@ import numpy as np
 
 from .. import _core
 from .._arrays import read_only
+from ..bands import Drift, assess_drift
 from ..result import Period, Stress
 
 __all__ = ["BATCHES", "STEADY_RTOL", "BURSTS", "stress_scale", "batch_tensors", "period_stress",
-           "agree", "after_period", "verdict", "period_record", "total"]
+           "agree", "stress_drift", "after_period", "verdict", "period_record", "total"]
 
 BATCHES = 10
 STEADY_RTOL = 0.05
@@ -82,13 +86,32 @@ def agree(a: Stress, b: Stress, rtol: float = STEADY_RTOL) -> bool:
     return True
 
 
+def stress_drift(periods: Sequence[Batches], scale: float) -> Drift:
+    """The drift test of the total T11, T22 and -T21 of each batch over the last periods (the
+    first excepted), against the time at each batch's middle. It judges from the third period
+    on, a window of at least two periods: within one, the two-period test decides (and a
+    line through ten batches of a short period finds trends in noise)."""
+    if len(periods) < 3:
+        return Drift(drifting=False, reason="too few periods to judge a drift", window=None)
+    batches = [b for p in periods for b in p]
+    index = [i + 1 for i, p in enumerate(periods) for _ in p]
+    durations = np.array([b.duration for b in batches])
+    middle = np.cumsum(durations) - 0.5 * durations
+    tensors = [kin + col for kin, col in (batch_tensors(b, scale) for b in batches)]
+    series = {"total_T11": [t[0, 0] for t in tensors], "total_T22": [t[1, 1] for t in tensors],
+              "total_minus_T21": [-t[1, 0] for t in tensors]}
+    return assess_drift(index, middle, series)
+
+
 def after_period(periods: Sequence[Batches], steady_at: int | None, *, scale: float,
                  max_periods: int, steady_possible: bool = True, drifting: bool = False
                  ) -> tuple[int | None, bool]:
     """The decision at the end of a period: (steady_at, done). ``steady_at`` is the period at
     which two successive periods first agreed (the next one is measured); a drift seen in the
-    measured period sends the run on while periods are left."""
+    measured period (``drifting``, a measurement's, or the stresses' own) sends the run on
+    while periods are left."""
     p = len(periods)
+    drifting = drifting or stress_drift(periods, scale).drifting
     if steady_at is not None and not drifting:
         return steady_at, True  # this was the measured period
     steady_at = None
@@ -101,12 +124,15 @@ def after_period(periods: Sequence[Batches], steady_at: int | None, *, scale: fl
 def verdict(steady_at: int | None, *, max_periods: int, steady_possible: bool = True,
             drift_reason: str | None = None, drifting: bool = False,
             durations: Sequence[float] = ()) -> tuple[bool, str]:
-    """Whether the run is steady, and why (or why not); ``durations`` are the periods' (a
-    spread of more than ``BURSTS`` times is named as the likely cause)."""
+    """Whether the run is steady, and why (or why not): a drift that kept it from steady, or
+    ``durations``, the periods' (a spread of more than ``BURSTS`` times is named as the likely
+    cause)."""
     if not steady_possible:
         return False, "e = 1: nothing dissipates the viscous heating, no steady state"
     if steady_at is None:
-        reason = f"no two successive periods agreed in {max_periods} periods"
+        reason = (f"{drift_reason} (no steady state in {max_periods} periods)"
+                  if drifting and drift_reason is not None
+                  else f"no two successive periods agreed in {max_periods} periods")
         lo, hi = min(durations, default=0.0), max(durations, default=0.0)
         if lo > 0.0 and hi > BURSTS * lo:
             reason += (f"; their durations spread {hi / lo:.0f}-fold "
