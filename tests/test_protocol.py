@@ -200,3 +200,17 @@ def test_a_jammed_event_driven_start_is_not_called_steady():
     assert not r.steady
     durations = [p.duration for p in r.periods]
     assert max(durations) > 100 * min(durations)
+
+
+def test_a_run_keeps_its_stress_drift_test():
+    """Every run's Result carries the stresses' drift test that let it be steady, and a
+    sweep's row its relative trends."""
+    r = gs.simulate(nu=0.3, e=0.7, L=20.82, seed=1, collisions_per_disk=60, progress=False,
+                    threads=1)
+    d = r.stress_drift
+    assert r.steady and not d.drifting
+    assert d.window == (max(2, r.measured_period - 2), r.measured_period)
+    row = r.to_dict()
+    assert row["stress_drifting"] is False
+    assert row["stress_drift_T11_relative"] == d.trends["total_T11"].relative_change
+    assert set(d.trends) == {"total_T11", "total_T22", "total_minus_T21"}

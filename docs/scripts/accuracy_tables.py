@@ -6,11 +6,14 @@
 Each table sits between ``<!-- accuracy table: docs/accuracy/nuX -->`` and
 ``<!-- end accuracy table -->``; this rewrites what is between them in both files. The
 advisor's checked picks (``docs/accuracy/advisor_check.py``) sit between
-``<!-- advisor table: docs/accuracy/advisor -->`` and ``<!-- end advisor table -->``.
+``<!-- advisor table: docs/accuracy/advisor -->`` and ``<!-- end advisor table -->``, and each
+ladder's best of the same advices between ``<!-- ladders table: docs/accuracy/advisor -->`` and
+``<!-- end ladders table -->``.
 """
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -22,6 +25,7 @@ NAMES = {"overlap": "overlap (classic)", "overlap+contact_time": "overlap (conta
 BLOCK = re.compile(r"(<!-- accuracy table: (\S+) -->\n).*?(<!-- end accuracy table -->)",
                    re.S)
 ADVISOR = re.compile(r"(<!-- advisor table: (\S+) -->\n).*?(<!-- end advisor table -->)", re.S)
+LADDERS = re.compile(r"(<!-- ladders table: (\S+) -->\n).*?(<!-- end ladders table -->)", re.S)
 STRESSES = ("T11", "T22", "-T21")
 PICKS = {"event": "event-driven", "overlap": "overlap, classic",
          "overlap+contact_time": "overlap, contact time", "soft": "soft"}
@@ -78,12 +82,32 @@ def advisor_table(out: Path) -> str:
     return "\n".join(lines)
 
 
+def ladders_table(out: Path) -> str:
+    """Each ladder's best of the same advices, as predicted (wall time per run, its knob)."""
+    chk = pd.read_csv(out / "check.csv")
+    ladders = ("event", "overlap", "overlap+contact_time")
+    lines = ["| nu | target | " + " | ".join(PICKS[s] for s in ladders) + " | pick |",
+             "|---|---|---|---|---|---|"]
+    for _, c in chk.sort_values(["nu", "target"], ascending=[True, False]).iterrows():
+        cells = []
+        for s in ladders:
+            t, v = c[f"{s}_predicted_wall_time"], c[f"{s}_value"]
+            if not math.isfinite(t):
+                cells.append("not reached")
+            else:
+                cells.append(f"{t:.3g} s" + ("" if pd.isna(v) else f" at {100 * v:.2g}%"))
+        lines.append(f"| {c['nu']:g} | {100 * c['target']:g}% | " + " | ".join(cells)
+                     + f" | {PICKS[c['strategy']]} |")
+    return "\n".join(lines)
+
+
 def main() -> None:
     for path in FILES:
         text = path.read_text()
         new = BLOCK.sub(lambda m: m.group(1) + tables(ROOT / m.group(2)) + m.group(3), text)
-        new = ADVISOR.sub(lambda m: m.group(1) + advisor_table(ROOT / m.group(2)) + "\n"
-                          + m.group(3), new)
+        for pattern, table in ((ADVISOR, advisor_table), (LADDERS, ladders_table)):
+            new = pattern.sub(lambda m, table=table: m.group(1) + table(ROOT / m.group(2))
+                              + "\n" + m.group(3), new)
         if new != text:
             path.write_text(new)
             print(f"rewrote the tables of {path.relative_to(ROOT)}")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -12,6 +13,7 @@ from ._arrays import read_only
 from .scene import Scene
 
 if TYPE_CHECKING:
+    from .bands import Drift
     from .spectrum import Spectrum
 
 __all__ = ["Stress", "Period", "Result", "OverlapDiagnostics", "SoftDiagnostics",
@@ -197,6 +199,9 @@ class Result:
     measurements: dict[str, Any] = field(default_factory=dict, repr=False)
     #: ``simulate(..., accuracy=)``: the :class:`~granshear.advisor.Advice` that chose the run.
     advice: Any = field(default=None, repr=False)
+    #: The stresses' drift test over the last periods (every run; a
+    #: :class:`~granshear.bands.Drift`, its window None before the third period).
+    stress_drift: Drift | None = field(default=None, repr=False)
 
     @property
     def pair_correlation(self):
@@ -329,6 +334,12 @@ class Result:
         if self.spectrum is not None:
             d.update({f"spectrum_{k}": v for k, v in self.spectrum.metrics.items()})
             d["spectrum_n_snapshots"] = self.spectrum.n_snapshots
+        if self.stress_drift is not None:
+            trends = self.stress_drift.trends
+            d["stress_drifting"] = self.stress_drift.drifting
+            d.update({f"stress_drift_{q}_relative": trends[f"total_{k}"].relative_change
+                      if f"total_{k}" in trends else math.nan
+                      for q, k in (("T11", "T11"), ("T22", "T22"), ("-T21", "minus_T21"))})
         if self.profile_history is not None:
             d.update(self.profile_history.to_dict())
         return d

@@ -12,6 +12,7 @@ import numpy as np
 
 from .. import _core
 from .._arrays import read_only
+from ..bands import Drift
 from ..contact import Rough
 from ..errors import NoSteadyStateWarning
 from ..measure import Measurement, RunView
@@ -95,14 +96,14 @@ def strategy_fields(diag: Diagnostics) -> dict[str, Any]:
     return dict(diagnostics=diag, dt_history=read_only(np.zeros((0, 2))), controller={})
 
 
-def steadiness(scene: Scene, st: RunState, measures: Sequence[Measurement],
-               view: RunView) -> tuple[bool, str]:
+def steadiness(scene: Scene, st: RunState, measures: Sequence[Measurement], view: RunView,
+               stresses: Drift) -> tuple[bool, str]:
     """Whether the run is steady and why; warns ``NoSteadyStateWarning`` when it is not. The
-    reason names the first drift found (the stresses', then each measurement's), or else the
-    first measurement's test that found none."""
+    reason names the first drift found (the ``stresses``', then each measurement's), or else
+    the first measurement's test that found none."""
     measured = [d for m in measures if (d := m.drift(st.states[m.name], view)) is not None]
-    drifts = [stress_drift(st.periods, stress_scale(scene.L, scene.gamma)), *measured]
-    drift = next((d for d in drifts if d.drifting), measured[0] if measured else None)
+    drift = next((d for d in (stresses, *measured) if d.drifting),
+                 measured[0] if measured else None)
     steady, reason = verdict(st.steady_at, max_periods=st.max_periods,
                              steady_possible=scene.steady_possible,
                              drift_reason=drift.reason if drift is not None else None,
@@ -122,7 +123,8 @@ def assemble(scene: Scene, sim: _core.Simulation, st: RunState,
     periods = [period_record(i + 1, b, scale=scale, n_disks=n, gamma=scene.gamma, wall=w,
                              overlaps=diag.overlaps)
                for i, (b, w) in enumerate(zip(st.periods, st.period_walls, strict=True))]
-    steady, reason = steadiness(scene, st, measures, view)
+    drift = stress_drift(st.periods, scale)
+    steady, reason = steadiness(scene, st, measures, view, drift)
     measurements: dict[str, Any] = {}
     for m in measures:
         measurements.update(m.result(st.states[m.name], view))
@@ -158,4 +160,5 @@ def assemble(scene: Scene, sim: _core.Simulation, st: RunState,
         velocities=read_only(sim.velocities()),
         meta={"version": _core.__version__, "build": _core.BUILD_PROFILE,
               "collisions_per_disk_per_period": st.collisions_per_disk, "batches": BATCHES},
+        stress_drift=drift,
     )
