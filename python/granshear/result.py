@@ -337,9 +337,10 @@ class Result:
         if self.stress_drift is not None:
             trends = self.stress_drift.trends
             d["stress_drifting"] = self.stress_drift.drifting
-            d.update({f"stress_drift_{q}_relative": trends[f"total_{k}"].relative_change
-                      if f"total_{k}" in trends else math.nan
-                      for q, k in (("T11", "T11"), ("T22", "T22"), ("-T21", "minus_T21"))})
+            for q, name in (("T11", "total_T11"), ("T22", "total_T22"),
+                            ("-T21", "total_minus_T21")):
+                d[f"stress_drift_{q}_relative"] = (trends[name].relative_change
+                                                   if name in trends else math.nan)
         if self.profile_history is not None:
             d.update(self.profile_history.to_dict())
         return d
