@@ -1,14 +1,16 @@
 """The smooth-disk step (and the event-driven collision rate) at two commits, side by side:
 
     python benches/compare_commits.py REV_BEFORE [REV_AFTER=HEAD] [--nu 0.3 0.6 --L 162.4 513.5]
-        [--J 1e4 1e5] [--threads 1] [--rule classic] [--event] [--instructions]
+        [--J 1e4 1e5] [--threads 1 [2]] [--rule classic] [--event] [--instructions]
 
 Builds ``examples/profile_step`` of each commit in a temporary git worktree (release), then
-runs them alternately and prints each one's best disk-steps per second and the ratio after /
-before, for every (nu, L), or with ``--J`` for every (nu, number of disks) (L from nu and J:
-J = 4 nu L^2 / pi). With ``--event`` it also builds a small event-driven driver against
-each commit (the module path of the event strategy moved between commits, so the driver is
-written into each worktree with that commit's path) and compares collisions per second.
+runs them alternately and prints each one's best (and median) disk-steps per second and the
+ratio after / before, for every (nu, L), or with ``--J`` for every (nu, number of disks) (L
+from nu and J: J = 4 nu L^2 / pi). With several ``--threads`` every count runs in each
+round, and each commit's rate on the most threads over that on the fewest is printed too.
+With ``--event`` it also builds a small event-driven driver against each commit (the module
+path of the event strategy moved between commits, so the driver is written into each worktree
+with that commit's path) and compares collisions per second.
 ``--rule contact_time`` steps with the contact-time correction instead of the classic rule
 (the controller's dt in both).
 
@@ -25,6 +27,7 @@ import itertools
 import math
 import os
 import re
+import statistics
 import subprocess
 import tempfile
 from pathlib import Path
@@ -99,7 +102,7 @@ def main() -> None:
                     help="numbers of disks instead of --L: each nu gets the L that holds J")
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--rounds", type=int, default=5)
-    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--threads", type=int, nargs="+", default=[1])
     ap.add_argument("--rule", choices=["classic", "contact_time"], default="classic",
                     help="the overlap rule of the step")
     ap.add_argument("--event", action="store_true",
@@ -120,34 +123,46 @@ def main() -> None:
         try:
             for name, rev in (("before", args.before), ("after", args.after)):
                 bins[name] = build(rev, Path(tmp) / name, args.event)
-            best: dict[tuple, float] = {}
+            runs: dict[tuple, list[float]] = {}
             for _ in range(args.rounds):
                 for (nu, L), name in itertools.product(cases, bins):
-                    key = ("step", nu, L, name)
-                    r = rate(bins[name]["profile_step"],
-                             [str(nu), str(L), str(args.steps), args.rule],
-                             args.threads, "disk-steps/s")
-                    best[key] = max(best.get(key, 0.0), r)
+                    for threads in args.threads:
+                        r = rate(bins[name]["profile_step"],
+                                 [str(nu), str(L), str(args.steps), args.rule],
+                                 threads, "disk-steps/s")
+                        runs.setdefault(("step", nu, L, threads, name), []).append(r)
                     if args.event:
-                        key = ("event", nu, L, name)
                         r = rate(bins[name]["profile_event_rate"],
                                  [str(nu), str(L), str(args.collisions_per_disk)], 1,
                                  "collisions/s")
-                        best[key] = max(best.get(key, 0.0), r)
+                        runs.setdefault(("event", nu, L, 1, name), []).append(r)
         finally:
             for name in ("before", "after"):
                 subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
                                 str(Path(tmp) / name)], capture_output=True)
-    print(f"{args.before} -> {args.after}, {args.rule} rule, best of {args.rounds} alternated "
-          "runs")
-    kinds = [("step", "M disk-steps/s", args.threads)]
+    print(f"{args.before} -> {args.after}, {args.rule} rule, best (median) of {args.rounds} "
+          "alternated runs")
+    kinds = [("step", "M disk-steps/s", t) for t in args.threads]
     if args.event:
         kinds.append(("event", "M collisions/s", 1))
+    best = {k: max(v) for k, v in runs.items()}
+    median = {k: statistics.median(v) for k, v in runs.items()}
     for kind, unit, threads in kinds:
         for nu, L in cases:
-            b, a = best[(kind, nu, L, "before")], best[(kind, nu, L, "after")]
-            print(f"{kind:>5} nu = {nu}, L = {L}, {threads} thread(s): before {b:8.3f}, "
-                  f"after {a:8.3f} {unit}, ratio {a / b:.3f}")
+            b, a = best[(kind, nu, L, threads, "before")], best[(kind, nu, L, threads, "after")]
+            mb, ma = (median[(kind, nu, L, threads, k)] for k in ("before", "after"))
+            print(f"{kind:>5} nu = {nu}, L = {L}, {threads} thread(s): before {b:8.3f} "
+                  f"({mb:.3f}), after {a:8.3f} ({ma:.3f}) {unit}, ratio {a / b:.3f} "
+                  f"({ma / mb:.3f})")
+    lo, hi = min(args.threads), max(args.threads)
+    if lo != hi:
+        for nu, L in cases:
+            ratios = []
+            for name in ("before", "after"):
+                one, many = (("step", nu, L, t, name) for t in (lo, hi))
+                ratios.append(f"{name} {best[many] / best[one]:.2f} "
+                              f"({median[many] / median[one]:.2f})")
+            print(f" step nu = {nu}, L = {L}, {hi} threads over {lo}: " + ", ".join(ratios))
 
 
 def count_instructions(args: argparse.Namespace, cases: list) -> None:

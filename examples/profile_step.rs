@@ -1,6 +1,7 @@
 //! Step a scene for profiling: `cargo run --release --example profile_step -- NU L STEPS
 //! [RULE [DT [E]]]`: `RULE` is `classic` or `contact_time` (the contact-time correction), `DT` a
 //! fixed step (else the controller's), `E` the restitution (0.5).
+//! `GS_PARALLEL_MIN_DISKS=N` sets the number of disks from which on the passes run in parallel.
 //! Prints disk-steps per second of wall time and of process CPU time (the latter is steadier
 //! on a shared machine: time spent descheduled does not count).
 use granshear::{Correction, Params, Simulation};
@@ -30,6 +31,12 @@ fn resident_bytes() -> f64 {
 }
 
 fn main() {
+    if let Some(n) = std::env::var("GS_PARALLEL_MIN_DISKS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        granshear::set_parallel_min_disks(n);
+    }
     let a: Vec<String> = std::env::args().collect();
     let nu = a.get(1).and_then(|s| s.parse().ok()).unwrap_or(0.3);
     let l = a.get(2).and_then(|s| s.parse().ok()).unwrap_or(166.53);

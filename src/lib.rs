@@ -9,15 +9,17 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Fewer disks than this are stepped on the calling thread only, by default: below it a second
 /// thread gains nothing (the passes of a step are too short). Measured with
-/// `examples/profile_step.rs` on 2 cores (docs/performance.md): two threads at J = 4,000 run at
-/// 0.8 of one, at 6,000-8,000 at 1.0-1.4 (noisy), at 10,000 at 1.5. Results do not depend on
-/// it: every pass gives the same bits serially or in parallel.
-pub const PARALLEL_MIN_DISKS: usize = 8192;
+/// `examples/profile_step.rs` on 2 cores (docs/performance.md), the passes on the run's team
+/// (`team`): two threads over one 0.7-1.25 at J = 2,000 (noisy), 1.1-1.4 at 3,000, 1.3-1.4
+/// at 4,000, 1.6 at 6,000. Results do not depend on it: every pass gives the same bits
+/// serially or in parallel.
+pub const PARALLEL_MIN_DISKS: usize = 4096;
 
 static PARALLEL_FROM: AtomicUsize = AtomicUsize::new(PARALLEL_MIN_DISKS);
 
 /// The number of disks from which on the passes of a step run in parallel (never on a pool of
-/// one thread, where the parallel paths would only add their overhead).
+/// one thread, where the parallel paths would only add their overhead): on the run's team of
+/// threads (`team`), which every parallel pass goes through.
 #[inline]
 pub fn parallel_min_disks() -> usize {
     if rayon::current_num_threads() > 1 {
@@ -42,6 +44,7 @@ pub mod params;
 pub mod physics;
 pub mod scene;
 pub mod state;
+mod team;
 
 #[cfg(feature = "python")]
 mod python;

@@ -301,7 +301,8 @@ impl<L: OverlapLaw> Engine for Simulation<L> {
         L::STRATEGY
     }
     fn advance(&mut self, stop: Stop) -> Result<Stopped> {
-        advance(self, stop)
+        let parallel = self.state.len() >= crate::parallel_min_disks();
+        crate::team::with_team(parallel, || advance(self, stop))
     }
     fn take_batch(&mut self) -> BatchStats {
         Simulation::take_batch(self)

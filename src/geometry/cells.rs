@@ -2,8 +2,7 @@
 //! pair of disks closer than a cut-off across the sliding boundary. Knows nothing of time.
 
 use crate::geometry::boundary::LeesEdwards;
-use crate::parallel_min_disks;
-use rayon::prelude::*;
+use crate::{parallel_min_disks, team};
 
 /// A pair of disks within the cut-off, with the image of j it was found through:
 /// r_ij = r_i - r_j - sy (D, L) - sx (L, 0), where D is the (unwrapped) offset.
@@ -103,15 +102,23 @@ impl CellGrid {
             let cy = ((y / w) as usize).min(nx - 1);
             *c = (cy * nx + cx) as u32;
         };
-        if n < parallel_min_disks() {
-            self.cell_of.iter_mut().zip(x).zip(y).for_each(cell);
+        let parallel = n >= parallel_min_disks();
+        let mut chunks: Vec<_> = self.cell_of.chunks_mut(team::DISKS_PER_ITEM).collect();
+        team::for_each(parallel, &mut chunks, |k, of| {
+            let (x, y) = (
+                &x[k * team::DISKS_PER_ITEM..],
+                &y[k * team::DISKS_PER_ITEM..],
+            );
+            of.iter_mut().zip(x).zip(y).for_each(cell);
+        });
+        if !parallel {
             self.sort_in_one_piece();
             return;
         }
-        self.cell_of.par_iter_mut().zip(x).zip(y).for_each(cell);
         // At most two counts a disk in all (sparse scenes have more cells than disks).
         let most = (n / SORT_PIECE_MIN).min(2 * n / (nx * nx));
-        self.sort_in_pieces(rayon::current_num_threads().min(SORT_PIECES_MAX).min(most));
+        let threads = rayon::current_num_threads();
+        self.sort_in_pieces(threads.min(SORT_PIECES_MAX).min(most));
     }
 
     /// The counting sort of `cell_of` into `order` and `start`, the disks cut into `pieces`
@@ -126,11 +133,12 @@ impl CellGrid {
             return;
         }
         self.cursors.resize(pieces * cells, 0);
-        let (cursors, of) = (&mut self.cursors, &self.cell_of);
-        let runs = cursors.par_chunks_mut(cells).zip(of.par_chunks(run));
-        runs.for_each(|(counts, of)| {
+        let mut runs: Vec<_> = (self.cursors.chunks_mut(cells))
+            .zip(self.cell_of.chunks(run))
+            .collect();
+        team::for_each(true, &mut runs, |_, (counts, of)| {
             counts.fill(0);
-            for &c in of {
+            for &c in of.iter() {
                 counts[c as usize] += 1;
             }
         });
@@ -147,10 +155,11 @@ impl CellGrid {
         }
         self.start[cells] = next;
         let order = Slots(self.order.as_mut_ptr());
-        let (cursors, of) = (&mut self.cursors, &self.cell_of);
-        let runs = cursors.par_chunks_mut(cells).zip(of.par_chunks(run));
-        runs.enumerate().for_each(|(p, (cursor, of))| {
-            for (k, &c) in (p * run..).zip(of) {
+        let mut runs: Vec<_> = (self.cursors.chunks_mut(cells))
+            .zip(self.cell_of.chunks(run))
+            .collect();
+        team::for_each(true, &mut runs, |p, (cursor, of)| {
+            for (k, &c) in (p * run..).zip(of.iter()) {
                 let slot = &mut cursor[c as usize];
                 // SAFETY: the runs' cursors of a cell start at disjoint slots, each advanced
                 // once per disk of its run and cell: every slot below n is written once.
@@ -190,12 +199,13 @@ impl CellGrid {
 
     /// After the disks were permuted into cell order, cell c holds slots start[c]..start[c+1].
     pub fn relabel_in_order(&mut self) {
-        let label = |(k, o): (usize, &mut u32)| *o = k as u32;
-        if self.order.len() >= parallel_min_disks() {
-            self.order.par_iter_mut().enumerate().for_each(label);
-        } else {
-            self.order.iter_mut().enumerate().for_each(label);
-        }
+        let parallel = self.order.len() >= parallel_min_disks();
+        let mut chunks: Vec<_> = self.order.chunks_mut(team::DISKS_PER_ITEM).collect();
+        team::for_each(parallel, &mut chunks, |k, order| {
+            for (slot, o) in (k * team::DISKS_PER_ITEM..).zip(order.iter_mut()) {
+                *o = slot as u32;
+            }
+        });
     }
 
     /// Every pair closer than `cutoff` (positions in [0, L), offset in [0, L)), one list per
@@ -213,15 +223,10 @@ impl CellGrid {
         debug_assert!(self.usable());
         debug_assert!(self.order.iter().enumerate().all(|(k, &o)| o as usize == k));
         rows.resize_with(self.nx, RowPairs::default);
-        let search = |(row, out): (usize, &mut RowPairs)| {
+        team::for_each(x.len() >= parallel_min_disks(), rows, |row, out| {
             out.clear();
             self.search_row(row, x, y, le, cutoff, out);
-        };
-        if x.len() >= parallel_min_disks() {
-            rows.par_iter_mut().enumerate().for_each(search);
-        } else {
-            rows.iter_mut().enumerate().for_each(search);
-        }
+        });
     }
 
     /// Half stencil from the cells of one row: the cell itself, east, and the three cells above;

@@ -13,12 +13,11 @@ use crate::error::{Error, Result};
 use crate::geometry::boundary::LeesEdwards;
 use crate::init::initial_state;
 use crate::observe::{ObserveSpec, ObserverSums, Observers};
-use crate::parallel_min_disks;
 use crate::params::{Correction, Params};
 use crate::physics::laws::{ContactLaw, Rough, Smooth, SpringDashpot};
 use crate::physics::sums::{BatchStats, CollisionSums};
 use crate::state::{is_permutation, relative_inertia, DiskState};
-use rayon::prelude::*;
+use crate::{parallel_min_disks, team};
 
 /// Disks per chunk of the free-flight pass; partial sums are added in chunk order, so the
 /// result does not depend on the thread count.
@@ -383,14 +382,19 @@ impl<L: ContactLaw> Simulation<L> {
         max_steps: u64,
         stop_at_zero_offset: bool,
     ) -> Result<bool> {
-        run_collisions(self, collisions, max_steps, stop_at_zero_offset)
+        let parallel = self.state.len() >= parallel_min_disks();
+        team::with_team(parallel, || {
+            run_collisions(self, collisions, max_steps, stop_at_zero_offset)
+        })
     }
 
     pub fn run_steps(&mut self, steps: u64) -> Result<()> {
-        for _ in 0..steps {
-            self.step()?;
-        }
-        Ok(())
+        team::with_team(self.state.len() >= parallel_min_disks(), || {
+            for _ in 0..steps {
+                self.step()?;
+            }
+            Ok(())
+        })
     }
 
     /// One step of the overlap method:
@@ -557,22 +561,16 @@ impl<L: ContactLaw> Simulation<L> {
         let le = &self.cell;
         let s = &mut self.state;
         let (gamma, half_l) = (le.shear_rate, 0.5 * le.box_length);
-        let fly = |(((x, y), (u, v)), part): FlightChunk<'_>| {
-            *part = fly_chunk(x, y, u, v, dt, gamma, half_l);
-        };
-        if s.len() >= parallel_min_disks() {
-            s.x.par_chunks_mut(CHUNK)
-                .zip(s.y.par_chunks_mut(CHUNK))
-                .zip(s.u.par_chunks(CHUNK).zip(s.v.par_chunks(CHUNK)))
-                .zip(self.partials.par_iter_mut())
-                .for_each(fly);
-        } else {
-            s.x.chunks_mut(CHUNK)
-                .zip(s.y.chunks_mut(CHUNK))
-                .zip(s.u.chunks(CHUNK).zip(s.v.chunks(CHUNK)))
-                .zip(self.partials.iter_mut())
-                .for_each(fly);
-        }
+        let parallel = s.len() >= parallel_min_disks();
+        let mut chunks: Vec<FlightChunk<'_>> = (s.x.chunks_mut(CHUNK))
+            .zip(s.y.chunks_mut(CHUNK))
+            .zip(s.u.chunks(CHUNK).zip(s.v.chunks(CHUNK)))
+            .zip(self.partials.iter_mut())
+            .collect();
+        team::for_each(parallel, &mut chunks, |_, (((x, y), (u, v)), part)| {
+            **part = fly_chunk(x, y, u, v, dt, gamma, half_l);
+        });
+        drop(chunks);
         let mut total = [0.0; 4];
         for p in &self.partials {
             total[0] += p[0];

@@ -10,9 +10,8 @@ use crate::error::{Error, Result};
 use crate::geometry::boundary::LeesEdwards;
 use crate::geometry::cells::{pairs_within_brute_force, CellGrid, RowPairs};
 pub use crate::geometry::contact::Contact;
-use crate::parallel_min_disks;
 use crate::state::DiskState;
-use rayon::prelude::*;
+use crate::{parallel_min_disks, team};
 
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct NeighbourList {
@@ -237,17 +236,10 @@ impl NeighbourList {
                 geo.check_row::<APPROACHING, false>(pairs, cols, out);
             }
         };
-        if state.len() >= parallel_min_disks() {
-            self.rows
-                .par_iter()
-                .zip(chunks.par_iter_mut())
-                .for_each(|(p, out)| check(p, out));
-        } else {
-            self.rows
-                .iter()
-                .zip(chunks.iter_mut())
-                .for_each(|(p, out)| check(p, out));
-        }
+        let rows = &self.rows;
+        team::for_each(state.len() >= parallel_min_disks(), chunks, |r, out| {
+            check(&rows[r], out)
+        });
     }
 
     fn geometry(&self, le: &LeesEdwards, dt: f64) -> Geometry {
@@ -424,10 +416,9 @@ fn build_partners(
     // Counts: each block of disks its own.
     let mut counts = split_by(&mut starts[..n], lengths());
     if blocks > 1 {
-        counts
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(k, c)| count_ends::<false>(rows, scanned(k), slots(k).start, c));
+        team::for_each(true, &mut counts, |k, c| {
+            count_ends::<false>(rows, scanned(k), slots(k).start, c)
+        });
     } else {
         count_ends::<true>(rows, scanned(0), 0, counts[0]);
     }
@@ -455,11 +446,10 @@ fn build_partners(
     let spare = &mut partners.spare_capacity_mut()[..total];
     let mut lists = split_by(spare, bounds.windows(2).map(|w| w[1] - w[0]));
     if blocks > 1 {
-        (ends.par_iter_mut().zip(lists.par_iter_mut()))
-            .enumerate()
-            .for_each(|(k, (e, l))| {
-                fill_ends::<false>(rows, scanned(k), slots(k).start, bounds[k], e, l)
-            });
+        let mut pieces: Vec<_> = ends.iter_mut().zip(lists.iter_mut()).collect();
+        team::for_each(true, &mut pieces, |k, (e, l)| {
+            fill_ends::<false>(rows, scanned(k), slots(k).start, bounds[k], e, l)
+        });
     } else {
         fill_ends::<true>(rows, scanned(0), 0, 0, ends[0], lists[0]);
     }
@@ -574,14 +564,13 @@ impl Around<'_> {
         if !parallel {
             return self.each_pair::<SIZED, _>(moved, chunks);
         }
-        let pieces: Vec<Piece> = moved
-            .par_chunks(SEARCH_PIECE)
-            .map(|moved| {
-                let mut piece = Piece::default();
-                self.each_pair::<SIZED, _>(moved, &mut piece);
-                piece
-            })
+        let mut pieces: Vec<Piece> = (0..moved.len().div_ceil(SEARCH_PIECE))
+            .map(|_| Piece::default())
             .collect();
+        team::for_each(true, &mut pieces, |k, piece| {
+            let moved = &moved[k * SEARCH_PIECE..moved.len().min((k + 1) * SEARCH_PIECE)];
+            self.each_pair::<SIZED, _>(moved, piece);
+        });
         for piece in pieces {
             for (row, c) in piece.rows.into_iter().zip(piece.found) {
                 chunks[row as usize].push(c);
@@ -837,39 +826,23 @@ fn through_image(dx: f64, dy: f64, sx: f64, sy: f64, offset: f64, l: f64) -> (f6
 
 /// Wrap every disk into the cell (positions in [0, L), velocities shifted through the boundary).
 fn wrap_all(state: &mut DiskState, le: &LeesEdwards) {
-    let wrap = |((x, y), u): ((&mut f64, &mut f64), &mut f64)| le.wrap(x, y, u);
     let s = state;
-    if s.len() >= parallel_min_disks() {
-        s.x.par_iter_mut()
-            .zip(s.y.par_iter_mut())
-            .zip(s.u.par_iter_mut())
-            .for_each(wrap);
-    } else {
-        s.x.iter_mut()
-            .zip(s.y.iter_mut())
-            .zip(s.u.iter_mut())
-            .for_each(wrap);
-    }
+    let parallel = s.len() >= parallel_min_disks();
+    let mut chunks: Vec<_> = (s.x.chunks_mut(team::DISKS_PER_ITEM))
+        .zip(s.y.chunks_mut(team::DISKS_PER_ITEM))
+        .zip(s.u.chunks_mut(team::DISKS_PER_ITEM))
+        .collect();
+    team::for_each(parallel, &mut chunks, |_, ((x, y), u)| {
+        for ((x, y), u) in x.iter_mut().zip(y.iter_mut()).zip(u.iter_mut()) {
+            le.wrap(x, y, u);
+        }
+    });
 }
 
 /// Reorder the disks as `order` lists them, through scratch arrays that are swapped in (so
 /// nothing is allocated once the scratch has grown to the number of disks).
 fn permute(state: &mut DiskState, ids: &mut Vec<u32>, order: &[u32], scratch: &mut Scratch) {
     let parallel = order.len() >= parallel_min_disks();
-    let mut gather = |v: &mut Vec<f64>| {
-        if v.is_empty() {
-            return;
-        }
-        scratch.f.clear();
-        if parallel {
-            scratch
-                .f
-                .par_extend(order.par_iter().map(|&k| v[k as usize]));
-        } else {
-            scratch.f.extend(order.iter().map(|&k| v[k as usize]));
-        }
-        std::mem::swap(v, &mut scratch.f);
-    };
     for v in [
         &mut state.x,
         &mut state.y,
@@ -878,15 +851,31 @@ fn permute(state: &mut DiskState, ids: &mut Vec<u32>, order: &[u32], scratch: &m
         &mut state.w,
         &mut state.d,
     ] {
-        gather(v);
+        if !v.is_empty() {
+            gather(parallel, v, order, &mut scratch.f, 0.0);
+        }
     }
-    scratch.u.clear();
-    if parallel {
-        (scratch.u).par_extend(order.par_iter().map(|&k| ids[k as usize]));
-    } else {
-        scratch.u.extend(order.iter().map(|&k| ids[k as usize]));
-    }
-    std::mem::swap(ids, &mut scratch.u);
+    gather(parallel, ids, order, &mut scratch.u, 0);
+}
+
+/// `v` taken at `order`, through `scratch` (swapped in).
+fn gather<T: Copy + Send + Sync>(
+    parallel: bool,
+    v: &mut Vec<T>,
+    order: &[u32],
+    scratch: &mut Vec<T>,
+    zero: T,
+) {
+    scratch.resize(order.len(), zero);
+    let mut chunks: Vec<_> = scratch.chunks_mut(team::DISKS_PER_ITEM).collect();
+    let from: &[T] = v;
+    team::for_each(parallel, &mut chunks, |k, out| {
+        let order = &order[k * team::DISKS_PER_ITEM..][..out.len()];
+        for (o, &at) in out.iter_mut().zip(order) {
+            *o = from[at as usize];
+        }
+    });
+    std::mem::swap(v, scratch);
 }
 
 /// Scratch arrays of `permute`.

@@ -18,10 +18,10 @@ use crate::geometry::boundary::LeesEdwards;
 use crate::geometry::contact::{time_since_contact, ROUNDING};
 use crate::observe::histogram::LogHistogram;
 use crate::observe::profile::strip_of;
-use crate::parallel_min_disks;
 use crate::physics::laws::{ContactLaw, Velocities};
 use crate::physics::sums::CollisionSums;
 use crate::state::DiskState;
+use crate::{parallel_min_disks, team};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -195,34 +195,41 @@ pub fn resolve<L: ContactLaw>(
     out.merge(pass.rows_in_order(lower..rows.len(), &mut all))
 }
 
+/// The outcomes of consecutive blocks merged as (first half).merge(second half), the halves
+/// merged so in turn (the first half the shorter by one when their number is odd).
+fn merge_halves(outcomes: &mut [Option<Outcome>]) -> Outcome {
+    if let [one] = outcomes {
+        return one.take().unwrap_or_default();
+    }
+    let (a, b) = outcomes.split_at_mut(outcomes.len() / 2);
+    merge_halves(a).merge(merge_halves(b))
+}
+
 impl<L: ContactLaw> Pass<'_, L> {
     /// Rows of block `k`: [k lower / blocks, (k + 1) lower / blocks).
     fn block_rows(&self, k: usize) -> std::ops::Range<usize> {
         k * self.lower / self.blocks..(k + 1) * self.lower / self.blocks
     }
 
-    /// Blocks parity + 2 m for m in `m`, within `view`; halves are split at the first slot of
-    /// their middle block (the block before it stops a whole block of the other parity short).
+    /// Blocks parity + 2 m for m in `m`, within `view`, side by side: each block on the
+    /// slots from its first one to the next block of its parity's first (the first block from
+    /// the view's start, the last to its end), which hold its rows and the row after them.
+    /// Their outcomes are merged as halves of halves, in a fixed order.
     fn phase(&self, parity: usize, m: std::ops::Range<usize>, view: Velocities) -> Outcome {
-        if m.len() == 1 {
-            let mut view = view;
-            return self.rows_in_order(self.block_rows(parity + 2 * m.start), &mut view);
+        let mut blocks = Vec::with_capacity(m.len());
+        let mut rest = view;
+        for k in m.start + 1..m.end {
+            let at = self.list.row_start(self.block_rows(parity + 2 * k).start) - rest.base;
+            let (block, after) = rest.split_at(at);
+            blocks.push((block, Outcome::default()));
+            rest = after;
         }
-        let mid = m.start + m.len() / 2;
-        let at = self.list.row_start(self.block_rows(parity + 2 * mid).start) - view.base;
-        let (left, right) = view.split_at(at);
-        let (a, b) = if self.parallel {
-            rayon::join(
-                || self.phase(parity, m.start..mid, left),
-                || self.phase(parity, mid..m.end, right),
-            )
-        } else {
-            (
-                self.phase(parity, m.start..mid, left),
-                self.phase(parity, mid..m.end, right),
-            )
-        };
-        a.merge(b)
+        blocks.push((rest, Outcome::default()));
+        team::for_each(self.parallel, &mut blocks, |k, (view, out)| {
+            *out = self.rows_in_order(self.block_rows(parity + 2 * (m.start + k)), view);
+        });
+        let mut outcomes: Vec<Option<Outcome>> = blocks.into_iter().map(|b| Some(b.1)).collect();
+        merge_halves(&mut outcomes)
     }
 
     /// The contacts of `rows`, in order, on the disks of `view`.
