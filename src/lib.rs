@@ -3,7 +3,8 @@
 //! Layers, one way: the foundation (`params`, `state`, `init`, `error`) -> `geometry` (the
 //! sliding cell and the pair search, no time) -> `physics` (contact laws, batch sums) and
 //! `observe` (measurements) -> `engine` (one folder per strategy: the order of the stages).
-//! `python` is the binding: conversions only.
+//! `python` is the binding: conversions only. `team` (beside the foundation) runs the parallel
+//! passes of a run on the pool's threads.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
