@@ -43,9 +43,11 @@ fn active() -> bool {
 }
 
 /// Run `f` on this thread with the pool's other threads as its team, when the pool has more
-/// than one thread and `parallel` (else `f` alone).
+/// than one thread and `parallel` (else `f` alone). A team has at most one member a core: a
+/// member that waits for its core would hold up every pass that gave it an item.
 pub fn with_team<R>(parallel: bool, f: impl FnOnce() -> R) -> R {
-    let members = rayon::current_num_threads();
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let members = rayon::current_num_threads().min(cores);
     let Some(main) = rayon::current_thread_index() else {
         return f();
     };
@@ -271,7 +273,8 @@ mod tests {
         for threads in 1..=3 {
             pool(threads).install(|| {
                 with_team(true, || {
-                    assert_eq!(active(), threads > 1);
+                    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+                    assert_eq!(active(), threads.min(cores) > 1);
                     for n in [0, 1, 2, 3, 7, 64, 1000] {
                         for round in 0..20u64 {
                             let mut items: Vec<(usize, u64)> = vec![(usize::MAX, 0); n];
@@ -319,7 +322,8 @@ mod tests {
         });
         assert!(caught.is_err());
         // The pool is still usable, and no team is left active.
-        pool(2).install(|| with_team(true, || assert!(active())));
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        pool(2).install(|| with_team(true, || assert_eq!(active(), cores > 1)));
         assert!(!active());
     }
 
