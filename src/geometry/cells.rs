@@ -117,8 +117,7 @@ impl CellGrid {
         }
         // At most two counts a disk in all (sparse scenes have more cells than disks).
         let most = (n / SORT_PIECE_MIN).min(2 * n / (nx * nx));
-        let threads = rayon::current_num_threads();
-        self.sort_in_pieces(threads.min(SORT_PIECES_MAX).min(most));
+        self.sort_in_pieces(rayon::current_num_threads().min(SORT_PIECES_MAX).min(most));
     }
 
     /// The counting sort of `cell_of` into `order` and `start`, the disks cut into `pieces`

@@ -852,21 +852,20 @@ fn permute(state: &mut DiskState, ids: &mut Vec<u32>, order: &[u32], scratch: &m
         &mut state.d,
     ] {
         if !v.is_empty() {
-            gather(parallel, v, order, &mut scratch.f, 0.0);
+            gather(parallel, v, order, &mut scratch.f);
         }
     }
-    gather(parallel, ids, order, &mut scratch.u, 0);
+    gather(parallel, ids, order, &mut scratch.u);
 }
 
 /// `v` taken at `order`, through `scratch` (swapped in).
-fn gather<T: Copy + Send + Sync>(
+fn gather<T: Copy + Default + Send + Sync>(
     parallel: bool,
     v: &mut Vec<T>,
     order: &[u32],
     scratch: &mut Vec<T>,
-    zero: T,
 ) {
-    scratch.resize(order.len(), zero);
+    scratch.resize(order.len(), T::default());
     let mut chunks: Vec<_> = scratch.chunks_mut(team::DISKS_PER_ITEM).collect();
     let from: &[T] = v;
     team::for_each(parallel, &mut chunks, |k, out| {
