@@ -83,7 +83,9 @@ def simulate(
         At most this many periods, 2 <= max_periods <= 1000. When no two successive periods
         agree by then, the result is marked not steady and a ``NoSteadyStateWarning`` is issued.
     threads : int, optional
-        Worker threads (default: all cores). Results do not depend on it, bit for bit.
+        Worker threads (default: all cores). Results do not depend on it, bit for bit. The
+        overlap and soft strategies use them from 4,096 disks on (the passes of a step are
+        too short below); the event-driven strategy runs on one.
     progress : bool, optional
         Show a tqdm bar; by default only when stderr is a terminal.
     measure : sequence
