@@ -13,7 +13,7 @@
 
 use std::cell::{Cell, UnsafeCell};
 use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
-use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 /// Disks per item of a pass over every disk whose result does not depend on the cut.
 pub const DISKS_PER_ITEM: usize = 4096;
@@ -113,15 +113,16 @@ struct Team {
     done: Padded<AtomicUsize>,
     /// Written by the calling thread only, while no member can take an item (see `run`).
     job: UnsafeCell<Job>,
-    number: AtomicU32,
-    /// A job is being handed out (the calling thread's alone).
+    /// The calling thread's alone: the present job's number, and whether it is being handed
+    /// out.
+    number: Cell<u32>,
     busy: Cell<bool>,
     stop: AtomicBool,
     panicked: AtomicBool,
 }
 
 // SAFETY: `job` is written only between jobs (`run`), read only by a member holding an item;
-// `busy` is the calling thread's alone.
+// `number` and `busy` are the calling thread's alone.
 unsafe impl Sync for Team {}
 
 fn pack(number: u32, next: usize, end: usize) -> u64 {
@@ -145,7 +146,7 @@ impl Team {
                 data: std::ptr::null(),
                 run: |_, _| {},
             }),
-            number: AtomicU32::new(0),
+            number: Cell::new(0),
             busy: Cell::new(false),
             stop: AtomicBool::new(false),
             panicked: AtomicBool::new(false),
@@ -164,11 +165,11 @@ impl Team {
         let n = items.len();
         let ctx = (items.as_mut_ptr(), f);
         // Job numbers start at 1: a helper that has seen none waits for number != 0.
-        let number = match self.number.load(Ordering::Relaxed).wrapping_add(1) {
+        let number = match self.number.get().wrapping_add(1) {
             0 => 1,
             k => k,
         };
-        self.number.store(number, Ordering::Relaxed);
+        self.number.set(number);
         // SAFETY: every item of the last job is done (below), so no member reads the slot.
         unsafe {
             *self.job.get() = Job {

@@ -301,8 +301,7 @@ impl<L: OverlapLaw> Engine for Simulation<L> {
         L::STRATEGY
     }
     fn advance(&mut self, stop: Stop) -> Result<Stopped> {
-        let parallel = self.state.len() >= crate::parallel_min_disks();
-        crate::team::with_team(parallel, || advance(self, stop))
+        self.on_team(|s| advance(s, stop))
     }
     fn take_batch(&mut self) -> BatchStats {
         Simulation::take_batch(self)

@@ -382,19 +382,18 @@ impl<L: ContactLaw> Simulation<L> {
         max_steps: u64,
         stop_at_zero_offset: bool,
     ) -> Result<bool> {
-        let parallel = self.state.len() >= parallel_min_disks();
-        team::with_team(parallel, || {
-            run_collisions(self, collisions, max_steps, stop_at_zero_offset)
-        })
+        self.on_team(|s| run_collisions(s, collisions, max_steps, stop_at_zero_offset))
     }
 
     pub fn run_steps(&mut self, steps: u64) -> Result<()> {
-        team::with_team(self.state.len() >= parallel_min_disks(), || {
-            for _ in 0..steps {
-                self.step()?;
-            }
-            Ok(())
-        })
+        self.on_team(|s| (0..steps).try_for_each(|_| s.step()))
+    }
+
+    /// `f(self)` with the pool's threads as one team for its steps' parallel passes (from
+    /// `parallel_min_disks` on; see `team`). Every run of steps goes through here.
+    pub(crate) fn on_team<R>(&mut self, f: impl FnOnce(&mut Self) -> R) -> R {
+        let parallel = self.state.len() >= parallel_min_disks();
+        team::with_team(parallel, || f(self))
     }
 
     /// One step of the overlap method:
