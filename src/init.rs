@@ -79,8 +79,7 @@ fn random_insertion(
     // At most about 8 cells per disk: sparse scenes get wider cells, not more memory.
     let nc = ((l / d_max).floor() as usize).clamp(1, ((8.0 * n as f64).sqrt() as usize).max(1));
     let w = l / nc as f64;
-    // A cell of width >= 1 holds a few centres at most: a short list per cell.
-    let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nc * nc];
+    let mut cells = Occupants::new(nc * nc);
     let (mut x, mut y): (Vec<f64>, Vec<f64>) = (Vec::with_capacity(n), Vec::with_capacity(n));
     let max_attempts = 2000 * n as u64 + 100_000;
     let mut attempts = 0u64;
@@ -98,22 +97,86 @@ fn random_insertion(
         let free = (0..9).all(|k| {
             let ox = (cx + nc + k % 3 - 1) % nc;
             let oy = (cy + nc + k / 3 - 1) % nc;
-            cells[oy * nc + ox].iter().all(|&j| {
-                let mut dx = px - x[j as usize];
-                let mut dy = py - y[j as usize];
+            cells.all(oy * nc + ox, |o| {
+                let mut dx = px - o.x;
+                let mut dy = py - o.y;
                 dx -= l * (dx / l).round();
                 dy -= l * (dy / l).round();
-                let sigma = 0.5 * (di + diameter(j as usize));
+                let sigma = 0.5 * (di + o.d);
                 dx * dx + dy * dy >= sigma * sigma
             })
         });
         if free {
-            cells[cy * nc + cx].push(x.len() as u32);
+            cells.add(cy * nc + cx, Occupant::new(px, py, di));
             x.push(px);
             y.push(py);
         }
     }
     Some((x, y))
+}
+
+/// The disks placed in each cell of the insertion's grid, read for every trial: a cell's first
+/// disk is held in the cell itself (most cells hold at most one), the others in a list linked
+/// from it, so that a trial reads its 9 cells from 3 runs of memory.
+struct Occupants {
+    cells: Vec<Occupant>,
+    more: Vec<Occupant>,
+}
+
+#[derive(Clone, Copy)]
+struct Occupant {
+    x: f64,
+    y: f64,
+    /// The diameter; 0 for an empty cell.
+    d: f64,
+    /// 1 + the index in `more` of the cell's next disk; 0 if none.
+    next: u32,
+}
+
+impl Occupant {
+    const EMPTY: Self = Self::new(0.0, 0.0, 0.0);
+
+    const fn new(x: f64, y: f64, d: f64) -> Self {
+        Self { x, y, d, next: 0 }
+    }
+}
+
+impl Occupants {
+    fn new(n_cells: usize) -> Self {
+        Self {
+            cells: vec![Occupant::EMPTY; n_cells],
+            more: Vec::new(),
+        }
+    }
+
+    /// Whether `f` holds for every disk of cell `c`.
+    #[inline]
+    fn all(&self, c: usize, mut f: impl FnMut(&Occupant) -> bool) -> bool {
+        let mut o = &self.cells[c];
+        if o.d == 0.0 {
+            return true;
+        }
+        loop {
+            if !f(o) {
+                return false;
+            }
+            match o.next {
+                0 => return true,
+                k => o = &self.more[k as usize - 1],
+            }
+        }
+    }
+
+    fn add(&mut self, c: usize, mut o: Occupant) {
+        let head = &mut self.cells[c];
+        if head.d == 0.0 {
+            *head = o;
+            return;
+        }
+        o.next = head.next;
+        self.more.push(o);
+        head.next = self.more.len() as u32;
+    }
 }
 
 /// The triangular-like lattice of `rows` x `cols` sites that fits the periodic cell, with its
@@ -313,6 +376,32 @@ mod tests {
             let px: f64 = (0..s.len()).map(|i| s.u[i] - (s.y[i] - l / 2.0)).sum();
             let py: f64 = s.v.iter().sum();
             assert!(px.abs() < 1e-12 * s.len() as f64 && py.abs() < 1e-12 * s.len() as f64);
+        }
+    }
+
+    /// Random insertion against brute force: every pair at least its contact distance apart,
+    /// with equal disks near the limit, small disks many to a cell, and a sparse cell of few
+    /// wide cells.
+    #[test]
+    fn random_insertion_keeps_every_pair_apart() {
+        let mixed: Vec<f64> = (0..900).map(|k| if k < 300 { 1.0 } else { 0.3 }).collect();
+        for (n, l, d) in [
+            (500, 30.0, Vec::new()),
+            (900, 30.0, mixed),
+            (40, 200.0, Vec::new()),
+        ] {
+            let mut rng = Pcg64Mcg::seed_from_u64(5);
+            let (x, y) = random_insertion(&d, n, l, &mut rng).unwrap();
+            assert_eq!(x.len(), n);
+            let le = LeesEdwards::new(l, 0.0);
+            let di = |k: usize| d.get(k).copied().unwrap_or(1.0);
+            for i in 0..n {
+                for j in 0..i {
+                    let s = le.separation(x[i], y[i], x[j], y[j]);
+                    let sigma = 0.5 * (di(i) + di(j));
+                    assert!(s.dx * s.dx + s.dy * s.dy >= sigma * sigma, "{i} {j}, L {l}");
+                }
+            }
         }
     }
 
