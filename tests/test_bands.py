@@ -105,6 +105,29 @@ def test_trend_flags_a_rising_series_and_not_a_flat_noisy_one():
     assert not trend([1.0, 2.0], [1.0, 5.0]).drifting  # too few points to tell
 
 
+def _ar1(rng, n, rho, sd):
+    """n values of AR(1) noise of lag-1 correlation rho and standard deviation sd."""
+    x = np.empty(n)
+    x[0] = sd * rng.normal()
+    for k in range(1, n):
+        x[k] = rho * x[k - 1] + math.sqrt(1.0 - rho * rho) * sd * rng.normal()
+    return x
+
+
+def test_slow_swings_of_a_steady_series_are_no_trend_and_a_real_trend_still_is():
+    # Batches of a clustering flow are correlated: a swing lasts several batches. With the
+    # errors of independent noise about a third of these steady series read as drifting;
+    # from 30 points r is too uncertain to get down to the 0.3% of independent noise.
+    rng = np.random.default_rng(11)
+    t = np.arange(30.0)
+    false = [trend(t, 1.0 + _ar1(rng, 30, 0.8, 0.05)).drifting for _ in range(400)]
+    assert sum(false) <= 0.12 * 400  # about 7% (and 35% with independent errors)
+    # A rise of 20% over the window through noise of this correlation (3%) is still seen.
+    seen = [trend(t, 1.0 + 0.2 * t / 29 + _ar1(rng, 30, 0.8, 0.03)).drifting
+            for _ in range(200)]
+    assert sum(seen) >= 0.75 * 200
+
+
 def test_drift_is_judged_over_the_last_periods_without_the_first():
     period = np.repeat(np.arange(1, 5), 10)
     t = np.arange(40.0)

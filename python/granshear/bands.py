@@ -25,11 +25,12 @@ its random level: in a million-disk cell a velocity mode of 0.05 gamma d is.)
 A run **drifts** when a quantity has a trend over its last periods: a straight line fitted to the
 per-batch values over the last ``DRIFT_PERIODS`` periods (the first period, the transient from the
 initial state, excepted) changes across the window by more than ``DRIFT_RTOL`` of the mean *and*
-``DRIFT_NSIGMA`` standard errors of that change (the rule of the steady-state test of two
-periods, applied to a trend), and, for a band amplitude, by more than its random level. The
-quantities are the kinetic T11 against the imposed profile (it takes in the mean-flow energy of a
-growing band) and the largest velocity and concentration band amplitudes. Every run applies the
-same test to its total stresses (:func:`granshear.run.protocol.stress_drift`).
+``DRIFT_NSIGMA`` standard errors of that change (the rule of the steady-state test of two periods,
+applied to a trend; the error allows for correlated batches, :func:`trend`), and, for a band
+amplitude, by more than its random level. The quantities are the kinetic T11 against the imposed
+profile (it takes in the mean-flow energy of a growing band) and the largest velocity and
+concentration band amplitudes. Every run applies the same test to its total stresses
+(:func:`granshear.run.protocol.stress_drift`).
 """
 
 from __future__ import annotations
@@ -115,7 +116,13 @@ def trend(t: Any, values: Any, *, rtol: float = DRIFT_RTOL, nsigma: float = DRIF
           floor: float = 0.0) -> Trend:
     """Least-squares line through ``values`` against ``t``: drifting when its change across
     the span of ``t`` exceeds ``rtol |mean|``, ``nsigma`` standard errors and ``floor``.
-    Fewer than three finite points never drift."""
+    Fewer than three finite points never drift.
+
+    Successive batches of a run are correlated (a cluster outlives a batch), so the standard
+    error is that of a line through AR(1) noise: the independent-noise error times
+    sqrt((1 + r) / (1 - r)), r the lag-1 autocorrelation of the residuals in time order with
+    its small-sample bias (about (1 + 4 r) / n for n points with their mean taken out) added
+    back, clipped to [0, 0.9]. Without it, slow swings of a steady flow read as trends."""
     t = np.asarray(t, dtype=np.float64)
     v = np.asarray(values, dtype=np.float64)
     ok = np.isfinite(t) & np.isfinite(v)
@@ -124,11 +131,17 @@ def trend(t: Any, values: Any, *, rtol: float = DRIFT_RTOL, nsigma: float = DRIF
     if len(v) < 3 or np.ptp(t) == 0.0:
         return Trend(change=math.nan, err=math.nan, threshold=math.nan, mean=mean,
                      drifting=False)
+    order = np.argsort(t, kind="stable")
+    t, v = t[order], v[order]
     tc = t - t.mean()
     sxx = float(tc @ tc)
     slope = float(tc @ (v - mean)) / sxx
     resid = v - mean - slope * tc
-    se = math.sqrt(float(resid @ resid) / (len(v) - 2) / sxx)
+    ss = float(resid @ resid)
+    se = math.sqrt(ss / (len(v) - 2) / sxx)
+    r = float(resid[1:] @ resid[:-1]) / ss if ss > 0.0 else 0.0
+    r = min(max(r + (1.0 + 4.0 * r) / len(v), 0.0), 0.9)
+    se *= math.sqrt((1.0 + r) / (1.0 - r))
     span = float(np.ptp(t))
     change, err = slope * span, se * span
     threshold = max(rtol * abs(mean), nsigma * err, floor)
