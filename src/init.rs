@@ -117,7 +117,7 @@ fn random_insertion(
 
 /// The disks placed in each cell of the insertion's grid, read for every trial: a cell's first
 /// disk is held in the cell itself (most cells hold at most one), the others in a list linked
-/// from it, so that a trial reads its 9 cells from 3 runs of memory.
+/// from it, so that a trial reads the first disks of its 9 cells from 3 runs of memory.
 struct Occupants {
     cells: Vec<Occupant>,
     more: Vec<Occupant>,
