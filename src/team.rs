@@ -96,6 +96,15 @@ pub fn for_each<T: Send, F: Fn(usize, &mut T) + Sync>(parallel: bool, items: &mu
     }
 }
 
+/// `f(first, chunk)` for the consecutive chunks of `DISKS_PER_ITEM` elements of `v`, `first`
+/// the index of a chunk's first element: `for_each` over the chunks.
+pub fn for_chunks<T: Send, F: Fn(usize, &mut [T]) + Sync>(parallel: bool, v: &mut [T], f: F) {
+    let mut chunks: Vec<&mut [T]> = v.chunks_mut(DISKS_PER_ITEM).collect();
+    for_each(parallel, &mut chunks, |k, chunk| {
+        f(k * DISKS_PER_ITEM, chunk)
+    });
+}
+
 /// On its own cache line: the members write their segments and the count all the time.
 #[repr(align(128))]
 struct Padded<T>(T);

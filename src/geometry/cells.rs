@@ -103,13 +103,11 @@ impl CellGrid {
             *c = (cy * nx + cx) as u32;
         };
         let parallel = n >= parallel_min_disks();
-        let mut chunks: Vec<_> = self.cell_of.chunks_mut(team::DISKS_PER_ITEM).collect();
-        team::for_each(parallel, &mut chunks, |k, of| {
-            let (x, y) = (
-                &x[k * team::DISKS_PER_ITEM..],
-                &y[k * team::DISKS_PER_ITEM..],
-            );
-            of.iter_mut().zip(x).zip(y).for_each(cell);
+        team::for_chunks(parallel, &mut self.cell_of, |first, of| {
+            of.iter_mut()
+                .zip(&x[first..])
+                .zip(&y[first..])
+                .for_each(cell);
         });
         if !parallel {
             self.sort_in_one_piece();
@@ -199,9 +197,8 @@ impl CellGrid {
     /// After the disks were permuted into cell order, cell c holds slots start[c]..start[c+1].
     pub fn relabel_in_order(&mut self) {
         let parallel = self.order.len() >= parallel_min_disks();
-        let mut chunks: Vec<_> = self.order.chunks_mut(team::DISKS_PER_ITEM).collect();
-        team::for_each(parallel, &mut chunks, |k, order| {
-            for (slot, o) in (k * team::DISKS_PER_ITEM..).zip(order.iter_mut()) {
+        team::for_chunks(parallel, &mut self.order, |first, order| {
+            for (slot, o) in (first..).zip(order.iter_mut()) {
                 *o = slot as u32;
             }
         });

@@ -866,11 +866,9 @@ fn gather<T: Copy + Default + Send + Sync>(
     scratch: &mut Vec<T>,
 ) {
     scratch.resize(order.len(), T::default());
-    let mut chunks: Vec<_> = scratch.chunks_mut(team::DISKS_PER_ITEM).collect();
     let from: &[T] = v;
-    team::for_each(parallel, &mut chunks, |k, out| {
-        let order = &order[k * team::DISKS_PER_ITEM..][..out.len()];
-        for (o, &at) in out.iter_mut().zip(order) {
+    team::for_chunks(parallel, scratch, |first, out| {
+        for (o, &at) in out.iter_mut().zip(&order[first..]) {
             *o = from[at as usize];
         }
     });

@@ -197,9 +197,9 @@ pub fn resolve<L: ContactLaw>(
 
 /// The outcomes of consecutive blocks merged as (first half).merge(second half), the halves
 /// merged so in turn (the first half the shorter by one when their number is odd).
-fn merge_halves(outcomes: &mut [Option<Outcome>]) -> Outcome {
+fn merge_halves(outcomes: &mut [Outcome]) -> Outcome {
     if let [one] = outcomes {
-        return one.take().unwrap_or_default();
+        return std::mem::take(one);
     }
     let (a, b) = outcomes.split_at_mut(outcomes.len() / 2);
     merge_halves(a).merge(merge_halves(b))
@@ -228,7 +228,7 @@ impl<L: ContactLaw> Pass<'_, L> {
         team::for_each(self.parallel, &mut blocks, |k, (view, out)| {
             *out = self.rows_in_order(self.block_rows(parity + 2 * (m.start + k)), view);
         });
-        let mut outcomes: Vec<Option<Outcome>> = blocks.into_iter().map(|b| Some(b.1)).collect();
+        let mut outcomes: Vec<Outcome> = blocks.into_iter().map(|b| b.1).collect();
         merge_halves(&mut outcomes)
     }
 
