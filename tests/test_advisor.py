@@ -54,6 +54,47 @@ def test_the_line_and_cost_fits_recover_exact_data():
     assert beta == 1e-9 and alpha == pytest.approx(5e-7 - 1e-9 * np.mean(1 / knobs))
 
 
+def _candidate(strategy, wall, bias, time_err=0.0):
+    return advisor.Candidate(strategy, "tolerance", 0.01, 1000, bias, 0.005,
+                             math.hypot(bias, 0.005), wall, time_err=time_err)
+
+
+def test_a_tie_in_wall_time_goes_to_the_less_biased_way():
+    # The two advices at nu = 0.6, 1% of docs/accuracy.md: 2.53 s event-driven against 2.55 s
+    # corrected, and the other way round: either way the exact strategy.
+    for event, corrected in ((2.53, 2.55), (2.55, 2.53)):
+        pick, *rest = advisor._pick([_candidate("overlap+contact_time", corrected, 0.004),
+                                     _candidate("event", event, 0.0)])
+        assert pick.strategy == "event"
+        assert ("timing noise" in pick.note) == (event > corrected)
+    # Out of the band the fastest wins, however biased.
+    pick, _ = advisor._pick([_candidate("event", 3.0, 0.0),
+                             _candidate("overlap+contact_time", 2.0, 0.004)])
+    assert pick.strategy == "overlap+contact_time" and pick.note == ""
+    # Noisy timings widen the band: twice the combined error of the two costs.
+    pick, _ = advisor._pick([_candidate("event", 3.0, 0.0, 0.2),
+                             _candidate("overlap+contact_time", 2.0, 0.004, 0.2)])
+    assert pick.strategy == "event"
+
+
+@given(walls=st.lists(st.floats(0.01, 100.0), min_size=2, max_size=4),
+       biases=st.lists(st.floats(0.0, 0.01), min_size=4, max_size=4),
+       errs=st.lists(st.floats(0.0, 0.3), min_size=4, max_size=4))
+def test_the_pick_is_the_least_biased_of_the_ties_with_the_fastest(walls, biases, errs):
+    names = ("event", "overlap", "overlap+contact_time", "soft")[:len(walls)]
+    cands = [_candidate(n, w, b, e)
+             for n, w, b, e in zip(names, walls, biases[:len(walls)], errs[:len(walls)],
+                                   strict=True)]
+    ranked = advisor._pick(cands)
+    pick, fastest = ranked[0], min(cands, key=lambda c: c.wall_time)
+    assert sorted(c.strategy for c in ranked) == sorted(c.strategy for c in cands)
+    assert [c.wall_time for c in ranked[1:]] == sorted(c.wall_time for c in ranked[1:])
+    assert pick.wall_time <= fastest.wall_time * (1 + advisor.tie_band(fastest, pick))
+    for c in cands:  # no tie with the fastest is less biased than the pick
+        if c.wall_time <= fastest.wall_time * (1 + advisor.tie_band(fastest, c)):
+            assert pick.bias <= c.bias
+
+
 def test_round_up_keeps_two_digits_and_never_rounds_down():
     for x in (1.0, 99.2, 101.0, 1234.0, 56789.1):
         r = advisor._round_up(x)
@@ -75,7 +116,11 @@ def test_an_advice_on_a_small_scene_meets_its_target(advice):
     assert advice.strategy in ("overlap", "overlap+contact_time", "event", "soft")
     assert advice.scene.nu == 0.3 and advice.scene.e == 0.5 and advice.scene.L == 10.41
     ranked = [c.wall_time for c in advice.candidates]
-    assert ranked == sorted(ranked) and len(advice.candidates) == 4
+    # The pick first, the others fastest first; the pick ties with the fastest at worst.
+    assert ranked[1:] == sorted(ranked[1:]) and len(advice.candidates) == 4
+    fastest = min(advice.candidates, key=lambda c: c.wall_time)
+    pick = advice.candidates[0]
+    assert pick.wall_time <= fastest.wall_time * (1 + advisor.tie_band(fastest, pick))
     # The event pilot and 3 tolerances of each overlap rule, and one soft pilot unless its
     # measured cost pruned it (which depends on the machine's timings).
     soft = next(c for c in advice.candidates if c.strategy == "soft")

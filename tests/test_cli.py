@@ -35,7 +35,7 @@ def test_advise_prints_the_pick_and_runs_it(capsys):
             "--seeds", "1", "--pilot-collisions-per-disk", "40", "--threads", "1", "--run"]
     assert cli.main(argv) == 0
     out = capsys.readouterr().out
-    assert "pick:" in out and "every ladder" in out and "standard error = s" in out
+    assert "pick:" in out and "every other ladder" in out and "standard error = s" in out
     assert "granshear: nu = 0.2971" in out  # the summary of the run that followed
 
 

@@ -25,8 +25,13 @@ The cost model (every number in it is measured by the pilots; ``Advice.explain()
 
 For each ladder the knob (searched on a log grid within the pilots' range and a decade below)
 and the period length that meet the target in the least time are kept; the pick is the fastest
-ladder. Soft disks are piloted for their bias only when their cost per collision at the
-coarsest knob, with no bias at all, could beat the best hard-disk pick.
+ladder, unless ladders predicted within the pilots' timing noise of it (``tie_band``: at least
+``TIE``, else twice the combined relative error of the two timed costs) are less biased: then
+the least biased of those ties (the exact event-driven strategy first), so that timing noise
+does not decide between ways that cost the same. The pilots run in rounds (the first seed of
+every ladder point, then the next), so that a slow spell of the machine falls on all alike.
+Soft disks are piloted for their bias only when their cost per collision at the coarsest knob,
+with no bias at all, could beat the best hard-disk pick.
 """
 
 from __future__ import annotations
@@ -42,7 +47,7 @@ import numpy as np
 from .errors import ParameterError
 from .scene import Scene, as_scene
 
-__all__ = ["advise", "Advice", "Candidate", "PILOT_TOLERANCES", "PERIODS", "MIN_CPD"]
+__all__ = ["advise", "Advice", "Candidate", "PILOT_TOLERANCES", "PERIODS", "MIN_CPD", "TIE"]
 
 #: Overlap tolerances of the pilot ladder (each rule), as multiples of the scene's classic
 #: tolerance (2% of d at nu = 0.1, 1% at 0.3, 0.5% at 0.6): the classic one is the finest.
@@ -53,6 +58,10 @@ PILOT_SOFT_FRACTION = 0.08
 PERIODS = 3
 #: Shortest advised period (collisions per disk), to leave the start-up transient behind.
 MIN_CPD = 100
+#: Least relative difference of two predicted wall times that decides between them: closer
+#: ones are a tie, which the less biased way wins (the pilots' timings on a shared machine
+#: scatter by 10% and more from minute to minute).
+TIE = 0.15
 #: Area fraction from which, and restitution up to which, the default TC time is not small
 #: enough for an exact event-driven anchor (docs/dense_inelastic.md).
 DENSE_INELASTIC = (0.5, 0.3)
@@ -65,8 +74,9 @@ _LADDERS = {"overlap": ("tolerance", None), "overlap+contact_time": ("tolerance"
 @dataclass(frozen=True)
 class Candidate:
     """One ladder's best way to the target: its knob, period length and the predicted error
-    (worst stress; ``bias`` and ``se`` its parts) and wall time; ``note`` says why a ladder has
-    no pick (not available, cannot reach the target, pruned)."""
+    (worst stress; ``bias`` and ``se`` its parts) and wall time (``time_err`` the relative
+    standard error of its timed cost per collision); ``note`` says why a ladder has no pick
+    (not available, cannot reach the target, pruned) or that it won a tie."""
 
     strategy: str
     knob: str | None
@@ -77,6 +87,7 @@ class Candidate:
     error: float
     wall_time: float
     note: str = ""
+    time_err: float = 0.0
 
     def line(self) -> str:
         if self.collisions_per_disk is None:
@@ -123,7 +134,8 @@ class Advice:
             + f", {self.collisions_per_disk:,d} collisions per disk a period, "
               f"{PERIODS} periods: predicted error {100 * self.predicted_error:.2f}%, "
               f"wall time {self.predicted_wall_time:.3g} s",
-            "every ladder, fastest first:",
+            f"the pick, then every other ladder, fastest first (predicted wall times within "
+            f"{100 * TIE:g}% or twice their timing errors tie: the least biased wins):",
             *(c.line() for c in self.candidates),
             f"model, measured by {len(self.pilots)} pilot points of {m['seeds']} "
             f"seed{'s' if m['seeds'] > 1 else ''} each "
@@ -137,9 +149,11 @@ class Advice:
             slopes = ", ".join(f"{q} {fit['slope'][q]:+.3g} ± {fit['slope_err'][q]:.2g}"
                                for q, *_ in _STRESSES)
             lines.append(f"  {lad}: bias = a x {fit['knob']}, a: {slopes}; cost per collision "
-                         f"= {fit['alpha']:.3g} s + {fit['beta']:.3g} s / {fit['knob']}")
+                         f"= {fit['alpha']:.3g} s + {fit['beta']:.3g} s / {fit['knob']} "
+                         f"(timed to ± {100 * fit['cost_err']:.1f}%)")
         if "event" in m:
-            lines.append(f"  event: no bias; cost per collision {m['event']['cost']:.3g} s")
+            lines.append(f"  event: no bias; cost per collision {m['event']['cost']:.3g} s "
+                         f"(timed to ± {100 * m['event']['cost_err']:.1f}%)")
         lines += [f"warning: {w}" for w in self.warnings]
         return "\n".join(lines)
 
@@ -191,7 +205,9 @@ def _point(runs: list) -> dict[str, Any]:
     out: dict[str, Any] = {"wall": sum(r.wall_time for r in runs),
                            "collisions": sum(r.collisions for r in runs),
                            "cost": sum(p.wall_time for p in later)
-                           / max(sum(p.collisions for p in later), 1)}
+                           / max(sum(p.collisions for p in later), 1),
+                           "cost_err": _relative_error([p.wall_time / p.collisions
+                                                        for p in later if p.collisions])}
     for q, (i, j), sign in _STRESSES:
         vals, s2 = [], []
         for r in runs:
@@ -210,6 +226,37 @@ def _point(runs: list) -> dict[str, Any]:
         out[f"{q}_block"] = (float(np.sum((v - v.mean()) ** 2 * cpds)) / v.mean() ** 2
                              if v.mean() != 0 else math.nan, len(v) - 1)
     return out
+
+
+def _relative_error(values: list[float]) -> float:
+    """The standard error of the mean of ``values`` relative to it (0 for fewer than two)."""
+    v = np.array(values, dtype=float)
+    if len(v) < 2 or not v.mean() > 0:
+        return 0.0
+    return float(v.std(ddof=1) / math.sqrt(len(v)) / v.mean())
+
+
+def tie_band(a: Candidate, b: Candidate) -> float:
+    """The relative difference of predicted wall times within which ``a`` and ``b`` tie."""
+    return max(TIE, 2.0 * math.hypot(a.time_err, b.time_err))
+
+
+def _pick(candidates: list[Candidate]) -> list[Candidate]:
+    """The pick first, then the other ladders fastest first. The pick is the fastest ladder,
+    or the least biased of the ladders that tie with it (the fastest of equal bias)."""
+    ranked = sorted(candidates, key=lambda c: c.wall_time)
+    fastest = ranked[0]
+    if not math.isfinite(fastest.wall_time):
+        return ranked
+    ties = [c for c in ranked
+            if c.wall_time <= fastest.wall_time * (1.0 + tie_band(fastest, c))]
+    pick = min(ties, key=lambda c: (c.bias, c.wall_time))
+    if pick is not fastest:
+        pick = dataclasses.replace(
+            pick, note=(f"(picked: within the pilots' timing noise, "
+                        f"{100 * tie_band(fastest, pick):.0f}%, of {fastest.strategy}'s "
+                        f"{fastest.wall_time:.3g} s, and less biased)"))
+    return [pick] + [c for c in ranked if c.strategy != pick.strategy]
 
 
 def _line(x: np.ndarray, y: np.ndarray, err: np.ndarray) -> tuple[float, float, float]:
@@ -239,9 +286,10 @@ def _cost_fit(knobs: np.ndarray, costs: np.ndarray,
 
 
 def _best(strategy: str, knob: str | None, grid: np.ndarray, bias_of, cost_of,
-          s: dict[str, float], target: float, half_disks: float) -> Candidate:
+          s: dict[str, float], target: float, half_disks: float,
+          time_err: float = 0.0) -> Candidate:
     """The knob of ``grid`` (rounded to two digits, as advised) and the period length that
-    meet ``target`` in the least time."""
+    meet ``target`` in the least time (``time_err``: the relative error of ``cost_of``)."""
     best = None
     for k in sorted({float(f"{k:.2g}") for k in grid}):
         bias = {q: bias_of(q, k) for q, *_ in _STRESSES}
@@ -259,7 +307,7 @@ def _best(strategy: str, knob: str | None, grid: np.ndarray, bias_of, cost_of,
                          note=f"its bias exceeds the target at every {knob} tried")
     wall, k, cpd, b, se = best
     return Candidate(strategy, knob, None if knob is None else k, cpd, b, se,
-                     math.hypot(b, se), wall)
+                     math.hypot(b, se), wall, time_err=time_err)
 
 
 def _round_up(x: float) -> int:
@@ -308,6 +356,8 @@ def _fit_ladder(event: dict | None, pts: list, knob: str,
     kx = np.array([k for k, _ in pts])
     out["alpha"], out["beta"] = _cost_fit(kx, np.array([p["cost"] for _, p in pts]), beta_min)
     out["range"] = (float(kx.min()), float(kx.max()))
+    # The relative error of a timed cost, as one pilot point measures it.
+    out["cost_err"] = float(math.sqrt(np.mean([p["cost_err"] ** 2 for _, p in pts])))
     return out
 
 
@@ -367,22 +417,35 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
     rows: list[dict[str, Any]] = []
     notes: dict[str, str] = {}
 
-    def pilot(label: str, knob: float | None, **changes: Any) -> dict[str, Any] | None:
-        """The pilots of ``scene`` with ``changes`` (None where the scene refuses them)."""
-        try:
-            point = _point(_pilot(dataclasses.replace(scene, **changes), seeds, cpd, threads))
-        except ParameterError as err:
-            notes[label] = f"not available for this scene: {err}"
-            return None
-        rows.append(dict(strategy=label, knob=knob, **point))
-        return point
+    def pilot(specs: dict[tuple[str, float], dict[str, Any]]) -> dict[tuple, dict[str, Any]]:
+        """The pilot points of ``scene`` with each spec's changes, keyed (ladder, knob), in
+        rounds: the first seed of every spec, then the next, so that a slow spell of the
+        machine falls on every ladder alike (their timed costs are compared). A spec the scene
+        refuses has no point; its reason goes to ``notes``."""
+        runs: dict[tuple, list] = {}
+        for key, changes in specs.items():
+            try:
+                runs[key] = [dataclasses.replace(scene, **changes)]
+            except ParameterError as err:
+                notes[key[0]] = f"not available for this scene: {err}"
+        for s in range(seeds):
+            for key, done in list(runs.items()):
+                try:
+                    done += _pilot(dataclasses.replace(done[0], seed=scene.seed + s), 1, cpd,
+                                   threads)
+                except ParameterError as err:
+                    notes[key[0]] = f"not available for this scene: {err}"
+                    del runs[key]
+        points = {key: _point(done[1:]) for key, done in runs.items()}
+        rows.extend(dict(strategy=label, knob=knob, **p) for (label, knob), p in points.items())
+        return points
 
-    event = pilot("event", 0.0, strategy="event")
-    ladders: dict[str, list] = {}
-    for label, (_, correction) in _LADDERS.items():
-        pts = [(t, pilot(label, t, strategy="overlap", tolerance=t, correction=correction))
-               for t in tols]
-        ladders[label] = [(t, p) for t, p in pts if p is not None]
+    points = pilot({("event", 0.0): dict(strategy="event")}
+                   | {(label, t): dict(strategy="overlap", tolerance=t, correction=correction)
+                      for label, (_, correction) in _LADDERS.items() for t in tols})
+    event = points.get(("event", 0.0))
+    ladders = {label: [(t, points[label, t]) for t in tols if (label, t) in points]
+               for label in _LADDERS}
     # The noise of the pilots nearest the exact answer (the event-driven one and each
     # ladder's finest): a coarse knob's flow fluctuates less (at nu = 0.6 a tolerance of 2%
     # gives half the scatter), and the advised runs are at fine knobs.
@@ -411,18 +474,18 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
         candidates.append(_best(
             label, "tolerance", grid,
             lambda q, k, f=f: (abs(f["slope"][q]) + f["slope_err"][q]) * k,
-            lambda k, f=f: f["alpha"] + f["beta"] / k, s, target, half))
+            lambda k, f=f: f["alpha"] + f["beta"] / k, s, target, half, f["cost_err"]))
     if event is not None:
-        model["event"] = {"cost": event["cost"]}
+        model["event"] = {"cost": event["cost"], "cost_err": event["cost_err"]}
         candidates.append(_best("event", None, np.array([0.0]), lambda q, k: 0.0,
-                                lambda k: event["cost"], s, target, half))
+                                lambda k: event["cost"], s, target, half, event["cost_err"]))
     else:
         candidates.append(Candidate("event", None, None, None, math.nan, math.nan, math.inf,
                                     math.inf, note=notes["event"]))
     if soft:
         candidates.append(_soft(scene, target, seeds, cpd, threads, s, half, event,
                                 min(c.wall_time for c in candidates), pilot, model, notes))
-    candidates.sort(key=lambda c: c.wall_time)
+    candidates = _pick(candidates)
     pick = candidates[0]
     if not math.isfinite(pick.wall_time):
         raise ParameterError(f"target = {target}: no strategy reaches it on this scene "
@@ -464,7 +527,7 @@ def _soft(scene: Scene, target: float, seeds: int, cpd: int, threads: int | None
                          math.inf, math.inf,
                          note=f"pruned: at t_c = {frac:g} t_free, with no bias at all, it would "
                               f"take {floor:.3g} s, more than the best pick's {best_wall:.3g} s")
-    point = pilot("soft", frac, **soft)
+    point = pilot({("soft", frac): soft}).get(("soft", frac))
     if point is None or event is None:
         return Candidate("soft", "contact_time/t_free", None, None, math.nan, math.nan,
                          math.inf, math.inf,
@@ -475,7 +538,8 @@ def _soft(scene: Scene, target: float, seeds: int, cpd: int, threads: int | None
     beta = point["cost"] * frac
     model["soft"] = {"slope": slope, "beta": beta}
     return _best("soft", "contact_time/t_free", np.geomspace(frac / 16, frac, 41),
-                 lambda q, k: slope[q] * k, lambda k: beta / k, s, target, half)
+                 lambda q, k: slope[q] * k, lambda k: beta / k, s, target, half,
+                 point["cost_err"])
 
 
 def _scene_of(scene: Scene, pick: Candidate) -> Scene:
