@@ -183,8 +183,8 @@ def _label(scene: Scene) -> str:
     return scene.strategy
 
 
-def _pilot(scene: Scene, seeds: int, cpd: int, threads: int | None) -> list:
-    """``seeds`` runs of 3 periods (a pilot that found no steady state still measures)."""
+def _pilot(scene: Scene, cpd: int, threads: int | None):
+    """One pilot run of 3 periods (a pilot that found no steady state still measures)."""
     import warnings
 
     from .errors import NoSteadyStateWarning
@@ -192,9 +192,8 @@ def _pilot(scene: Scene, seeds: int, cpd: int, threads: int | None) -> list:
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NoSteadyStateWarning)
-        return [simulate(dataclasses.replace(scene, seed=scene.seed + s),
-                         collisions_per_disk=cpd, max_periods=PERIODS, threads=threads,
-                         progress=False) for s in range(seeds)]
+        return simulate(scene, collisions_per_disk=cpd, max_periods=PERIODS, threads=threads,
+                        progress=False)
 
 
 def _point(runs: list) -> dict[str, Any]:
@@ -422,21 +421,23 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
         rounds: the first seed of every spec, then the next, so that a slow spell of the
         machine falls on every ladder alike (their timed costs are compared). A spec the scene
         refuses has no point; its reason goes to ``notes``."""
-        runs: dict[tuple, list] = {}
+        scenes: dict[tuple, Scene] = {}
         for key, changes in specs.items():
             try:
-                runs[key] = [dataclasses.replace(scene, **changes)]
+                scenes[key] = dataclasses.replace(scene, **changes)
             except ParameterError as err:
                 notes[key[0]] = f"not available for this scene: {err}"
+        runs: dict[tuple, list] = {key: [] for key in scenes}
         for s in range(seeds):
-            for key, done in list(runs.items()):
+            for key in list(runs):
                 try:
-                    done += _pilot(dataclasses.replace(done[0], seed=scene.seed + s), 1, cpd,
-                                   threads)
+                    runs[key].append(_pilot(dataclasses.replace(scenes[key],
+                                                                seed=scene.seed + s),
+                                            cpd, threads))
                 except ParameterError as err:
                     notes[key[0]] = f"not available for this scene: {err}"
                     del runs[key]
-        points = {key: _point(done[1:]) for key, done in runs.items()}
+        points = {key: _point(done) for key, done in runs.items()}
         rows.extend(dict(strategy=label, knob=knob, **p) for (label, knob), p in points.items())
         return points
 
@@ -515,7 +516,7 @@ def _soft(scene: Scene, target: float, seeds: int, cpd: int, threads: int | None
     frac = PILOT_SOFT_FRACTION
     soft = dict(strategy="soft", contact_time=frac * scene.free_time)
     try:
-        probe = _pilot(dataclasses.replace(scene, **soft), 1, max(20, cpd // 10), threads)[0]
+        probe = _pilot(dataclasses.replace(scene, **soft), max(20, cpd // 10), threads)
     except ParameterError as err:
         return Candidate("soft", "contact_time/t_free", None, None, math.nan, math.nan,
                          math.inf, math.inf, note=f"not available for this scene: {err}")
