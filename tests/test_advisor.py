@@ -59,18 +59,27 @@ def _candidate(strategy, wall, bias, time_err=0.0):
                              math.hypot(bias, 0.005), wall, time_err=time_err)
 
 
+def _advice(candidates):
+    return advisor.Advice(scene=gs.Scene(nu=0.3, e=0.5, L=10.41), target=0.01,
+                          collisions_per_disk=1000, predicted_error=0.01,
+                          predicted_wall_time=candidates[0].wall_time,
+                          candidates=tuple(candidates), pilots=None)
+
+
 def test_a_tie_in_wall_time_goes_to_the_less_biased_way():
     # The two advices at nu = 0.6, 1% of docs/accuracy.md: 2.53 s event-driven against 2.55 s
     # corrected, and the other way round: either way the exact strategy.
     for event, corrected in ((2.53, 2.55), (2.55, 2.53)):
-        pick, *rest = advisor._pick([_candidate("overlap+contact_time", corrected, 0.004),
-                                     _candidate("event", event, 0.0)])
-        assert pick.strategy == "event"
-        assert ("timing noise" in pick.note) == (event > corrected)
+        ranked = advisor._pick([_candidate("overlap+contact_time", corrected, 0.004),
+                                _candidate("event", event, 0.0)])
+        assert ranked[0].strategy == "event"
+        assert ("timing noise" in ranked[0].note) == (event > corrected)
+        assert set(_advice(ranked).ties) == {"event", "overlap+contact_time"}
     # Out of the band the fastest wins, however biased.
-    pick, _ = advisor._pick([_candidate("event", 3.0, 0.0),
-                             _candidate("overlap+contact_time", 2.0, 0.004)])
-    assert pick.strategy == "overlap+contact_time" and pick.note == ""
+    ranked = advisor._pick([_candidate("event", 3.0, 0.0),
+                            _candidate("overlap+contact_time", 2.0, 0.004)])
+    assert ranked[0].strategy == "overlap+contact_time" and ranked[0].note == ""
+    assert _advice(ranked).ties == ("overlap+contact_time",)
     # Noisy timings widen the band: twice the combined error of the two costs.
     pick, _ = advisor._pick([_candidate("event", 3.0, 0.0, 0.2),
                              _candidate("overlap+contact_time", 2.0, 0.004, 0.2)])
@@ -121,6 +130,7 @@ def test_an_advice_on_a_small_scene_meets_its_target(advice):
     fastest = min(advice.candidates, key=lambda c: c.wall_time)
     pick = advice.candidates[0]
     assert pick.wall_time <= fastest.wall_time * (1 + advisor.tie_band(fastest, pick))
+    assert advice.ties[0] == fastest.strategy and pick.strategy in advice.ties
     # The event pilot and 3 tolerances of each overlap rule, and one soft pilot unless its
     # measured cost pruned it (which depends on the machine's timings).
     soft = next(c for c in advice.candidates if c.strategy == "soft")

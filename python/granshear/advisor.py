@@ -121,6 +121,14 @@ class Advice:
     def strategy(self) -> str:
         return _label(self.scene)
 
+    @property
+    def ties(self) -> tuple[str, ...]:
+        """The ladders predicted within the pilots' timing noise of the fastest, fastest first
+        (the pick is the least biased of them); one name when nothing tied."""
+        fastest = min(self.candidates, key=lambda c: c.wall_time)
+        return tuple(c.strategy for c in sorted(self.candidates, key=lambda c: c.wall_time)
+                     if c.wall_time <= fastest.wall_time * (1.0 + tie_band(fastest, c)))
+
     def explain(self) -> str:
         """The pick, every ladder's best, and the measured model behind them."""
         m = self.model
