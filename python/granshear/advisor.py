@@ -125,9 +125,7 @@ class Advice:
     def ties(self) -> tuple[str, ...]:
         """The ladders predicted within the pilots' timing noise of the fastest, fastest first
         (the pick is the least biased of them); one name when nothing tied."""
-        fastest = min(self.candidates, key=lambda c: c.wall_time)
-        return tuple(c.strategy for c in sorted(self.candidates, key=lambda c: c.wall_time)
-                     if c.wall_time <= fastest.wall_time * (1.0 + tie_band(fastest, c)))
+        return tuple(c.strategy for c in _ties(self.candidates))
 
     def explain(self) -> str:
         """The pick, every ladder's best, and the measured model behind them."""
@@ -211,8 +209,7 @@ def _point(runs: list) -> dict[str, Any]:
     later = [p for r in runs for p in r.periods[1:]]
     out: dict[str, Any] = {"wall": sum(r.wall_time for r in runs),
                            "collisions": sum(r.collisions for r in runs),
-                           "cost": sum(p.wall_time for p in later)
-                           / max(sum(p.collisions for p in later), 1),
+                           "cost": _cost_per_collision(later),
                            "cost_err": _relative_error([p.wall_time / p.collisions
                                                         for p in later if p.collisions])}
     for q, (i, j), sign in _STRESSES:
@@ -235,6 +232,11 @@ def _point(runs: list) -> dict[str, Any]:
     return out
 
 
+def _cost_per_collision(periods: list) -> float:
+    """Wall time per collision over ``periods``."""
+    return sum(p.wall_time for p in periods) / max(sum(p.collisions for p in periods), 1)
+
+
 def _relative_error(values: list[float]) -> float:
     """The standard error of the mean of ``values`` relative to it (0 for fewer than two)."""
     v = np.array(values, dtype=float)
@@ -248,15 +250,23 @@ def tie_band(a: Candidate, b: Candidate) -> float:
     return max(TIE, 2.0 * math.hypot(a.time_err, b.time_err))
 
 
+def _ties(candidates) -> list[Candidate]:
+    """The candidates predicted within the timing noise of the fastest, fastest first (none
+    when no candidate reaches the target)."""
+    ranked = sorted(candidates, key=lambda c: c.wall_time)
+    fastest = ranked[0]
+    return [c for c in ranked if math.isfinite(c.wall_time)
+            and c.wall_time <= fastest.wall_time * (1.0 + tie_band(fastest, c))]
+
+
 def _pick(candidates: list[Candidate]) -> list[Candidate]:
     """The pick first, then the other ladders fastest first. The pick is the fastest ladder,
     or the least biased of the ladders that tie with it (the fastest of equal bias)."""
     ranked = sorted(candidates, key=lambda c: c.wall_time)
     fastest = ranked[0]
-    if not math.isfinite(fastest.wall_time):
+    ties = _ties(ranked)
+    if not ties:
         return ranked
-    ties = [c for c in ranked
-            if c.wall_time <= fastest.wall_time * (1.0 + tie_band(fastest, c))]
     pick = min(ties, key=lambda c: (c.bias, c.wall_time))
     if pick is not fastest:
         pick = dataclasses.replace(
@@ -528,8 +538,7 @@ def _soft(scene: Scene, target: float, seeds: int, cpd: int, threads: int | None
     except ParameterError as err:
         return Candidate("soft", "contact_time/t_free", None, None, math.nan, math.nan,
                          math.inf, math.inf, note=f"not available for this scene: {err}")
-    cost = (sum(p.wall_time for p in probe.periods[1:])
-            / max(sum(p.collisions for p in probe.periods[1:]), 1))
+    cost = _cost_per_collision(probe.periods[1:])
     floor = PERIODS * _round_up(max(max(s.values()) / target**2, MIN_CPD)) * half * cost
     if floor > best_wall:
         return Candidate("soft", "contact_time/t_free", None, None, math.nan, math.nan,
