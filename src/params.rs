@@ -219,6 +219,15 @@ impl Params {
                 "0 <= fraction <= 1 (number fraction of large disks)",
             )?;
         }
+        if let Sizes::Uniform { max } = self.sizes {
+            check_range(
+                "max",
+                max,
+                1.0,
+                10.0,
+                "1 <= max <= 10 (largest over smallest diameter)",
+            )?;
+        }
         let n = self.n_disks();
         if n < 2 {
             return Err(Error::InvalidParameter {

@@ -18,7 +18,9 @@ from hypothesis import strategies as st
 import granshear as gs
 
 SCENE_FIELDS = {"nu", "e", "L", "gamma", "contact", "diameters", "strategy", "contact_time",
-                "steps_per_contact", "tc", "tolerance", "v0", "correction"}
+                "steps_per_contact", "tc", "tolerance", "v0", "correction",
+                # the fields of the scene's values, named as the user spelled them
+                "mu", "beta0", "ratio", "fraction", "max"}
 
 
 @st.composite
@@ -34,9 +36,12 @@ def scenes(draw: st.DrawFn) -> dict:
         kw["contact"] = gs.Smooth(e, v0=draw(st.floats(0.0, 2.0)))
     else:
         kw["e"] = e
-    if draw(st.booleans()):
+    sizes = draw(st.sampled_from(["equal", "two", "spread"]))
+    if sizes == "two":
         kw["diameters"] = gs.Bidisperse(ratio=draw(st.floats(1.0, 2.0)),
                                         fraction=draw(st.floats(0.0, 1.0)))
+    elif sizes == "spread":
+        kw["diameters"] = gs.UniformSizes(max=draw(st.floats(0.5, 3.0)))
     if strategy == "overlap":
         kw["tolerance"] = draw(st.sampled_from([0.005, 0.02, 0.05]))
         kw["correction"] = draw(st.sampled_from([None, "contact_time"]))

@@ -39,7 +39,11 @@ def test_mixture_result_carries_its_diameters(tmp_path):
 
 
 @pytest.mark.parametrize("kw, name", [(dict(diameters=gs.Bidisperse(0.5, 0.5)), "ratio"),
-                                      (dict(diameters=gs.Bidisperse(1.4, 1.5)), "fraction")])
+                                      (dict(diameters=gs.Bidisperse(1.4, 1.5)), "fraction"),
+                                      (dict(diameters=gs.UniformSizes(0.0)), "max"),
+                                      (dict(diameters=gs.UniformSizes(0.5)), "max"),
+                                      (dict(diameters=gs.UniformSizes(math.nan)), "max"),
+                                      (dict(diameters=gs.UniformSizes(1e3)), "max")])
 def test_bad_sizes_name_themselves(kw, name):
     with pytest.raises(gs.ParameterError, match=rf"^{name} = "):
         gs.Scene(nu=0.3, e=0.5, L=20.82, **kw)
