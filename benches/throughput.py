@@ -2,7 +2,8 @@
 
 One line per case: disk-steps per second, collisions per second and wall time for a fixed task
 (default nu = 0.3, e = 0.5, L = 166.53, periods of 500 collisions per disk), for 1 and 2
-threads, measured side by side in one run, and the thread speed-up.
+threads, measured side by side in one run, the thread speed-up, and the time the start took
+(placing the disks: ``--L 1618 --collisions-per-disk 1`` times that of a million disks).
 """
 
 from __future__ import annotations
@@ -14,7 +15,9 @@ import granshear as gs
 
 
 def measure(scene: gs.Scene, collisions_per_disk: int, threads: int) -> dict:
+    t0 = time.perf_counter()
     sim = gs._core.Simulation(scene.core_scene(), threads=threads)
+    start = time.perf_counter() - t0
     sim.run_collisions(sim.n_disks * 20)  # leave the start-up transient
     sim.take_batch()
     target = collisions_per_disk * sim.n_disks // 2
@@ -22,7 +25,7 @@ def measure(scene: gs.Scene, collisions_per_disk: int, threads: int) -> dict:
     sim.run_collisions(target)
     wall = time.perf_counter() - t0
     b = sim.take_batch()
-    return dict(threads=threads, wall=wall, disk_steps=b.steps * sim.n_disks / wall,
+    return dict(threads=threads, wall=wall, start=start, disk_steps=b.steps * sim.n_disks / wall,
                 collisions=b.collisions / wall, steps=b.steps, n=sim.n_disks)
 
 
@@ -47,7 +50,7 @@ def main() -> None:
         r = best[t]
         print(f"threads={t}: {r['disk_steps'] / 1e6:7.2f} M disk-steps/s, "
               f"{r['collisions'] / 1e6:6.3f} M collisions/s, wall {r['wall']:6.2f} s "
-              f"({r['steps']} steps)")
+              f"({r['steps']} steps); start {r['start']:.2f} s")
     print(f"speed-up 2 threads / 1 thread: {best[1]['wall'] / best[2]['wall']:.2f}")
 
 
