@@ -27,6 +27,25 @@ fn the_stepper_needs_at_most_100_bytes_a_disk_plus_the_grid() {
 /// 154-157, 138-144 and 206-213 bytes a disk at nu = 0.1, 0.3, 0.6), with some room: the disks,
 /// cell links and ids 80 bytes a disk, the queue of predicted events (stale ones included), the
 /// grid.
+/// The same over a long run, where the neighbour list's rows would keep the room of their
+/// largest count ever (before `RowPairs::trim`: 108 bytes a disk after these 4,000 steps at
+/// nu = 0.1, 117 after 20,000; with it 94-96 throughout).
+#[test]
+fn the_stepper_stays_within_100_bytes_a_disk_over_a_long_run() {
+    let (nu, j) = (0.1, 10_000.0);
+    let l = (j * std::f64::consts::FRAC_PI_4 / nu).sqrt();
+    let mut sim = Simulation::new(Params::new(nu, 0.5, l)).unwrap();
+    for _ in 0..4 {
+        sim.run_steps(1_000).unwrap();
+        let per_disk = sim.heap_bytes().0 as f64 / sim.state.len() as f64;
+        assert!(
+            per_disk <= 100.0,
+            "{} steps: {per_disk} B a disk",
+            sim.steps()
+        );
+    }
+}
+
 #[test]
 fn the_event_strategy_holds_its_stated_bytes_a_disk() {
     use granshear::engine::event::EventSimulation;

@@ -32,6 +32,15 @@ impl RowPairs {
         self.direct.clear();
         self.imaged.clear();
     }
+
+    /// Give back what a row holds beyond its pairs and about twice the slack it grows by
+    /// (`near_in_run`: an eighth and 16): the capacities would otherwise follow the largest
+    /// count a row ever had, which in a long run creeps up with the flow's fluctuations (at
+    /// nu = 0.1, 10^4 disks, from 39 to 57 bytes a disk over 20,000 steps).
+    pub fn trim(&mut self) {
+        trim(&mut self.direct);
+        trim(&mut self.imaged);
+    }
 }
 
 #[derive(Debug, Clone, Default)]
@@ -222,6 +231,7 @@ impl CellGrid {
         team::for_each(x.len() >= parallel_min_disks(), rows, |row, out| {
             out.clear();
             self.search_row(row, x, y, le, cutoff, out);
+            out.trim();
         });
     }
 
@@ -288,6 +298,15 @@ impl CellGrid {
                 }
             }
         }
+    }
+}
+
+/// `v`'s capacity brought down to its length and an eighth and 16 once it exceeds its length
+/// and a quarter and 32 (rare: a row whose count fell well below its peak).
+fn trim<T>(v: &mut Vec<T>) {
+    let n = v.len();
+    if v.capacity() > n + n / 4 + 32 {
+        v.shrink_to(n + n / 8 + 16);
     }
 }
 
@@ -521,5 +540,27 @@ mod tests {
                 assert_eq!(ka, kb, "L = {l}, offset = {}", le.offset);
             }
         }
+    }
+
+    /// A row keeps its pairs and gives back a peak's room once its count falls well below it;
+    /// within the slack it grows by, its capacity stays (no reallocation back and forth).
+    #[test]
+    fn trimmed_rows_keep_their_pairs_and_bounded_room() {
+        let mut row = RowPairs::default();
+        row.direct.extend((0..10_000u32).map(|k| [k, k + 1]));
+        row.direct.truncate(1_000);
+        row.trim();
+        assert_eq!(
+            row.direct,
+            (0..1_000u32).map(|k| [k, k + 1]).collect::<Vec<_>>()
+        );
+        assert!(row.direct.capacity() <= 1_000 + 1_000 / 4 + 32);
+        let kept = row.direct.capacity();
+        row.direct.truncate(950);
+        row.trim();
+        assert_eq!(row.direct.capacity(), kept);
+        row.imaged.reserve_exact(100);
+        row.trim();
+        assert!(row.imaged.capacity() <= 32);
     }
 }

@@ -207,6 +207,7 @@ impl NeighbourList {
             self.rows.resize_with(1, RowPairs::default);
             self.rows[0].direct.clear();
             pairs_within_brute_force(&state.x, &state.y, le, cutoff, &mut self.rows[0].imaged);
+            self.rows[0].trim();
         }
         self.partner_starts.clear();
         self.age = 0.0;
