@@ -1,5 +1,5 @@
-"""Two ways to a cheaper rebuild of the neighbour list (issue 15), measured on steady shear
-flows before building either: ``python benches/rebuild_levers.py``.
+"""Three ways to a cheaper rebuild of the neighbour list (issue 15), measured on steady shear
+flows before building any: ``python benches/rebuild_levers.py``.
 
 1. **Re-binning only the disks that left their cell.** The rebuild's grid is fixed in the lab
    frame and the flow streams past it at gamma (y - L/2). Printed: the share of disks whose
@@ -11,6 +11,14 @@ flows before building either: ``python benches/rebuild_levers.py``.
    shear's drift reaches the skin (`NeighbourList::note_shift`'s rule). Printed: how long
    the median strip's list would live against the cell's, and the rebuild work left (the
    mean over strips of the cell's list life over the strip's).
+3. **A staleness bound from a speed limit v* instead of the fastest disk.** At the start of a
+   list's life v* is set so that ``--hot`` of the disks are faster (a quantile of the peculiar
+   speeds); a disk is *hot* from the first step it is faster than v* until the next rebuild,
+   the others *cold*. The list need only hold the cold disks' pairs, so it is stale when
+   2 reach + the shear's drift reaches the skin with reach the time integral of v*; the hot
+   disks' contacts would be found every step by a search of the grid around each. Printed: how
+   much longer the list would live, the hot disks' mean share over that life, and the rebuild
+   work left (the cell's list life over the longer one).
 
 The cell width and skin are the stepper's (`engine::overlap::skin`), the speeds those after
 each step (the stepper takes them at mid-flight).
@@ -37,6 +45,12 @@ def life_of(reach: np.ndarray, times: np.ndarray, gamma: float, s: float) -> flo
     return float(times[np.argmax(stale)]) if stale.any() else math.inf
 
 
+def peculiar_speeds(sim, box: float) -> np.ndarray:
+    """|C| of every disk now (the stream velocity of a unit shear rate taken off)."""
+    p, v = np.asarray(sim.positions()), np.asarray(sim.velocities())
+    return np.hypot(v[:, 0] - (np.mod(p[:, 1], box) - box / 2), v[:, 1])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawTextHelpFormatter)
@@ -45,6 +59,8 @@ def main() -> None:
     ap.add_argument("--warm-up", type=int, default=20000, help="steps to the steady flow")
     ap.add_argument("--lives", type=int, default=30, help="lists' lives averaged over")
     ap.add_argument("--strips", type=int, nargs="+", default=[16, 64])
+    ap.add_argument("--hot", type=float, nargs="+", default=[0.003, 0.01, 0.03],
+                    help="shares of hot disks at the start of a list's life")
     args = ap.parse_args()
     for nu in args.nu:
         box = math.sqrt(args.J * math.pi / 4 / nu)
@@ -56,22 +72,30 @@ def main() -> None:
         w = box / n_cells
         moved, lives, rule = [], [], []
         median_gain, work = {m: [] for m in args.strips}, {m: [] for m in args.strips}
+        hot_gain, hot_share = {f: [] for f in args.hot}, {f: [] for f in args.hot}
         for _ in range(args.lives):
             r = sim.diagnostics().rebuilds
             while sim.diagnostics().rebuilds == r:  # to the start of a list's life
                 sim.run_steps(1)
             start, t0 = np.asarray(sim.positions()), sim.time
+            c = peculiar_speeds(sim, box)
+            v_star = {f: np.quantile(c, 1 - f) for f in args.hot}
+            hot = {f: c > v_star[f] for f in args.hot}
+            n_hot = {f: [] for f in args.hot}
             times, fastest = [], {m: [] for m in [1, *args.strips]}
             r, steps, life = sim.diagnostics().rebuilds, 0, None
-            # Follow the flow to twice the list's life (a strip's list may outlive the cell's).
-            while life is None or steps < 2 * life:
+            # Follow the flow to three times the list's life (a strip's list, or one bounded
+            # by v*, may outlive the cell's).
+            while life is None or steps < 3 * life:
                 dt = sim.diagnostics().dt
                 sim.run_steps(1)
                 steps += 1
-                p, v = np.asarray(sim.positions()), np.asarray(sim.velocities())
-                y = np.mod(p[:, 1], box)
-                c = np.hypot(v[:, 0] - (y - box / 2), v[:, 1])
+                c = peculiar_speeds(sim, box)
+                y = np.mod(np.asarray(sim.positions())[:, 1], box)
                 times.append(sim.time - t0)
+                for f in args.hot:
+                    hot[f] |= c > v_star[f]
+                    n_hot[f].append(hot[f].mean())
                 for m in fastest:
                     top = np.zeros(m)
                     np.maximum.at(top, np.minimum((y / box * m).astype(int), m - 1), c)
@@ -90,9 +114,14 @@ def main() -> None:
                                                           np.roll(reach, -1, axis=1)))
                 strip_lives = np.array([life_of(pair_reach[:, k], t, 1.0, s)
                                         for k in range(m)])
-                strip_lives = np.minimum(strip_lives, t[-1])  # followed no further
+                strip_lives = np.minimum(strip_lives, t[2 * life - 1])  # followed no further
                 median_gain[m].append(np.median(strip_lives) / cell)
                 work[m].append(np.mean(cell / strip_lives))
+            for f in args.hot:
+                steady = np.full(len(t), v_star[f]) * np.diff(t, prepend=0.0)
+                bounded = min(life_of(np.cumsum(steady), t, 1.0, s), t[-1])
+                hot_gain[f].append(bounded / cell)
+                hot_share[f].append(np.mean(n_hot[f][:np.searchsorted(t, bounded) + 1]))
         print(f"nu = {nu}: J = {sim.n_disks}, cells of {w:.3f} d, a list lives "
               f"{np.mean(lives):.1f} steps; disks in another cell after it: "
               f"{100 * np.mean(moved):.0f}% ({100 * min(moved):.0f}-{100 * max(moved):.0f}%); "
@@ -101,6 +130,12 @@ def main() -> None:
             print(f"    {m} strips: the median strip's list would live "
                   f"{np.mean(median_gain[m]):.2f} times the cell's; rebuild work left "
                   f"{np.mean(work[m]):.2f} (at most: strips followed to twice the cell's life)")
+        for f in args.hot:
+            print(f"    v* with {100 * f:.1f}% hot at the start: the list would live "
+                  f"{np.mean(hot_gain[f]):.2f} times the cell's ({min(hot_gain[f]):.2f}-"
+                  f"{max(hot_gain[f]):.2f}); hot disks over its life "
+                  f"{100 * np.mean(hot_share[f]):.2f}% on average; rebuild work left "
+                  f"{np.mean(1 / np.array(hot_gain[f])):.2f}")
 
 
 if __name__ == "__main__":
