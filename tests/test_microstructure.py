@@ -86,7 +86,7 @@ def test_spectrum_survives_checkpoint_and_resume(tmp_path):
 def test_bad_measure_is_refused():
     with pytest.raises(gs.ParameterError, match="measure"):
         gs.simulate(nu=0.3, e=0.5, L=20.82, measure=("stress", "rdf"))
-    with pytest.raises(gs.ParameterError, match="spectrum_grid"):
+    with pytest.raises(gs.ParameterError, match="^grid = 4 "):
         gs.simulate(nu=0.3, e=0.5, L=20.82, measure=(gs.SpectrumMeasure(grid=4),))
 
 

@@ -9,7 +9,10 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..errors import ParameterError
-from .base import ZeroOffsetMeasurement, frozen
+from .base import ZeroOffsetMeasurement, frozen, int_option, real_option
+
+#: The most bins (radial times angular): the counts are kept, and checkpointed, as lists.
+MAX_BINS = 10**6
 
 
 @dataclass(frozen=True)
@@ -26,12 +29,39 @@ class PairCorrelation:
 
 @dataclass(frozen=True)
 class PairCorrelationMeasure(ZeroOffsetMeasurement):
-    """g(r, theta) out to ``r_max`` (in d) in bins of ``dr`` and ``n_angles`` angles."""
+    """g(r, theta) out to ``r_max`` (in d) in bins of ``dr`` and ``n_angles`` angles.
+
+    Parameters
+    ----------
+    r_max : float
+        The largest separation, in d: 0 < r_max < L/2 (checked against the scene).
+    dr : float
+        The radial bin width, in d: 0 < dr <= r_max; rounded so that a whole number of bins,
+        round(r_max / dr), fills r_max.
+    n_angles : int
+        Angular bins over [0, 180) degrees: 1 <= n_angles, and at most 10^6 bins in all
+        (round(r_max / dr) n_angles).
+    """
 
     r_max: float = 5.0
     dr: float = 0.05
     n_angles: int = 36
     name: ClassVar[str] = "pair_correlation"
+
+    def __post_init__(self) -> None:
+        r_max = real_option("r_max", self.r_max, 0.0, lo_open=True,
+                            why=", in d (and < L/2)")
+        dr = real_option("dr", self.dr, 0.0, r_max, lo_open=True,
+                         why=f" (r_max = {r_max!r} d: one bin at least)")
+        n_angles = int_option("n_angles", self.n_angles, 1, MAX_BINS)
+        radial = r_max / dr
+        if radial > MAX_BINS or round(radial) * n_angles > MAX_BINS:
+            raise ParameterError(
+                f"r_max = {r_max!r}, dr = {dr!r}, n_angles = {n_angles}: round(r_max / dr) x "
+                f"n_angles = {radial:.4g} x {n_angles} bins is too many: at most {MAX_BINS} (the "
+                "counts are kept in checkpoints)")
+        for field, value in (("r_max", r_max), ("dr", dr), ("n_angles", n_angles)):
+            object.__setattr__(self, field, value)
 
     def _bins(self) -> tuple[np.ndarray, np.ndarray]:
         return (np.linspace(0.0, self.r_max, round(self.r_max / self.dr) + 1),

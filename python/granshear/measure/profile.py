@@ -9,7 +9,12 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..bands import MODES, Drift, ProfileHistory, assess_drift, fourier_amplitudes
-from .base import Measurement, RunView, frozen
+from .base import Measurement, RunView, frozen, int_option
+
+#: The fewest strips: the band modes k = 1, 2, 3 (MODES) are resolved only by n > 2k strips.
+MIN_STRIPS = 2 * max(MODES) + 1
+#: The most strips (the core's bound).
+MAX_STRIPS = 10**6
 
 
 @dataclass(frozen=True)
@@ -56,16 +61,30 @@ class Profile:
 
 @dataclass(frozen=True)
 class ProfileMeasure(Measurement):
-    """Strip sums of the peculiar velocity in the core (``strips`` strips across y; default one
-    strip per 2 d). Besides the measured period's :class:`Profile`, the run keeps each period's
-    and the band amplitudes and kinetic stresses of each batch
-    (:class:`~granshear.bands.ProfileHistory`), and judges whether the flow drifts."""
+    """Strip sums of the peculiar velocity in the core (``strips`` strips across y). Besides the
+    measured period's :class:`Profile`, the run keeps each period's and the band amplitudes and
+    kinetic stresses of each batch (:class:`~granshear.bands.ProfileHistory`), and judges
+    whether the flow drifts.
+
+    Parameters
+    ----------
+    strips : int, optional
+        Strips across y: 7 <= strips <= 10^6, so that the band modes k = 1, 2, 3 are resolved
+        (a mode needs 2k < strips); default one strip per 2 d, at least 7.
+    """
 
     strips: int | None = None
     name: ClassVar[str] = "profile"
 
+    def __post_init__(self) -> None:
+        if self.strips is not None:
+            why = (f" (the band modes k = {', '.join(map(str, MODES))} need more than 2k "
+                   "strips)")
+            object.__setattr__(self, "strips",
+                               int_option("strips", self.strips, MIN_STRIPS, MAX_STRIPS, why))
+
     def resolved_strips(self, L: float) -> int:
-        return self.strips if self.strips is not None else max(1, round(L / 2))
+        return self.strips if self.strips is not None else max(MIN_STRIPS, round(L / 2))
 
     def core_keywords(self, scene: Any) -> dict[str, Any]:
         return {"profile_strips": self.resolved_strips(scene.L)}

@@ -27,16 +27,26 @@ _NAMES = sorted(["stress", *KINDS])
 
 def parse_measure(measure: Any) -> dict[str, Measurement]:
     """Names (``("stress", "spectrum")``) or measurement objects -> {name: measurement}
-    (``"stress"`` is always on and not among them)."""
+    (``"stress"`` is always on and not among them); None is the stresses alone."""
+    if measure is None:
+        return {}
     if isinstance(measure, (str, Measurement)):
         measure = (measure,)
+    try:
+        items = list(measure)
+    except TypeError:
+        raise ParameterError(f"measure = {measure!r} must be a name, an option object or a "
+                             f"sequence of them, of {_NAMES}") from None
     out: dict[str, Measurement] = {}
-    for m in measure:
+    for m in items:
         if isinstance(m, Measurement) and type(m) in KINDS.values():
             out[m.name] = m
         elif isinstance(m, str) and m in KINDS:
             out[m] = KINDS[m]()
-        elif m != "stress":
+        elif isinstance(m, type) and m in KINDS.values():
+            raise ParameterError(f"measure = {m.__name__}: give an option object, "
+                                 f"{m.__name__}(...), or its name {m.name!r}")
+        elif not (isinstance(m, str) and m == "stress"):
             raise ParameterError(f"measure = {m!r} is not one of {_NAMES} "
                                  "(or one of their option objects)")
     return out

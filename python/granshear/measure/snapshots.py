@@ -9,7 +9,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .base import RunView, ZeroOffsetMeasurement, frozen
+from .base import RunView, ZeroOffsetMeasurement, frozen, int_option
 
 
 @dataclass(frozen=True)
@@ -50,11 +50,24 @@ class Snapshots:
 @dataclass(frozen=True)
 class SnapshotsMeasure(ZeroOffsetMeasurement):
     """Positions and lab-frame velocities every ``every`` units of strain (at D = 0), at most
-    ``max_frames`` per period."""
+    ``max_frames`` per period.
+
+    Parameters
+    ----------
+    every : int
+        Keep one zero-offset instant (one per unit of strain) in ``every``: an integer >= 1.
+    max_frames : int
+        At most this many frames per period: an integer >= 1.
+    """
 
     every: int = 1
     max_frames: int = 1000
     name: ClassVar[str] = "snapshots"
+
+    def __post_init__(self) -> None:
+        why = " (the zero-offset instants come once per unit of strain)"
+        object.__setattr__(self, "every", int_option("every", self.every, 1, why=why))
+        object.__setattr__(self, "max_frames", int_option("max_frames", self.max_frames, 1))
 
     def new_accumulator(self) -> dict:
         return {"count": 0, "times": [], "positions": [], "velocities": [], "steps": []}

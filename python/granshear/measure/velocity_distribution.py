@@ -8,7 +8,12 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .base import ZeroOffsetMeasurement, frozen
+from .base import ZeroOffsetMeasurement, frozen, int_option, real_option
+
+#: The most bins: the counts are kept, and checkpointed, as lists.
+MAX_BINS = 10**6
+#: The widest range, in rms.
+MAX_X = 1000.0
 
 
 def _peculiar(pos: np.ndarray, vel: np.ndarray, L: float, gamma: float) -> np.ndarray:
@@ -33,11 +38,26 @@ class VelocityDistribution:
 
 @dataclass(frozen=True)
 class VelocityDistributionMeasure(ZeroOffsetMeasurement):
-    """Histogram of C_x / rms and C_y / rms over [-x_max, x_max] in ``bins`` bins."""
+    """Histogram of C_x / rms and C_y / rms over [-x_max, x_max] in ``bins`` bins.
+
+    Parameters
+    ----------
+    bins : int
+        Bins over the range: 1 <= bins <= 10^6.
+    x_max : float
+        Half-width of the range, in rms: 1 <= x_max <= 1000. It holds the rms, so every sample
+        has a disk in it (the mean of (C/rms)^2 is 1) and the densities are finite.
+    """
 
     bins: int = 120
     x_max: float = 6.0
     name: ClassVar[str] = "velocity_distribution"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "bins", int_option("bins", self.bins, 1, MAX_BINS))
+        object.__setattr__(self, "x_max", real_option(
+            "x_max", self.x_max, 1.0, MAX_X,
+            why=", in rms (the range must hold the rms, so every sample counts)"))
 
     def new_accumulator(self) -> dict:
         return {"n": 0, "hx": [0] * self.bins, "hy": [0] * self.bins, "m2": [0.0, 0.0],
