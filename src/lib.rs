@@ -24,10 +24,16 @@ static PARALLEL_FROM: AtomicUsize = AtomicUsize::new(PARALLEL_MIN_DISKS);
 #[inline]
 pub fn parallel_min_disks() -> usize {
     if rayon::current_num_threads() > 1 {
-        PARALLEL_FROM.load(Ordering::Relaxed)
+        parallel_threshold()
     } else {
         usize::MAX
     }
+}
+
+/// The number of disks from which on the passes run in parallel on a pool of several threads.
+#[inline]
+pub fn parallel_threshold() -> usize {
+    PARALLEL_FROM.load(Ordering::Relaxed)
 }
 
 /// Set the number of disks from which on the passes run in parallel, for every simulation of

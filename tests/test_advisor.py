@@ -208,8 +208,9 @@ def test_a_dense_inelastic_scene_is_warned_about_its_event_anchor():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gs.NoSteadyStateWarning)
         plain = gs.advise(gs.Scene(nu=0.6, e=0.2, L=10.41, seed=1), **kw)
-        fine = gs.advise(gs.Scene(nu=0.6, e=0.2, L=10.41, seed=1, tc=1e-8), **kw)
-    assert len(plain.warnings) == 1 and "tc=1e-8" in plain.warnings[0]
+        fine = gs.advise(gs.Scene(nu=0.6, e=0.2, L=10.41, seed=1, strategy="event", tc=1e-8),
+                         **kw)
+    assert len(plain.warnings) == 1 and "strategy='event', tc=1e-8" in plain.warnings[0]
     assert "warning: dense and strongly inelastic" in plain.explain()
     assert fine.warnings == () and fine.scene.tc == 1e-8
 

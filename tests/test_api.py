@@ -69,6 +69,72 @@ def test_invalid_combinations_fail_at_creation(kwargs, name):
         gs.Scene(**kwargs)
 
 
+@pytest.mark.parametrize("kwargs", [
+    dict(strategy="event", tolerance=0.02), dict(strategy="soft", tolerance=0.001),
+    dict(strategy="event", overlap_rule="first"), dict(strategy="soft", dt_floor=0.3),
+    dict(strategy="event", contact_time=0.5), dict(contact_time=0.5),
+    dict(strategy="event", steps_per_contact=7.0), dict(tc=0.1), dict(strategy="soft", tc=0.1),
+])
+def test_a_knob_of_another_strategy_is_refused_not_ignored(kwargs):
+    """A user who tightens the tolerance of an event-driven run must not believe it tighter."""
+    name = next(k for k in kwargs if k != "strategy")
+    with pytest.raises(gs.ParameterError, match=rf"^{name}: a knob of strategy"):
+        gs.Scene(nu=0.3, e=0.5, L=20, **kwargs)
+
+
+def test_with_strategy_keeps_the_flow_and_the_new_strategy_s_knobs():
+    import dataclasses
+
+    rough = gs.Rough(0.5, 0.3, 0.2)
+    s = gs.Scene(nu=0.3, L=20, seed=4, contact=rough, tolerance=0.02, dt_floor=0.3,
+                 correction="contact_time")
+    event = s.with_strategy("event", tc=1e-5)
+    assert (event.tolerance, event.dt_floor, event.correction, event.tc) == (None, 0.1, None, 1e-5)
+    assert (event.nu, event.L, event.seed, event.contact) == (0.3, 20.0, 4, rough)
+    again = s.with_strategy("overlap", tolerance=0.01)
+    assert (again.tolerance, again.dt_floor, again.correction) == (0.01, 0.3, "contact_time")
+    assert event.with_strategy("overlap").tolerance == gs.Scene(nu=0.3, e=0.5, L=20).tolerance
+    # A scene's resolved classic tolerance is not a knob given: replace() may change strategy.
+    plain = gs.Scene(nu=0.3, e=0.5, L=20)
+    assert dataclasses.replace(plain, strategy="soft").tolerance is None
+    with pytest.raises(gs.ParameterError, match="^tolerance"):
+        dataclasses.replace(s, strategy="event")
+
+
+def test_a_result_row_says_how_the_run_was_made():
+    """Rows of runs made differently differ where they were made differently, and share
+    their columns (a sweep's table, the store's files)."""
+    run = dict(collisions_per_disk=20, max_periods=2, progress=False, threads=1)
+    base = dict(nu=0.3, L=14.0, seed=1)
+    scenes = [gs.Scene(**base, e=0.5), gs.Scene(**base, e=0.5, correction="contact_time",
+                                                 dt_floor=0.3),
+              gs.Scene(**base, contact=gs.Rough(0.5, 0.3, 0.1),
+                       diameters=gs.UniformSizes(1.5)),
+              gs.Scene(**base, e=0.5, strategy="event", tc=1e-5),
+              gs.Scene(**base, e=0.5, strategy="soft", diameters=gs.Bidisperse(1.4, 0.3))]
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gs.NoSteadyStateWarning)
+        rows = [gs.simulate(sc, **run).to_dict() for sc in scenes]
+    leading = [list(r)[:len(scenes[0].settings()) + 1] for r in rows]
+    assert all(keys == ["nu", *scenes[0].settings()] for keys in leading)
+    for sc, r in zip(scenes, rows, strict=True):
+        assert {k: r[k] for k in sc.settings()} == {**sc.settings(), "tc": r["tc"]}
+    assert (rows[1]["correction"], rows[1]["dt_floor"]) == ("contact_time", 0.3)
+    assert rows[0]["correction"] is None and rows[0]["dt_floor"] == 0.1
+    assert (rows[2]["contact"], rows[2]["mu"], rows[2]["beta0"]) == ("rough", 0.3, 0.1)
+    assert (rows[2]["diameters"], rows[2]["size_max"]) == ("uniform", 1.5)
+    assert rows[3]["tc"] == 1e-5 and rows[3]["tolerance"] is None
+    assert rows[4]["contact_time"] == scenes[4].resolved_contact_time()
+    assert (rows[4]["size_ratio"], rows[4]["large_fraction"]) == (1.4, 0.3)
+
+
+def test_a_default_contact_time_out_of_range_says_it_is_the_default():
+    with pytest.raises(gs.ParameterError, match=r"^contact_time: the default, .*contact_time"):
+        gs.Scene(nu=0.3, e=0.5, L=14, strategy="soft", gamma=1e-6)
+
+
 def test_mu_without_beta0_is_refused():
     with pytest.raises(gs.ParameterError, match="^contact.*beta0"):
         gs.Scene(nu=0.3, L=20.0, contact=gs.Rough(0.5, 0.5, None))

@@ -146,7 +146,24 @@ def test_table1_prints_ours_beside_the_papers(capsys, command):
 
 def test_table1_names_the_cell_sizes_it_has(capsys):
     assert cli.main(["table1", "--L-over-d", "42"]) == 2
-    assert "L/d = 21, 167" in capsys.readouterr().err
+    assert "--L-over-d 42: the paper's table has rows at L/d = 21, 167" in \
+        capsys.readouterr().err
+
+
+def test_validate_module_takes_table1_s_options(capsys):
+    from granshear.validate import main
+
+    argv = ["--seeds", "1", "--collisions-per-disk", "20", "--max-periods", "2", "--threads",
+            "1", "--L-over-d", "21"]
+    assert main(argv) == 0
+    assert "Table I, L/d = 21" in capsys.readouterr().out
+
+
+def test_sweep_with_every_run_failed_exits_1(capsys):
+    argv = ["sweep", "--nu", "0.95", "0.97", "--e", "0.5", "--L", "14", "--workers", "1",
+            "--no-progress"]
+    assert cli.main(argv) == 1
+    assert "granshear: error: every run failed (2 of 2" in capsys.readouterr().err
 
 
 def test_sweep_prints_the_table_and_writes_csv(capsys, tmp_path):
@@ -156,8 +173,10 @@ def test_sweep_prints_the_table_and_writes_csv(capsys, tmp_path):
             "--collisions-per-disk", "20", "--max-periods", "2", "--workers", "2",
             "--no-progress", "--out", str(csv)]
     assert cli.main(argv) == 0
-    out = capsys.readouterr().out
+    captured = capsys.readouterr()
+    out = captured.out
     assert "2 runs, 1 failed" in out and "ParameterError: nu = 0.95" in out
+    assert "granshear: note: 1 of 2 runs failed" in captured.err
     df = pd.read_csv(csv)
     assert len(df) == 2 and df["nu_requested"].tolist() == [0.3, 0.95]
     assert df["error"].isna().tolist() == [True, False]

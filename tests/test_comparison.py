@@ -40,3 +40,20 @@ def test_dense_run_uses_the_dense_limit():
     mean_diff = np.mean([[x["rel_diff"] for x in d] for d in dense], axis=0)
     assert (np.abs(mean_diff) < 0.3).all(), [c.table() for c in cmps]
     assert np.isfinite([x["predicted"] for c in cmps for x in c.rows]).all()
+
+
+@pytest.mark.parametrize("kw, words", [
+    (dict(contact=gs.Rough(0.5, 0.5, 0.0)), "rough disks"),
+    (dict(e=0.5, diameters=gs.Bidisperse(1.4)), "several sizes"),
+    (dict(contact=gs.Smooth(0.5, v0=0.5)), "below v0"),
+])
+def test_a_run_the_theory_does_not_describe_gets_a_caveat(kw, words):
+    r = gs.simulate(nu=0.3, L=14.0, seed=1, collisions_per_disk=30, max_periods=2,
+                    progress=False, **kw)
+    with pytest.warns(UserWarning, match=words):
+        c = r.theory()
+    assert words in c.caveat and c.table().startswith("note: ")
+
+
+def test_smooth_equal_disks_get_no_caveat(dilute_run):
+    assert dilute_run.theory().caveat is None

@@ -205,7 +205,8 @@ def test_same_face_as_the_overlap_simulation():
     d = ev.diagnostics()
     assert isinstance(d, _core.EventDiagnostics) and d.events == ev.steps
     assert isinstance(ov.diagnostics(), _core.OverlapDiagnostics)
-    assert ev.threads == 3 and ev.n_disks == ov.n_disks and 0 <= ev.offset < 12.0
+    # Asked for 3, but the event-driven strategy runs on one thread.
+    assert ev.threads == 1 and ev.n_disks == ov.n_disks and 0 <= ev.offset < 12.0
     assert ev.take_spectrum() is None
     # The spectrum, when asked for, takes a snapshot at every zero of the offset.
     sp = core_sim(strategy="event", spectrum_grid=16, **kw)

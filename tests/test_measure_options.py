@@ -121,6 +121,9 @@ def test_measure_none_and_bad_measures():
                        ([np.zeros(2)], "is not one of"), (("rdf",), "is not one of")):
         with pytest.raises(gs.ParameterError, match=f"^measure = .*{match}"):
             parse_measure(bad)
+    for twice in (("spectrum", "spectrum"), ("profile", ProfileMeasure(strips=8))):
+        with pytest.raises(gs.ParameterError, match="is given twice"):
+            parse_measure(twice)
 
 
 def test_the_default_profile_resolves_the_band_modes_in_a_small_cell():

@@ -111,9 +111,11 @@ def test_a_grown_grid_computes_only_the_new_points(tmp_path):
     table = read_store(tmp_path)
     assert sorted(zip(table["nu_requested"], table["seed"], strict=True)) == [
         (0.2, 1), (0.2, 2), (0.3, 1), (0.3, 2)]
-    # Each point is a Parquet file pandas reads by itself.
+    # Each point is a Parquet file pandas reads by itself, and all of them as a list.
     one = pd.read_parquet(tmp_path / "points" / f"{point_key(0.2, 0.5, 10.0, 1)}.parquet")
     assert one["total_T11"].iloc[0] == grown["total_T11"].iloc[4]
+    every = pd.read_parquet(sorted((tmp_path / "points").glob("*.parquet")))
+    assert sorted(every["total_T11"]) == sorted(table["total_T11"])
 
 
 def test_kept_states_come_back_from_the_store(tmp_path):

@@ -2,6 +2,7 @@
 the exact event-driven stresses as their knobs shrink, and agree at the smallest knob."""
 
 import dataclasses
+import warnings
 
 import numpy as np
 import pytest
@@ -35,7 +36,7 @@ def test_overlap_method_converges_to_the_event_driven_stresses(dense_reference):
     scene, (ref, err) = dense_reference
     dev = {}
     for tol in (0.02, 0.001):
-        sc = dataclasses.replace(scene, strategy="overlap", tolerance=tol)
+        sc = scene.with_strategy("overlap", tolerance=tol)
         mean, e = mean_total(sc, range(1, 5))
         dev[tol] = np.abs(mean[0, 0] / ref[0, 0] - 1), np.hypot(e[0, 0], err[0, 0]) / ref[0, 0]
     assert dev[0.001][0] < dev[0.02][0]  # the deviation falls with the tolerance
@@ -48,7 +49,7 @@ def test_soft_disks_converge_to_the_event_driven_stresses(dense_reference):
     t_free = gs.scene.mean_free_time(scene.real_nu, scene.e)
     dev = {}
     for frac in (0.2, 0.01):
-        sc = dataclasses.replace(scene, strategy="soft", contact_time=frac * t_free)
+        sc = scene.with_strategy("soft", contact_time=frac * t_free)
         mean, e = mean_total(sc, range(1, 3))
         dev[frac] = np.abs(mean[0, 0] / ref[0, 0] - 1), np.hypot(e[0, 0], err[0, 0]) / ref[0, 0]
     assert dev[0.01][0] < dev[0.2][0]
@@ -58,9 +59,9 @@ def test_soft_disks_converge_to_the_event_driven_stresses(dense_reference):
 def test_dilute_scene_all_three_agree():
     scene = gs.Scene(nu=0.1, e=0.5, L=20.82)
     seeds, run = range(1, 7), dict(collisions_per_disk=500, max_periods=6)
-    ref, err = mean_total(dataclasses.replace(scene, strategy="event"), seeds, run)
+    ref, err = mean_total(scene.with_strategy("event"), seeds, run)
     for kw in (dict(strategy="overlap", tolerance=0.005), dict(strategy="soft")):
-        mean, e = mean_total(dataclasses.replace(scene, **kw), seeds, run)
+        mean, e = mean_total(scene.with_strategy(**kw), seeds, run)
         for i, j in ((0, 0), (1, 1), (1, 0)):
             assert abs(mean[i, j] - ref[i, j]) < max(3 * np.hypot(e[i, j], err[i, j]),
                                                      0.03 * abs(ref[i, j])), (kw, i, j)
@@ -121,3 +122,29 @@ def test_strategies_report_their_own_diagnostics():
     assert s.diagnostics.dt == pytest.approx(s.scene.resolved_contact_time() / 50)
     assert s.controller == {} and s.dt_history.shape == (0, 2)
     assert "controller_retunes" not in s.to_dict()
+
+
+def test_accuracy_cost_refuses_bad_arguments_before_any_run(monkeypatch):
+    import granshear.accuracy as acc
+
+    def no_run(*a, **k):
+        raise AssertionError("a run started")
+
+    monkeypatch.setattr(acc, "simulate", no_run)
+    base = dict(nu=0.3, e=0.5, L=14.0)
+    for kw, name in ((dict(seeds=0), "seeds"), (dict(reference="Event"), "reference"),
+                     (dict(tolerances=(0.02, 0.5)), "tolerance"),
+                     (dict(contact_fractions=(0.0,)), "contact_time"),
+                     (dict(contact=gs.Rough(0.5, 0.3, 0.1), e=None, contact_fractions=(0.02,)),
+                      "contact")):
+        with pytest.raises(gs.ParameterError, match=name):
+            accuracy_cost(**{**base, **kw})
+
+
+def test_accuracy_cost_of_rough_disks_has_no_soft_ladder():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gs.NoSteadyStateWarning)
+        cost = accuracy_cost(nu=0.3, L=14.0, contact=gs.Rough(0.5, 0.3, 0.1), seeds=1,
+                             tolerances=(0.02,), corrections=(None,), collisions_per_disk=20,
+                             max_periods=2)
+    assert list(cost.table["strategy"]) == ["overlap", "event"]

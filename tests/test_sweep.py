@@ -66,6 +66,17 @@ def test_run_point_never_raises_for_a_run():
     (dict(nu=[]), gs.ParameterError, "nu is empty"),
     (dict(checkpoint="x.gsc"), TypeError, "checkpoint"),
     (dict(client=42), TypeError, "client must be"),
+    (dict(bogus=3), gs.ParameterError, r"bogus = 3: not a keyword of sweep\(\); it takes the "
+                                       r"Scene fields tolerance, .*run options .*max_periods"),
+    (dict(seed=3), gs.ParameterError, "a sweep takes seeds="),
+    (dict(seeds=[1, 2, 1]), gs.ParameterError, "seed 1 is given more than once"),
+    (dict(max_workers=0), gs.ParameterError, "max_workers = 0 is out of range"),
+    (dict(max_workers=-2), gs.ParameterError, "max_workers = -2 is out of range"),
+    (dict(e=None), gs.ParameterError, "e = None: give e"),
+    (dict(e=[0.5, 0.7], contact=gs.Rough(e=0.5, mu=0.5, beta0=0.3)), gs.ParameterError,
+     "contradicts the contact law's e = 0.5"),
+    (dict(measure=("stress", "snapshots")), gs.ParameterError, "measure = 'snapshots'"),
+    (dict(measure=("stress", "bogus")), gs.ParameterError, "measure = 'bogus'"),
 ])
 def test_bad_arguments(kwargs, exc, match):
     args = dict(nu=0.3, e=0.5, L=20.82, progress=False, collisions_per_disk=5)
@@ -109,3 +120,35 @@ def test_dask_scheduler_address_and_a_failed_point(cluster):
     check_rows(df, [(0.3, 0.5, 20.82, 1), (0.95, 0.5, 20.82, 1)])
     assert df.loc[0, "error"] is None
     assert df.loc[1, "error"].startswith("ParameterError: nu = 0.95")
+
+
+def test_rough_disks_take_e_from_their_contact_law_and_measurements_add_columns():
+    rough = gs.Rough(e=0.5, mu=0.5, beta0=0.3)
+    measure = ("stress", "collisions", "velocity_distribution", "pair_correlation")
+    df = sweep(nu=0.3, e=None, L=14.0, contact=rough, strategy="event", seeds=[2],
+               collisions_per_disk=30, max_periods=2, max_workers=1, progress=False,
+               measure=measure)
+    assert df.loc[0, "error"] is None and df.loc[0, "e"] == 0.5
+    assert df.loc[0, "nu_requested"] == 0.3 and df.loc[0, "nu"] != 0.3  # J whole disks
+    r = gs.simulate(nu=0.3, L=14.0, contact=rough, strategy="event", seed=2, threads=1,
+                    collisions_per_disk=30, max_periods=2, progress=False, measure=measure)
+    c, v, g = r.collision_statistics, r.velocity_distribution, r.pair_correlation
+    peak = int(np.argmax(g.g_r))
+    assert df.loc[0, "collisions_rate_per_disk"] == c.rate_per_disk > 0
+    assert df.loc[0, "collisions_mean_impact_speed"] == c.mean_impact_speed
+    assert df.loc[0, "velocity_distribution_flatness_x"] == v.flatness_x
+    assert df.loc[0, "velocity_distribution_flatness_y"] == v.flatness_y
+    assert df.loc[0, "pair_correlation_peak_r"] == g.r[peak]
+    assert df.loc[0, "pair_correlation_peak_g"] == g.g_r[peak] > 1
+
+
+def test_a_failed_row_leaves_none_in_columns_of_objects():
+    from granshear.sweep import _table
+
+    rows = [dict(nu_requested=0.3, e=0.5, L=14.0, seed=1, error=None, correction=None,
+                 total_T11=1.0),
+            dict(nu_requested=0.95, e=0.5, L=14.0, seed=1, error="ParameterError: nu")]
+    df = _table(rows)
+    assert df["correction"].tolist() == [None, None]
+    assert df["error"].tolist() == [None, "ParameterError: nu"]
+    assert df["total_T11"].iloc[0] == 1.0 and math.isnan(df["total_T11"].iloc[1])

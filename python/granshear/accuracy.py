@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from .contact import Rough
+from .errors import ParameterError
 from .run import simulate
 from .scene import Scene, as_scene
 
@@ -129,7 +131,7 @@ def _extrapolations(table: Any) -> Any:
 
 
 def accuracy_cost(scene: Scene | None = None, *, tolerances=TOLERANCES,
-                  corrections=CORRECTIONS, contact_fractions=CONTACT_FRACTIONS, seeds: int = 3,
+                  corrections=CORRECTIONS, contact_fractions=None, seeds: int = 3,
                   collisions_per_disk: int = 500, max_periods: int = 6, threads: int = 1,
                   reference: str = "event", **scene_kwargs: Any) -> AccuracyCost:
     """Run every strategy over its accuracy ladder on one scene.
@@ -143,10 +145,11 @@ def accuracy_cost(scene: Scene | None = None, *, tolerances=TOLERANCES,
     corrections : sequence of {None, "contact_time"}
         The overlap rules to run the tolerances with (strategy ``"overlap"`` for the classic
         rule, ``"overlap+contact_time"`` for the corrected one).
-    contact_fractions : sequence of float
-        Soft-disk contact times, as fractions of the kinetic theory's mean free time.
+    contact_fractions : sequence of float, optional
+        Soft-disk contact times, as fractions of the kinetic theory's mean free time; by
+        default ``CONTACT_FRACTIONS``, or none where soft disks do not apply (rough disks).
     seeds : int
-        Seeds per point (mean and standard error across seeds).
+        Seeds per point, at least 1 (mean and standard error across seeds, which needs 2).
     threads : int
         Threads per run (1 keeps wall times comparable between strategies).
     reference : {"event", "overlap"}
@@ -165,30 +168,33 @@ def accuracy_cost(scene: Scene | None = None, *, tolerances=TOLERANCES,
     import pandas as pd
 
     scene = as_scene(scene, scene_kwargs)
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
+        raise ParameterError(f"seeds = {seeds!r} is out of range: an integer >= 1 (errors "
+                             "need 2)")
+    if reference not in ("event", "overlap"):
+        raise ParameterError(f"reference = {reference!r} is not one of 'event', 'overlap'")
+    if reference == "overlap" and not (len(tolerances) and len(corrections)):
+        raise ParameterError("reference = 'overlap' needs tolerances and a correction")
+    if contact_fractions is None:
+        contact_fractions = () if isinstance(scene.contact, Rough) else CONTACT_FRACTIONS
+    # Every point's scene first: a knob the scene refuses is an error before any run.
+    t_free = scene.free_time
+    ladders = [(_strategy_label(c), "tolerance", float(tol),
+                scene.with_strategy("overlap", tolerance=float(tol), correction=c))
+               for c in corrections for tol in tolerances]
+    ladders += [("soft", "contact_time/t_free", float(frac),
+                 scene.with_strategy("soft", contact_time=float(frac) * t_free))
+                for frac in contact_fractions]
+    if reference == "event":
+        ladders.append(("event", "exact", None, scene.with_strategy("event")))
     run_kw = dict(collisions_per_disk=collisions_per_disk, max_periods=max_periods,
                   threads=threads)
-    rows = []
-    for correction in corrections:
-        for tol in tolerances:
-            sc = dataclasses.replace(scene, strategy="overlap", tolerance=float(tol),
-                                     correction=correction)
-            rows.append(_row(_strategy_label(correction), "tolerance", float(tol),
-                             _runs(sc, seeds, **run_kw)))
-    t_free = scene.free_time
-    for frac in contact_fractions:
-        sc = dataclasses.replace(scene, strategy="soft", contact_time=float(frac) * t_free)
-        rows.append(_row("soft", "contact_time/t_free", float(frac),
-                         _runs(sc, seeds, **run_kw)))
+    rows = [_row(label, knob, value, _runs(sc, seeds, **run_kw))
+            for label, knob, value, sc in ladders]
     if reference == "event":
-        sc = dataclasses.replace(scene, strategy="event")
-        rows.append(_row("event", "exact", None, _runs(sc, seeds, **run_kw)))
         ref = rows[-1]
-    elif reference == "overlap":
-        if not tolerances or not corrections:
-            raise ValueError("reference = 'overlap' needs tolerances and a correction")
-        ref = min(rows[:len(tolerances)], key=lambda r: r["value"])
     else:
-        raise ValueError(f"reference = {reference!r} is not one of 'event', 'overlap'")
+        ref = min(rows[:len(tolerances)], key=lambda r: r["value"])
     for row in rows:
         for name, *_ in _QUANTITIES:
             row[f"{name}_dev"] = row[name] / ref[name] - 1.0

@@ -387,7 +387,8 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
     ----------
     scene : Scene, optional
         The scene (or its fields as keywords). Its strategy and knobs are what is chosen; its
-        physics (nu, e, L, contact law, sizes, gamma, tc) is kept.
+        physics (nu, e, L, contact law, sizes, gamma) is kept, and so are the knobs of its own
+        strategy for that strategy's ladder (an event-driven scene's ``tc``).
     target : float
         Relative accuracy wanted on the total T11, T22 and -T21: the root-mean-square error
         (bias and standard error together) of each, 1e-4 < target < 0.5.
@@ -420,7 +421,7 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
         raise ParameterError(f"pilot_collisions_per_disk = {cpd!r} is out of range: an "
                              "integer, 20 <= pilot_collisions_per_disk <= 100000")
     if pilot_tolerances is None:
-        classic = dataclasses.replace(scene, strategy="overlap", tolerance=None).tolerance
+        classic = scene.with_strategy("overlap", tolerance=None).tolerance
         pilot_tolerances = [min(0.1, m * classic) for m in PILOT_TOLERANCES]
     tols = sorted({float(t) for t in pilot_tolerances})
     if len(tols) < 2 or not all(0 < t <= 0.1 for t in tols):
@@ -442,7 +443,7 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
         scenes: dict[tuple, Scene] = {}
         for key, changes in specs.items():
             try:
-                scenes[key] = dataclasses.replace(scene, **changes)
+                scenes[key] = scene.with_strategy(**changes)
             except ParameterError as err:
                 notes[key[0]] = f"not available for this scene: {err}"
         runs: dict[tuple, list] = {key: [] for key in scenes}
@@ -515,7 +516,8 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
         warnings.append(
             "dense and strongly inelastic: the event-driven pilot, the bias's anchor, uses the "
             "default TC time, up to 2% off in such flows (docs/dense_inelastic.md); give the "
-            "scene tc=1e-8 for an anchor that has converged")
+            "scene strategy='event', tc=1e-8 (the event-driven ladder keeps it) for an "
+            "anchor that has converged")
     return Advice(warnings=tuple(warnings), scene=advised, target=float(target),
                   collisions_per_disk=int(pick.collisions_per_disk or 0),
                   predicted_error=pick.error, predicted_wall_time=pick.wall_time,
@@ -534,7 +536,7 @@ def _soft(scene: Scene, target: float, seeds: int, cpd: int, threads: int | None
     frac = PILOT_SOFT_FRACTION
     soft = dict(strategy="soft", contact_time=frac * scene.free_time)
     try:
-        probe = _pilot(dataclasses.replace(scene, **soft), max(20, cpd // 10), threads)
+        probe = _pilot(scene.with_strategy(**soft), max(20, cpd // 10), threads)
     except ParameterError as err:
         return Candidate("soft", "contact_time/t_free", None, None, math.nan, math.nan,
                          math.inf, math.inf, note=f"not available for this scene: {err}")
@@ -562,10 +564,8 @@ def _soft(scene: Scene, target: float, seeds: int, cpd: int, threads: int | None
 
 def _scene_of(scene: Scene, pick: Candidate) -> Scene:
     if pick.strategy == "event":
-        return dataclasses.replace(scene, strategy="event")
+        return scene.with_strategy("event")
     if pick.strategy == "soft":
-        return dataclasses.replace(scene, strategy="soft",
-                                   contact_time=float(pick.value) * scene.free_time)
+        return scene.with_strategy("soft", contact_time=float(pick.value) * scene.free_time)
     correction = _LADDERS[pick.strategy][1]
-    return dataclasses.replace(scene, strategy="overlap", tolerance=pick.value,
-                               correction=correction)
+    return scene.with_strategy("overlap", tolerance=pick.value, correction=correction)

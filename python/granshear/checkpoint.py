@@ -18,9 +18,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from .errors import CheckpointError
+from .errors import CheckpointError, ParameterError
 
-__all__ = ["FORMAT_VERSION", "write_checkpoint", "read_checkpoint"]
+__all__ = ["FORMAT_VERSION", "write_checkpoint", "read_checkpoint", "check_writable"]
 
 MAGIC = b"GRANSHEAR-CHECKPOINT\n"
 FORMAT_VERSION = 1
@@ -34,23 +34,66 @@ def write_checkpoint(path: str | os.PathLike, meta: dict[str, Any], core: bytes)
     blob = json.dumps(meta).encode()
     body = MAGIC + _LEN.pack(len(blob)) + blob + _LEN.pack(len(core)) + core
     data = body + hashlib.sha256(body).digest()
-    atomic_write(path, lambda tmp: Path(tmp).write_bytes(data))
+    try:
+        atomic_write(path, lambda tmp: Path(tmp).write_bytes(data))
+    except OSError as err:
+        raise CheckpointError(f"{path}: the checkpoint cannot be written ({err.strerror or err})"
+                              ) from err
+
+
+def check_writable(name: str, path: str | os.PathLike, *, folder: bool = False,
+                   make_parents: bool = False) -> Path:
+    """Refuse, before anything is computed, a path that cannot be written: a ParameterError
+    naming ``name``, the parameter as the user wrote it (``"--out"``, or ``"checkpoint"`` for
+    ``checkpoint = '...'``). A file must not be a folder and its folder must exist (or, with
+    ``make_parents``, is made) and take new files; a folder (``folder=True``) is made with its
+    parents, as its writer would, and must take new files."""
+    path = Path(path)
+    said = f"{name} {os.fspath(path)}" if name.startswith("-") else f"{name} = {str(path)!r}"
+    if folder or make_parents:
+        where = path if folder else path.absolute().parent
+        if where.exists() and not where.is_dir():
+            raise ParameterError(f"{said}: {where} is a file, not a folder")
+        try:
+            where.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise ParameterError(f"{said}: the folder {where} cannot be made "
+                                 f"({err.strerror or err})") from err
+    else:
+        where = path.absolute().parent
+        if not where.is_dir():
+            raise ParameterError(f"{said}: its folder {where} does not exist")
+    if not folder and path.is_dir():
+        raise ParameterError(f"{said}: is a folder, not a file")
+    try:  # a probe, not os.access: that says yes to root wherever it can write
+        fd, probe = tempfile.mkstemp(prefix=".granshear-", suffix=".tmp", dir=where)
+    except OSError as err:
+        raise ParameterError(f"{said}: the folder {where} takes no new files "
+                             f"({err.strerror or err})") from err
+    os.close(fd)
+    os.unlink(probe)
+    return path
 
 
 def atomic_write(path: str | os.PathLike, write: Callable[[str], Any]) -> None:
     """``write(tmp)`` to a temporary file beside ``path``, synced, then renamed over ``path``:
     a reader sees the old file or the whole new one, never part of it."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    except OSError as err:  # named by the target, not by the temporary file
+        raise type(err)(err.errno, err.strerror, os.fspath(path)) from err
     os.close(fd)
     try:
         write(tmp)
         with open(tmp, "rb") as f:
             os.fsync(f.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as err:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        if isinstance(err, OSError) and err.filename == tmp:
+            raise type(err)(err.errno, err.strerror, os.fspath(path)) from err
         raise
 
 

@@ -14,10 +14,13 @@ from pathlib import Path
 from typing import Any
 
 from . import __version__
+from .checkpoint import check_writable
 from .cli_options import (
     add_format_option,
     add_measure_option,
+    add_run_options,
     add_scene_options,
+    add_table1_options,
     emit_row,
     measure_of,
     scene_kwargs,
@@ -62,9 +65,10 @@ examples:
         also the strip profiles and bands, impact speeds and snapshots
   granshear run --nu 0.3 --e 0.2 --L 166.53 --checkpoint run.gsc --checkpoint-every 30
         checkpoints every 30 s (and on Ctrl-C); 'granshear resume run.gsc' finishes it
-  granshear run --nu 0.3 --e 0.2 --L 41.63 --trajectory run.gsd --trajectory-every 0.05 \\
-      --animate run.gif
-        a GSD frame every 0.05 strain (OVITO, freud), and a gif of the sliding cell
+  granshear run --nu 0.3 --e 0.5 --L 20.82 --collisions-per-disk 20 --max-periods 3 \\
+      --trajectory run.gsd --trajectory-every 0.25 --animate run.gif
+        a GSD frame every 0.25 strain (OVITO, freud), and a gif of the sliding cell: about
+        110 frames, 20 s to draw (a frame takes 0.2 s: keep a long run's frames few)
   granshear run --nu 0.6 --e 0.5 --L 41.63 --correction contact_time --tolerance 0.01
         the overlap method with each collision at its contact instant: about the classic
         rule's accuracy at a quarter of its tolerance
@@ -87,6 +91,8 @@ examples:
 """
 
 _TABLE_EXAMPLES = """\
+'python -m granshear.validate' is the same command, with the same options.
+
 examples:
   granshear table1
         the six L/d = 21 rows of Table I, 4 seeds each (a few minutes on 2 cores)
@@ -98,16 +104,21 @@ examples:
 
 _SWEEP_EXAMPLES = """\
 examples:
-  granshear sweep --nu 0.1,0.3 --e 0.5,0.9 --L 20.82 --seeds 2 --out sweep.csv
-        8 runs in local processes, one row each, saved as CSV
+  granshear sweep --nu 0.1 0.3 --e 0.5 0.9 --L 20.82 --seeds 2 --out sweep.csv
+        8 runs in local processes, one row each, saved as CSV (lists: spaces or commas)
   granshear sweep --nu 0.3 --e 0.2,0.5,0.8 --L 41.63 --scheduler tcp://scheduler-host:8786
         the same on a Dask cluster (pip install "granshear[dask]"; granshear on every worker)
-  granshear sweep --nu 0.1,0.3 --e 0.5,0.9 --L 83.27 --seeds 4 --store runs/campaign
+  granshear sweep --nu 0.1 0.3 --e 0.5 0.9 --L 83.27 --seeds 4 --store runs/campaign
         each run kept in runs/campaign as it finishes; after a crash the same command
         skips the finished runs and resumes the running ones from their checkpoints
-  granshear sweep --nu 0.1,0.3 --e 0.5 --L 41.63 --strategy event --rough 0.5 0.3 \\
-      --measure spectrum --format json --out sweep.json
+  granshear sweep --nu 0.1 0.3 --e 0.5 --L 41.63 --strategy event --rough 0.5 0.3 \\
+      --measure spectrum collisions --format json --out sweep.json
         rough event-driven disks (one e: the contact law holds it), as JSON records
+
+The column nu is the area fraction the disks really fill (J disks in the cell); the grid's
+value is nu_requested. Every --measure but snapshots adds columns (docs/sweeps.md lists them).
+The exit status is 1 when every run failed; a failed run among others is in its row's error
+column (and counted on standard error), and the status stays 0.
 """
 
 
@@ -152,14 +163,6 @@ def _add_flow_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--nu", type=float, required=True, help="area fraction, 0 < nu < 0.9069")
     p.add_argument("--e", type=float, required=True, help="restitution, 0 <= e < 1")
     p.add_argument("--L", type=float, required=True, dest="L", help="cell side in d")
-
-
-def _add_run_options(p: argparse.ArgumentParser, cpd_default: int | None = 500) -> None:
-    p.add_argument("--collisions-per-disk", type=int, default=cpd_default, metavar="N",
-                   help="length of a period: each disk collides N times on average "
-                        "(default 500, the paper's)")
-    p.add_argument("--max-periods", type=int, default=6, metavar="N",
-                   help="give up on a steady state after N periods (default 6)")
 
 
 def _add_trajectory_options(p: argparse.ArgumentParser) -> None:
@@ -228,7 +231,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, default=1, metavar="N",
                      help="seed of the initial state (default 1)")
     add_scene_options(run)
-    _add_run_options(run, cpd_default=None)
+    add_run_options(run, cpd_default=None)
     run.add_argument("--accuracy", type=float, default=None, metavar="FRACTION",
                      help="a relative accuracy target for T11, T22 and -T21: pilot runs pick "
                           "the strategy, knob and period length that reach it fastest "
@@ -270,13 +273,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Run the rows of Hopkins & Louge (1991), Table I, at one cell size with\n"
                     "several seeds, and print ours (mean +/- standard error over the seeds)\n"
                     "beside the published values shipped with granshear.")
-    table.add_argument("--seeds", type=int, default=4, metavar="N",
-                       help="seeds per row (default 4)")
-    table.add_argument("--L-over-d", type=int, default=21, dest="L_over_d", metavar="N",
-                       help="cell size of the rows to run, as the paper quotes it (default 21)")
-    _add_run_options(table)
-    table.add_argument("--threads", type=int, default=None, metavar="N",
-                       help="worker threads per run (default: all cores)")
+    add_table1_options(table)
     table.set_defaults(func=_cmd_table1)
 
     sweep = sub.add_parser(
@@ -284,17 +281,17 @@ def build_parser() -> argparse.ArgumentParser:
         help="run a grid of flows, locally or on a Dask cluster, into one table",
         description="Run every combination of the given nu, e, L and seeds, each run on one\n"
                     "thread, in local processes or on a Dask cluster. A run that fails is\n"
-                    "reported in its row; the others go on.")
-    sweep.add_argument("--nu", type=_floats, required=True, metavar="LIST",
-                       help="area fractions, comma-separated (0.1,0.3)")
-    sweep.add_argument("--e", type=_floats, required=True, metavar="LIST",
-                       help="coefficients of restitution, comma-separated")
-    sweep.add_argument("--L", type=_floats, required=True, dest="L", metavar="LIST",
-                       help="cell sides in disk diameters, comma-separated")
+                    "reported in its row; the others go on. Lists take spaces or commas.")
+    sweep.add_argument("--nu", type=_floats, nargs="+", required=True, metavar="NU",
+                       help="area fractions, space- or comma-separated (0.1 0.3, or 0.1,0.3)")
+    sweep.add_argument("--e", type=_floats, nargs="+", required=True, metavar="E",
+                       help="coefficients of restitution, space- or comma-separated")
+    sweep.add_argument("--L", type=_floats, nargs="+", required=True, dest="L", metavar="L",
+                       help="cell sides in disk diameters, space- or comma-separated")
     sweep.add_argument("--seeds", type=_seeds, default=1, metavar="N|LIST",
                        help="n for seeds 1..n, or a comma-separated list (default 1)")
     add_scene_options(sweep)
-    _add_run_options(sweep)
+    add_run_options(sweep)
     add_measure_option(sweep)
     sweep.add_argument("--threads", type=int, default=None, metavar="N",
                        help="threads per run (default 1)")
@@ -323,8 +320,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="overlap tolerances, fractions of d (0.04,0.02,0.01,0.005,0.0025)")
     acc.add_argument("--contact-fractions", type=_floats, default=None, metavar="LIST",
                      help="soft contact times as fractions of the mean free time "
-                          "(0.08,0.04,0.02,0.01)")
-    _add_run_options(acc)
+                          "(0.08,0.04,0.02,0.01; none for rough disks)")
+    add_run_options(acc)
     acc.add_argument("--out", type=Path, default=None, metavar="DIR",
                      help="write DIR/accuracy.csv, DIR/extrapolated.csv and DIR/accuracy.png")
     acc.set_defaults(func=_cmd_accuracy)
@@ -381,7 +378,7 @@ def build_parser() -> argparse.ArgumentParser:
     size.add_argument("--large-from", type=float, default=300.0, metavar="L",
                       help="cells of this side and more are large (default 300 d)")
     add_scene_options(size)
-    _add_run_options(size)
+    add_run_options(size)
     size.add_argument("--threads", type=int, default=1, metavar="N",
                       help="threads per run (default 1; --threads 2 --workers 1 for one big "
                            "run on two cores)")
@@ -402,8 +399,33 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _check_outputs(args: argparse.Namespace, frames: bool | None = None,
+                   out_file: bool = False) -> None:
+    """Every path the command writes (and its --workers), before it computes anything: a usage
+    error naming the option otherwise. ``frames``: whether the run keeps frames for
+    ``--animate``; ``out_file``: --out is a file (its folders made), not a folder."""
+    for option in ("checkpoint", "trajectory"):
+        if getattr(args, option, None) is not None:  # resume's checkpoint is no option
+            name = "checkpoint" if args.command == "resume" else f"--{option}"
+            check_writable(name, getattr(args, option))
+    if getattr(args, "animate", None) is not None:
+        from .plot.animation import check_animation
+
+        if frames is False:
+            raise ParameterError(f"--animate {args.animate}: the run keeps no frames to "
+                                 "animate; give --trajectory FILE or --measure snapshots")
+        check_animation("--animate", args.animate)
+    if args.out is not None:
+        check_writable("--out", args.out, folder=not out_file, make_parents=out_file)
+    if getattr(args, "store", None) is not None:
+        check_writable("--store", args.store, folder=True)
+    if getattr(args, "workers", None) is not None and args.workers < 1:
+        raise ParameterError(f"--workers {args.workers} is out of range: --workers >= 1")
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     measure = measure_of(args)
+    _check_outputs(args, frames=args.trajectory is not None or "snapshots" in measure)
     kwargs: dict[str, Any] = dict(
         nu=args.nu, e=args.e, L=args.L, seed=args.seed, **scene_kwargs(args, e=args.e),
         accuracy=args.accuracy, collisions_per_disk=args.collisions_per_disk,
@@ -411,8 +433,6 @@ def _cmd_run(args: argparse.Namespace) -> int:
         threads=args.threads, progress=False if args.no_progress else None, measure=measure,
         checkpoint=args.checkpoint, checkpoint_every=args.checkpoint_every,
         trajectory=args.trajectory, trajectory_every=args.trajectory_every)
-    if args.out is not None:
-        args.out.mkdir(parents=True, exist_ok=True)
     result = simulate(**kwargs)
     if getattr(result, "advice", None) is not None and args.format == "text":
         print(result.advice.explain() + "\n")
@@ -422,8 +442,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_resume(args: argparse.Namespace) -> int:
     if not args.checkpoint.exists():
         raise CheckpointError(f"{args.checkpoint}: no such checkpoint file")
-    if args.out is not None:
-        args.out.mkdir(parents=True, exist_ok=True)
+    frames = None
+    if args.animate is not None:
+        from .checkpoint import read_checkpoint
+
+        measured = read_checkpoint(args.checkpoint)[0].get("run", {}).get("measure", {})
+        frames = "trajectory" in measured or "snapshots" in measured
+    _check_outputs(args, frames=frames)
     return _report(resume(args.checkpoint, threads=args.threads,
                           progress=False if args.no_progress else None,
                           checkpoint_every=args.checkpoint_every), args)
@@ -436,7 +461,8 @@ def _report(result: Any, args: argparse.Namespace) -> int:
                                                                     args.format))
     written = []
     if args.animate is not None:
-        written.append(result.animate(args.animate))
+        written.append(result.animate(args.animate,
+                                      progress=False if args.no_progress else None))
     if args.out is not None:
         path = args.out / "result.json"
         path.write_text(to_json(result.to_dict()) + "\n")
@@ -463,13 +489,14 @@ def _note(text: str) -> None:
 
 
 def _cmd_table1(args: argparse.Namespace) -> int:
-    from .validate import format_table, paper_rows, validate
+    from .validate import format_table, paper_sizes, validate
 
-    sizes = sorted({int(r["L_over_d"]) for r in paper_rows()})
+    sizes = paper_sizes()
     if args.L_over_d not in sizes:
-        print(f"granshear: error: the paper's table has rows at L/d = "
-              f"{', '.join(map(str, sizes))} only, not {args.L_over_d}", file=sys.stderr)
-        return 2
+        raise ParameterError(f"--L-over-d {args.L_over_d}: the paper's table has rows at "
+                             f"L/d = {', '.join(map(str, sizes))} only")
+    if args.seeds < 1:
+        raise ParameterError(f"--seeds {args.seeds} is out of range: --seeds >= 1")
     rows = validate(L_over_d=args.L_over_d, seeds=args.seeds,
                     collisions_per_disk=args.collisions_per_disk,
                     max_periods=args.max_periods, threads=args.threads)
@@ -488,10 +515,12 @@ SWEEP_COLUMNS = ("nu_requested", "e", "L", "seed", "n_disks", "steady", "total_T
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from .sweep import sweep
 
-    extra = scene_kwargs(args, e=args.e[0] if len(args.e) == 1 else None)
+    nu, e, L = _flat(args.nu), _flat(args.e), _flat(args.L)
+    extra = scene_kwargs(args, e=e[0] if len(e) == 1 else None)
     if args.threads is not None:
         extra["threads"] = args.threads
-    df = sweep(nu=args.nu, e=args.e, L=args.L, seeds=args.seeds, client=args.scheduler,
+    _check_outputs(args, out_file=True)
+    df = sweep(nu=nu, e=e, L=L, seeds=args.seeds, client=args.scheduler,
                max_workers=args.workers, progress=False if args.no_progress else None,
                collisions_per_disk=args.collisions_per_disk, max_periods=args.max_periods,
                measure=measure_of(args), **_store_args(args), **extra)
@@ -512,6 +541,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     out(f"{len(df)} runs, {failed} failed" + (f"; table written to {args.out}"
                                                if args.out is not None else ""))
     _print_store(df.attrs.get("store"), out)
+    if failed and failed == len(df):
+        _note(f"granshear: error: every run failed ({failed} of {failed}; see the error column)")
+        return 1
+    if failed:
+        _note(f"granshear: note: {failed} of {len(df)} runs failed (see the error column)")
     return 0
 
 
@@ -527,11 +561,12 @@ def _print_store(counts: dict[str, Any] | None, out: Any = print) -> None:
 
 
 def _cmd_accuracy(args: argparse.Namespace) -> int:
-    from .accuracy import CONTACT_FRACTIONS, TOLERANCES, accuracy_cost
+    from .accuracy import TOLERANCES, accuracy_cost
 
+    _check_outputs(args)
     cost = accuracy_cost(nu=args.nu, e=args.e, L=args.L, seeds=args.seeds,
                          tolerances=args.tolerances or TOLERANCES,
-                         contact_fractions=args.contact_fractions or CONTACT_FRACTIONS,
+                         contact_fractions=args.contact_fractions or None,
                          collisions_per_disk=args.collisions_per_disk,
                          max_periods=args.max_periods)
     print(cost)
@@ -569,6 +604,7 @@ def _flat(lists: list[list[float]] | None) -> list[float] | None:
 def _cmd_study_size(args: argparse.Namespace) -> int:
     from .study import LADDER, size_study
 
+    _check_outputs(args)
     study = size_study(
         nu=_flat(args.nu), e=_flat(args.e), L=_flat(args.L) or list(LADDER), seeds=args.seeds,
         seeds_large=args.seeds_large, large_from=args.large_from, client=args.scheduler,

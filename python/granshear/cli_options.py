@@ -17,7 +17,8 @@ from .errors import ParameterError
 from .scene import STRATEGIES
 
 __all__ = ["add_scene_options", "scene_kwargs", "add_measure_option", "measure_of",
-           "add_format_option", "emit_row", "table_json", "write_table", "MEASURE_NAMES"]
+           "add_run_options", "add_table1_options", "add_format_option", "emit_row",
+           "table_json", "write_table", "MEASURE_NAMES"]
 
 #: Measurements by name (``--measure``); the trajectory has its own options.
 MEASURE_NAMES = ("spectrum", "pair_correlation", "velocity_distribution", "snapshots",
@@ -95,6 +96,25 @@ def measure_of(args: argparse.Namespace) -> tuple[str, ...]:
     names = list(dict.fromkeys(args.measure + (["spectrum"] if getattr(
         args, "spectrum", False) else [])))
     return ("stress", *names)
+
+
+def add_run_options(p: argparse.ArgumentParser, cpd_default: int | None = 500) -> None:
+    p.add_argument("--collisions-per-disk", type=int, default=cpd_default, metavar="N",
+                   help="length of a period: each disk collides N times on average "
+                        "(default 500, the paper's)")
+    p.add_argument("--max-periods", type=int, default=6, metavar="N",
+                   help="give up on a steady state after N periods (default 6)")
+
+
+def add_table1_options(p: argparse.ArgumentParser) -> None:
+    """The options of ``granshear table1`` (``python -m granshear.validate`` is that command)."""
+    p.add_argument("--seeds", type=int, default=4, metavar="N",
+                   help="seeds per row (default 4)")
+    p.add_argument("--L-over-d", type=int, default=21, dest="L_over_d", metavar="N",
+                   help="cell size of the rows to run, as the paper quotes it (default 21)")
+    add_run_options(p)
+    p.add_argument("--threads", type=int, default=None, metavar="N",
+                   help="worker threads per run (default: all cores)")
 
 
 def add_format_option(p: argparse.ArgumentParser) -> None:

@@ -174,6 +174,8 @@ class Result:
     steady_reason: str
     measured_period: int
     wall_time: float
+    #: The threads its steps ran on: those asked for, except 1 for the event-driven strategy
+    #: (sequential) and for cells of fewer than 4,096 disks (every pass on one thread).
     threads: int
     #: The overlap method's (time, dt) after every retune, (n, 2); empty for the others.
     dt_history: np.ndarray
@@ -275,9 +277,13 @@ class Result:
         s = self.scene
         state = (f"steady ({self.steady_reason}); measured over period {self.measured_period}"
                  if self.steady else f"NOT STEADY: {self.steady_reason}; values of the last period")
-        knob = {"overlap": f"tolerance = {100 * s.tolerance:.3g}% of d",
-                "soft": f"soft disks, contact time {s.resolved_contact_time():.3g} / gamma",
-                "event": "event-driven"}.get(self.strategy, self.strategy)
+        if self.strategy == "overlap":
+            rule = "" if s.correction is None else ", contact-time correction"
+            knob = f"tolerance = {100 * s.tolerance:.3g}% of d{rule}"
+        elif self.strategy == "soft":
+            knob = f"soft disks, contact time {s.resolved_contact_time():.3g} / gamma"
+        else:
+            knob = "event-driven"
         if self.steps_per_collision is not None:
             method = (f"{self.steps} steps, {self.collisions} collisions "
                       f"({self.collisions_per_disk:.0f} per disk, counted 2 N/J), "
@@ -305,16 +311,11 @@ class Result:
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
-        """Flat, JSON-friendly: one row of a sweep's DataFrame."""
-        d: dict[str, Any] = dict(
-            nu=self.nu, nu_requested=self.scene.nu, e=self.e, L=self.L, seed=self.scene.seed,
-            n_disks=self.n_disks, gamma=self.scene.gamma, strategy=self.strategy,
-            # The overlap method's knobs mean nothing for the other strategies.
-            tolerance=self.scene.tolerance if self.strategy == "overlap" else None,
-            overlap_rule=self.scene.overlap_rule if self.strategy == "overlap" else None,
-            steady=self.steady,
-            steady_reason=self.steady_reason,
-        )
+        """Flat, JSON-friendly: one row of a sweep's DataFrame. ``nu`` is the area fraction
+        the disks fill, then how the run was made (:meth:`Scene.settings`), then what it
+        measured."""
+        d: dict[str, Any] = dict(nu=self.nu, **self.scene.settings(), n_disks=self.n_disks,
+                                 steady=self.steady, steady_reason=self.steady_reason)
         d.update(self.stress.to_dict())
         d.update(
             temperature=self.temperature, temperature_err=self.temperature_err,
@@ -343,6 +344,16 @@ class Result:
                                                    if name in trends else math.nan)
         if self.profile_history is not None:
             d.update(self.profile_history.to_dict())
+        if (c := self.collision_statistics) is not None:
+            d.update(collisions_rate_per_disk=float(c.rate_per_disk),
+                     collisions_mean_impact_speed=float(c.mean_impact_speed))
+        if (v := self.velocity_distribution) is not None:
+            d.update(velocity_distribution_flatness_x=float(v.flatness_x),
+                     velocity_distribution_flatness_y=float(v.flatness_y))
+        if (g := self.pair_correlation) is not None:
+            peak = int(np.argmax(g.g_r))  # its highest point: the contact shell
+            d.update(pair_correlation_peak_r=float(g.r[peak]),
+                     pair_correlation_peak_g=float(g.g_r[peak]))
         return d
 
     def plot_snapshot(self, *, path=None, title=None):

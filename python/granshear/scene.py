@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -12,7 +13,7 @@ from . import _core
 from .contact import Bidisperse, Rough, Smooth, UniformSizes
 from .errors import ParameterError
 
-__all__ = ["Scene", "CLASSIC_L", "STRATEGIES", "SOFT_CONTACT_FRACTION", "mean_free_time"]
+__all__ = ["Scene", "CLASSIC_L", "STRATEGIES", "KNOBS", "SOFT_CONTACT_FRACTION", "mean_free_time"]
 
 #: The ways to simulate a scene.
 STRATEGIES = ("overlap", "soft", "event")
@@ -55,9 +56,12 @@ class Scene:
     tolerance : float or None
         Target mean overlap of detected collisions as a fraction of d, 0 < tolerance <= 0.1.
         ``None`` picks the classic value for nu (2% at 0.1, 1% at 0.3, 0.5% at 0.6,
-        interpolated in log).
+        interpolated in log). The overlap strategy only, as are ``overlap_rule``, ``dt_floor``
+        and ``correction``: another strategy refuses them (and keeps ``tolerance`` None).
     gamma : float
-        Shear rate gamma > 0 (stresses, scaled by rho d^2 gamma^2, do not depend on it).
+        Shear rate, 0 <= gamma <= 1e12 (stresses, scaled by rho d^2 gamma^2, do not depend on
+        it). A scene without shear (0) can be stepped by the core (``_core.Simulation``);
+        ``simulate`` and the other run protocols need gamma > 0.
     overlap_rule : {"all", "first"}
         Which collisions the step controller averages the overlap over: ``"all"`` (the paper's
         literal rule, repeat contacts included) or ``"first"`` (only pairs that did not overlap
@@ -78,13 +82,14 @@ class Scene:
         collapse, see ``tc``), the reference for what accuracy costs. Smooth or rough disks,
         equal or of several sizes; every measurement and checkpoints, as the overlap method.
     contact_time : float or None
-        Soft disks: duration t_c of a contact in 1/gamma. ``None`` picks
+        Soft disks (and only they, as ``steps_per_contact``): duration t_c of a contact in
+        1/gamma. ``None`` picks
         ``SOFT_CONTACT_FRACTION`` of the mean free time that the kinetic theory
         (:func:`granshear.theory.full`) predicts for the scene.
     steps_per_contact : float
         Soft disks: the fixed step is t_c / steps_per_contact (default 50).
     tc : float or None
-        Event-driven strategy: the TC time (in 1/gamma) of the TC model; a collision of a disk
+        Event-driven strategy only: the TC time (in 1/gamma) of the TC model; a collision of a disk
         that collided less than ``tc`` before is elastic, which prevents inelastic collapse.
         ``None`` picks the core's default (1e-6); 0 turns the rule off.
     contact : Smooth or Rough, optional
@@ -140,7 +145,8 @@ class Scene:
             if getattr(self, name) is not None:
                 object.__setattr__(self, name, float(getattr(self, name)))
         object.__setattr__(self, "seed", int(self.seed))
-        object.__setattr__(self, "tolerance", core.tolerance)
+        object.__setattr__(self, "tolerance",
+                           core.tolerance if self.strategy == "overlap" else None)
         object.__setattr__(self, "n_disks", core.n_disks)
         object.__setattr__(self, "real_nu", core.real_nu)
 
@@ -166,11 +172,60 @@ class Scene:
             else:
                 probe = _new_core_scene(dict(kw, strategy="overlap", contact_time=None))
                 kw["contact_time"] = _default_contact_time(probe.real_nu, self.e, self.gamma)
+            try:
+                return _new_core_scene(kw)
+            except ParameterError as err:
+                if not str(err).startswith("contact_time"):
+                    raise
+                raise ParameterError(
+                    f"contact_time: the default, {SOFT_CONTACT_FRACTION} of the mean free time "
+                    f"at gamma = {self.gamma}, is {kw['contact_time']:.6g}, out of the soft "
+                    f"disks' range ({err}); give contact_time") from None
         return _new_core_scene(kw)
 
     def core_scene(self) -> _core.Scene:
         """The core's scene (``_core.Scene``), built anew (a Scene stays picklable)."""
         return self._build(resolved=True)
+
+    def with_strategy(self, strategy: str, **knobs: Any) -> Scene:
+        """The same flow simulated another way: ``strategy`` with ``knobs`` (its own:
+        ``tolerance``, ``overlap_rule``, ``dt_floor``, ``correction`` for ``"overlap"``;
+        ``contact_time``, ``steps_per_contact`` for ``"soft"``; ``tc`` for ``"event"``). The
+        new strategy's other knobs are kept, those of the others go back to their defaults
+        (a scene refuses a knob its strategy does not read)."""
+        others = {name: _DEFAULTS[name] for s, names in KNOBS.items() if s != strategy
+                  for name in names}
+        return dataclasses.replace(self, strategy=strategy, **{**others, **knobs})
+
+    def settings(self) -> dict[str, Any]:
+        """How the scene is simulated, flat and JSON-friendly (the leading columns of a result's
+        row): the geometry and seed, the strategy and its knobs, the contact law and the sizes.
+        Every key is always there, None where it does not apply (a knob of another strategy,
+        a rough disk's friction on smooth disks), so that rows of different scenes share
+        their columns. ``correction`` None is the classic rule; ``tc`` None the core's
+        default; ``contact_time`` is the one in use."""
+        contact, sizes = self.contact, self.diameters
+        overlap, soft = self.strategy == "overlap", self.strategy == "soft"
+        return dict(
+            nu_requested=self.nu, e=self.e, L=self.L, seed=self.seed, gamma=self.gamma,
+            strategy=self.strategy,
+            tolerance=self.tolerance if overlap else None,
+            overlap_rule=self.overlap_rule if overlap else None,
+            dt_floor=self.dt_floor if overlap else None,
+            correction=self.correction if overlap else None,
+            contact_time=self.resolved_contact_time() if soft else None,
+            steps_per_contact=self.steps_per_contact if soft else None,
+            tc=self.tc if self.strategy == "event" else None,
+            contact="rough" if isinstance(contact, Rough) else "smooth",
+            v0=contact.v0 if isinstance(contact, Smooth) else None,
+            mu=contact.mu if isinstance(contact, Rough) else None,
+            beta0=contact.beta0 if isinstance(contact, Rough) else None,
+            diameters=("bidisperse" if isinstance(sizes, Bidisperse) else
+                       "uniform" if isinstance(sizes, UniformSizes) else "equal"),
+            size_ratio=sizes.ratio if isinstance(sizes, Bidisperse) else None,
+            large_fraction=sizes.fraction if isinstance(sizes, Bidisperse) else None,
+            size_max=sizes.max if isinstance(sizes, UniformSizes) else None,
+        )
 
     @property
     def steady_possible(self) -> bool:
@@ -203,6 +258,11 @@ def as_scene(scene: Scene | None, scene_kwargs: dict[str, Any]) -> Scene:
     return scene
 
 
+#: Each strategy's knobs (a scene refuses those of another strategy).
+KNOBS = {"overlap": ("tolerance", "overlap_rule", "dt_floor", "correction"),
+         "soft": ("contact_time", "steps_per_contact"), "event": ("tc",)}
+#: The fields' defaults.
+_DEFAULTS = {f.name: f.default for f in dataclasses.fields(Scene) if f.init}
 #: The fields that are numbers.
 _FLOATS = ("nu", "e", "L", "gamma", "dt_floor", "steps_per_contact", "tolerance",
            "contact_time", "tc")

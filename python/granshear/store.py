@@ -15,7 +15,9 @@ the moment its point finishes, so a crash can cost at most the points still runn
 resume from their checkpoints; nothing is ever rewritten, so no crash can corrupt what is
 already there. Parquet keeps the column types (floats bit for bit, ints, bools, strings, None)
 and is read by pandas, polars, DuckDB, R's arrow and Spark alike: ``pd.read_parquet`` on one
-file, ``granshear.store.read_store(path)`` for the whole table. A signac workspace would serve
+file or on the list of ``points/*.parquet`` (not on the store's directory, which holds the
+manifest, the checkpoints and the ``.npz`` states too), ``granshear.store.read_store(path)``
+for the whole table. A signac workspace would serve
 too, but adds a dependency and a JSON document per point that only signac's tools index.
 
 A store holds the points of one granshear version and one set of shared settings; the grid
@@ -37,7 +39,7 @@ from pathlib import Path
 from typing import Any
 
 from ._core import __version__
-from .checkpoint import atomic_write
+from .checkpoint import atomic_write, check_writable
 from .errors import ParameterError
 
 __all__ = ["Store", "read_store", "point_key", "sweep_settings", "FORMAT", "FORMAT_VERSION",
@@ -113,6 +115,8 @@ class Store:
         self.points = self.path / "points"
         self.checkpoints = self.path / "checkpoints"
         manifest = self.path / "manifest.json"
+        if settings is not None:  # a sweep's: refused now if it could not be written
+            check_writable("store", self.path, folder=True)
         if manifest.exists():
             self.manifest = self._read_manifest(manifest)
             if settings is not None:

@@ -4,6 +4,8 @@ the finished points, and running points checkpoint and resume."""
 
 from __future__ import annotations
 
+import dataclasses
+import inspect
 import itertools
 import multiprocessing
 import numbers
@@ -45,7 +47,70 @@ def _seeds(seeds: Any) -> list[int]:
     items = list(seeds)
     if not items or any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in items):
         raise ParameterError(f"seeds = {seeds!r}: give n >= 1 or a non-empty list of ints >= 0")
+    twice = sorted({s for s in items if items.count(s) > 1})
+    if twice:
+        raise ParameterError(f"seeds = {seeds!r}: seed {', '.join(map(str, twice))} is given "
+                             "more than once (a seed's run is the same every time)")
     return items
+
+
+#: Measurements without a scalar summary for a row: what they give is not a column.
+_NO_COLUMNS = {
+    "snapshots": "snapshots are frames, not numbers of a row (keep_state=True keeps each "
+                 "run's final state; simulate(..., measure=('stress', 'snapshots')) one "
+                 "run's frames)",
+    "trajectory": "a sweep writes no trajectories (simulate(..., trajectory=...) for a run)",
+}
+
+
+def _check_keywords(simulate_kwargs: dict[str, Any]) -> None:
+    """Refuse, before any run, a keyword that is neither a Scene field nor a run option, and
+    a measurement a row cannot hold."""
+    from .scene import Scene
+
+    fields = [f.name for f in dataclasses.fields(Scene)
+              if f.init and f.name not in ("nu", "e", "L", "seed")]
+    options = [n for n, p in inspect.signature(simulate).parameters.items()
+               if p.kind is p.KEYWORD_ONLY and n not in ("progress", "checkpoint",
+                                                          "trajectory", "checkpoint_every")]
+    for name in simulate_kwargs:
+        if name == "seed":
+            raise ParameterError("seed: a sweep takes seeds= (n for 1..n, or a list)")
+        if name not in fields and name not in options:
+            raise ParameterError(
+                f"{name} = {simulate_kwargs[name]!r}: not a keyword of sweep(); it takes the "
+                f"Scene fields {', '.join(fields)} and the run options {', '.join(options)} "
+                "(besides nu, e, L, seeds, client, max_workers, progress, keep_state, store, "
+                "retries, checkpoint_every)")
+    from .measure import parse_measure
+
+    for name in parse_measure(simulate_kwargs.get("measure", ("stress",))):
+        if name in _NO_COLUMNS:
+            raise ParameterError(f"measure = {name!r}: not in a sweep: {_NO_COLUMNS[name]}")
+
+
+def _grid_e(e: Any, contact: Any) -> list[float]:
+    """The grid's e; None is the contact law's (rough disks: the law holds e)."""
+    held = getattr(contact, "e", None)
+    if e is None:
+        if held is None:
+            raise ParameterError("e = None: give e (a number or a list), or a contact law that "
+                                 "holds it, contact=granshear.Rough(e=..., mu=..., beta0=...)")
+        return [float(held)]
+    values = _values("e", e)
+    if held is not None and any(v != held for v in values):
+        raise ParameterError(
+            f"e = {e!r} contradicts the contact law's e = {held}: a contact law holds one e, so "
+            f"a sweep with contact= runs that e only (give e=None or e={held}; one sweep per "
+            "contact law for several)")
+    return values
+
+
+def _check_workers(max_workers: Any) -> None:
+    if max_workers is not None and (isinstance(max_workers, bool)
+                                    or not isinstance(max_workers, int) or max_workers < 1):
+        raise ParameterError(f"max_workers = {max_workers!r} is out of range: an integer >= 1 "
+                             "(or None: one process per core)")
 
 
 def run_point(task: dict[str, Any]) -> dict[str, Any]:
@@ -62,9 +127,10 @@ def run_point(task: dict[str, Any]) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``Result.to_dict()`` with ``error = None``, or the point's ``nu_requested, e, L, seed``
-        with ``error`` the exception's type and message. A run that reaches no steady state is
-        not an error: its row has ``steady = False`` and the reason in ``steady_reason``.
+        ``Result.to_dict()`` with ``error = None``, or the
+        point's ``nu_requested, e, L, seed`` with ``error`` the exception's type and message.
+        A run that reaches no steady state is not an error: its row has ``steady = False``
+        and the reason in ``steady_reason``.
         With ``keep_state``, also ``final_positions`` and ``final_velocities``, (J, 2) arrays.
         With ``checkpoint``, also ``resumed``: whether the run went on from a checkpoint.
     """
@@ -131,15 +197,18 @@ def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
     ----------
     nu, e, L : float or list of float
         Area fractions, coefficients of restitution and cell sides (in d); each a number or a
-        list. The grid is their Cartesian product with the seeds, in that order.
+        list. The grid is their Cartesian product with the seeds, in that order. With a contact
+        law (``contact=granshear.Rough(e=0.5, ...)``) the law holds e: give ``e=None`` (or
+        that e); a sweep over e takes one sweep per contact law.
     seeds : int or list of int
-        ``n`` means seeds 1, ..., n; or the seeds themselves.
+        ``n`` means seeds 1, ..., n; or the seeds themselves, each once.
     client : None, dask.distributed.Client or str
         ``None`` runs the points in local processes (a ``ProcessPoolExecutor``); a Dask client,
         or the address of a Dask scheduler (``"tcp://host:8786"``), runs them on that cluster.
         granshear must be installed on its workers.
     max_workers : int, optional
-        Processes of the local pool (default: one per core). Not used with a Dask client.
+        Processes of the local pool, >= 1 (default: one per core). Not used with a Dask
+        client.
     progress : bool, optional
         A tqdm bar of finished points; by default only when stderr is a terminal.
     keep_state : bool or callable
@@ -168,14 +237,17 @@ def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
         Seconds of wall time between a running point's checkpoints (with a store), > 0.
     **simulate_kwargs
         Passed to every `simulate` call: scene fields (``tolerance``, ``gamma``,
-        ``overlap_rule``, ...) and run options (``collisions_per_disk``, ``max_periods``).
-        Each run uses ``threads=1`` unless ``threads`` is given.
+        ``overlap_rule``, ...) and run options (``collisions_per_disk``, ``max_periods``,
+        ``measure``). Each run uses ``threads=1`` unless ``threads`` is given. Any other
+        keyword is refused with a ParameterError before anything runs, and so is
+        ``measure="snapshots"`` (frames are no column of a row).
 
     Returns
     -------
     pandas.DataFrame
         One row per point, in grid order: ``Result.to_dict()`` (``nu`` is the area fraction
-        the disks really fill, ``nu_requested`` the grid's), with ``error`` None or the
+        the disks really fill, ``nu_requested`` the grid's: select on that; the measurements'
+        scalar summaries among its columns), with ``error`` None or the
         exception of a failed point (``"ParameterError: nu = 0.95 is out of range: ..."``).
         A failed point never stops the sweep. Runs that reach no steady state have
         ``steady = False`` (their ``NoSteadyStateWarning`` stays in the worker). With a store,
@@ -194,6 +266,8 @@ def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
     for name in ("progress", "checkpoint", "trajectory"):
         if name in simulate_kwargs:
             raise TypeError(f"sweep() runs many points: it takes no {name!r} for simulate")
+    _check_keywords(simulate_kwargs)
+    _check_workers(max_workers)
     if isinstance(retries, bool) or not isinstance(retries, int) or not 0 <= retries <= 100:
         raise ParameterError(f"retries = {retries!r} is out of range: an integer, "
                              "0 <= retries <= 100")
@@ -202,7 +276,8 @@ def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
         raise ParameterError(f"checkpoint_every = {checkpoint_every!r} is out of range: > 0 s")
     common = {"threads": 1, **simulate_kwargs, "progress": False}
     tasks = [dict(common, nu=a, e=b, L=c, seed=s) for a, b, c, s in itertools.product(
-        _values("nu", nu), _values("e", e), _values("L", L), _seeds(seeds))]
+        _values("nu", nu), _grid_e(e, simulate_kwargs.get("contact")), _values("L", L),
+        _seeds(seeds))]
     for t in tasks:
         if keep_state is True or (callable(keep_state)
                                   and keep_state(t["nu"], t["e"], t["L"], t["seed"])):
@@ -276,12 +351,15 @@ def _without_state(row: dict[str, Any]) -> dict[str, Any]:
 
 
 def _table(rows: list[Any]):
-    """The sweep's DataFrame: the leading columns first; ``error`` None, not NaN."""
+    """The sweep's DataFrame: the leading columns first; ``error`` None, not NaN, and so is
+    a failed row's gap in a column the other rows fill with None."""
     try:
         import pandas as pd
     except ImportError as err:
         raise ImportError("granshear.sweep returns a pandas.DataFrame: pip install pandas"
                           ) from err
+    nones = {k for r in rows if r["error"] is None for k, v in r.items() if v is None}
+    rows = [r if r["error"] is None else dict.fromkeys(nones) | r for r in rows]
     df = pd.DataFrame([_without_state(r) for r in rows])
     df["error"] = pd.Series([r["error"] for r in rows], dtype=object)
     if any("final_positions" in r for r in rows):

@@ -1,14 +1,16 @@
-"""Validation against Hopkins & Louge (1991), Table I: ``python -m granshear.validate``.
+"""Validation against Hopkins & Louge (1991), Table I: ``python -m granshear.validate``, the
+same command as ``granshear table1`` (the same options: ``--seeds``, ``--L-over-d``,
+``--collisions-per-disk``, ``--max-periods``, ``--threads``).
 
-Runs the L/d = 21 rows of the paper with several seeds and prints ours (mean +/- standard error
-across seeds) beside the paper's. The paper's values are single runs with a statistical error of
-a few percent, taken here as 3%; a value agrees when it is within 10% or within twice the
-combined uncertainty sqrt(sem^2 + (0.03 paper)^2), whichever is larger.
+Runs the rows of the paper at one cell size (L/d = 21 by default) with several seeds and prints
+ours (mean +/- standard error across seeds) beside the paper's. The paper's values are single
+runs with a statistical error of a few percent, taken here as 3%; a value agrees when it is
+within 10% or within twice the combined uncertainty sqrt(sem^2 + (0.03 paper)^2), whichever is
+larger.
 """
 
 from __future__ import annotations
 
-import argparse
 import csv
 import math
 from importlib import resources
@@ -16,10 +18,11 @@ from typing import Any
 
 import numpy as np
 
+from .errors import ParameterError
 from .run import simulate
 from .scene import CLASSIC_L, Scene
 
-__all__ = ["paper_rows", "validate", "format_table", "main"]
+__all__ = ["paper_rows", "paper_sizes", "validate", "format_table", "main"]
 
 PAPER_REL_ERR = 0.03
 AGREE_REL = 0.10
@@ -39,10 +42,20 @@ def paper_rows() -> list[dict[str, float]]:
     return rows
 
 
+def paper_sizes() -> list[int]:
+    """The cell sizes L/d, as the paper quotes them, of the rows shipped with the package."""
+    return sorted({int(r["L_over_d"]) for r in paper_rows()})
+
+
 def validate(*, L_over_d: int = 21, seeds: int = 4, collisions_per_disk: int = 500,  # noqa: N803
              max_periods: int = 6, threads: int | None = None,
              rows: list[tuple[float, float]] | None = None) -> list[dict[str, Any]]:
     """Run the paper's rows at one cell size with ``seeds`` seeds each; one dict per value."""
+    if L_over_d not in paper_sizes():
+        raise ParameterError(f"L_over_d = {L_over_d!r}: the paper's table has rows at L/d = "
+                             f"{', '.join(map(str, paper_sizes()))} only")
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
+        raise ParameterError(f"seeds = {seeds!r} is out of range: an integer >= 1")
     out = []
     for row in paper_rows():
         if row["L_over_d"] != L_over_d:
@@ -81,18 +94,12 @@ def format_table(rows: list[dict[str, Any]]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(
-        prog="python -m granshear.validate",
-        description="Compare granshear with Hopkins & Louge (1991) Table I at L/d = 21.")
-    ap.add_argument("--seeds", type=int, default=4, help="seeds per row (default 4)")
-    ap.add_argument("--collisions-per-disk", type=int, default=500,
-                    help="length of a period (default 500, the paper's)")
-    ap.add_argument("--threads", type=int, default=None)
-    args = ap.parse_args(argv)
-    rows = validate(seeds=args.seeds, collisions_per_disk=args.collisions_per_disk,
-                    threads=args.threads)
-    print(format_table(rows))
-    return 0
+    """``python -m granshear.validate ARGS``: ``granshear table1 ARGS``; the exit status."""
+    import sys
+
+    from .cli import main as cli_main
+
+    return cli_main(["table1", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

@@ -2,6 +2,7 @@
 //! validated on creation (`Scene::validate`); this file only converts.
 
 use super::errors::{to_pyerr, ParameterError};
+use crate::error::Error;
 use crate::params::{Correction, OverlapRule, Params, Sizes};
 use crate::scene::{Law, Scene, Strategy};
 use pyo3::prelude::*;
@@ -15,6 +16,36 @@ pub struct PyScene {
 /// `what = value` is not one of `allowed`.
 fn not_one_of(what: &str, value: &str, allowed: &str) -> PyErr {
     ParameterError::new_err(format!("{what} = {value:?} is not one of {allowed}"))
+}
+
+/// Each knob given (name, its strategy, set to other than its default) for a strategy that
+/// does not read it is refused, rather than ignored: a user who tightened the tolerance of an
+/// event-driven run would otherwise believe it more accurate. (`correction` is checked with
+/// the other combinations, in `Scene::validate`; an unknown strategy below.)
+fn refuse_other_strategies_knobs(
+    strategy: &str,
+    given: &[(&'static str, &str, bool)],
+) -> PyResult<()> {
+    let own = match strategy {
+        "overlap" => "its accuracy knob is tolerance",
+        "soft" => "its accuracy knob is contact_time",
+        "event" => "it is exact, with the TC time tc against inelastic collapse",
+        _ => return Ok(()),
+    };
+    match given
+        .iter()
+        .find(|&&(_, owner, set)| set && owner != strategy)
+    {
+        Some(&(name, owner, _)) => Err(to_pyerr(Error::Unsupported {
+            name,
+            reason: format!(
+                "a knob of strategy '{owner}' only; strategy '{strategy}' does not read it \
+                 ({own}): leave {name} out (`scene.with_strategy('{strategy}')` resets the \
+                 other strategies' knobs)"
+            ),
+        })),
+        None => Ok(()),
+    }
 }
 
 #[pymethods]
@@ -47,6 +78,23 @@ impl PyScene {
         large_fraction: f64,
         size_max: Option<f64>,
     ) -> PyResult<Self> {
+        refuse_other_strategies_knobs(
+            strategy,
+            &[
+                // The classic tolerance for nu counts as not given: a scene changed to another
+                // strategy (`dataclasses.replace`) carries the one its overlap scene resolved.
+                (
+                    "tolerance",
+                    "overlap",
+                    tolerance.is_some_and(|t| t != Params::classic_tolerance(nu)),
+                ),
+                ("overlap_rule", "overlap", overlap_rule != "all"),
+                ("dt_floor", "overlap", dt_floor != 0.1),
+                ("contact_time", "soft", contact_time.is_some()),
+                ("steps_per_contact", "soft", steps_per_contact != 50.0),
+                ("tc", "event", tc.is_some()),
+            ],
+        )?;
         let mut p = Params::new(nu, e, L);
         p.shear_rate = gamma;
         p.seed = seed;

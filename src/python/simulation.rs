@@ -226,9 +226,15 @@ impl PySimulation {
     fn offset(&self) -> f64 {
         self.engine.offset()
     }
+    /// The threads a step runs on: the pool's, except for the event-driven strategy
+    /// (sequential) and below `parallel_min_disks` disks (every pass on one).
     #[getter]
     fn threads(&self) -> usize {
-        self.threads
+        if self.engine.strategy() == "event" || self.n_disks() < crate::parallel_threshold() {
+            1
+        } else {
+            self.threads
+        }
     }
 }
 

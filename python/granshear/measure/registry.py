@@ -39,6 +39,9 @@ def parse_measure(measure: Any) -> dict[str, Measurement]:
                              f"sequence of them, of {_NAMES}") from None
     out: dict[str, Measurement] = {}
     for m in items:
+        name = m.name if isinstance(m, Measurement) else m if isinstance(m, str) else None
+        if name in out:
+            raise ParameterError(f"measure: {name!r} is given twice (one entry a measurement)")
         if isinstance(m, Measurement) and type(m) in KINDS.values():
             out[m.name] = m
         elif isinstance(m, str) and m in KINDS:

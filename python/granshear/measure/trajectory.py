@@ -22,6 +22,7 @@ import time
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from ..checkpoint import check_writable
 from ..errors import ParameterError
 from .base import Measurement, RunView
 
@@ -29,6 +30,8 @@ __all__ = ["TrajectoryMeasure", "TrajectoryFile", "FLUSH_EVERY"]
 
 #: Seconds of wall time between two flushes of the file to disk (also flushed at checkpoints).
 FLUSH_EVERY = 1.0
+#: The least strain between two frames.
+MIN_EVERY = 1e-12
 
 
 @dataclass(frozen=True)
@@ -49,7 +52,9 @@ class TrajectoryFile:
 
 @dataclass(frozen=True)
 class TrajectoryMeasure(Measurement):
-    """Frames to the GSD file ``path`` every ``every`` units of strain (gamma t), > 0."""
+    """Frames to the GSD file ``path`` every ``every`` units of strain (gamma t), a finite
+    number >= 1e-12; both are checked against the scene, before the run, and named as
+    ``simulate``'s ``trajectory`` and ``trajectory_every``."""
 
     path: str | None = None
     every: float = 0.1
@@ -60,15 +65,17 @@ class TrajectoryMeasure(Measurement):
         if not isinstance(self.path, (str, os.PathLike)) or not os.fspath(self.path):
             raise ParameterError(f"trajectory = {self.path!r}: give the GSD file to write, "
                                  "simulate(..., trajectory='run.gsd')")
-        folder = os.path.dirname(os.path.abspath(os.fspath(self.path)))
-        if not os.path.isdir(folder):
-            raise ParameterError(f"trajectory = {self.path!r}: its folder {folder} does not "
-                                 "exist")
+        check_writable("trajectory", self.path)
         every = self.every
-        if (isinstance(every, bool) or not isinstance(every, numbers.Real)
-                or not math.isfinite(every) or every <= 0):
+        real = not isinstance(every, bool) and isinstance(every, numbers.Real)
+        try:
+            x = float(every) if real else math.nan
+        except OverflowError:  # an int beyond the floats
+            x = math.inf
+        # The lower bound keeps strain / every finite (before_steps takes its floor).
+        if not MIN_EVERY <= x < math.inf:  # NaN fails it too
             raise ParameterError(f"trajectory_every = {every!r} is out of range: a finite "
-                                 "number > 0, in units of strain (gamma t)")
+                                 f"number >= {MIN_EVERY}, in units of strain (gamma t)")
         from ..trajectory import _gsd
 
         _gsd()  # the gsd package, before anything is computed

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -16,10 +17,36 @@ import numpy as np
 
 from .microstructure import sliding_images
 
-__all__ = ["animate", "WRITERS"]
+__all__ = ["animate", "check_animation", "WRITERS"]
 
 #: File suffix -> matplotlib's animation writer.
 WRITERS = {".gif": "pillow", ".mp4": "ffmpeg"}
+
+
+def check_animation(name: str, path: str | os.PathLike) -> Path:
+    """Refuse, before a run, an animation that could not be written, with a ParameterError
+    naming ``name`` (the option as the user wrote it): a suffix without a writer, a folder that
+    is not there or takes no files, no matplotlib, an ``.mp4`` without ffmpeg."""
+    from ..checkpoint import check_writable
+    from ..errors import ParameterError
+
+    path = Path(path)
+    if WRITERS.get(path.suffix.lower()) is None:
+        raise ParameterError(f"{name} {os.fspath(path)}: an animation is written as one of "
+                             f"{sorted(WRITERS)}")
+    check_writable(name, path)
+    try:
+        from matplotlib import animation
+    except ImportError as err:
+        raise ParameterError(f'{name} {os.fspath(path)}: animations need matplotlib: '
+                             'pip install "granshear[plot]"') from err
+    if WRITERS[path.suffix.lower()] == "ffmpeg" and not animation.writers.is_available("ffmpeg"):
+        raise ParameterError(f"{name} {os.fspath(path)}: {_NO_FFMPEG}")
+    return path
+
+
+_NO_FFMPEG = ("an .mp4 needs ffmpeg on the PATH (apt-get install ffmpeg, or conda install "
+              "ffmpeg); write a .gif instead")
 
 
 def _get(frame: Any, name: str, default: Any = None) -> Any:
@@ -30,7 +57,8 @@ def _get(frame: Any, name: str, default: Any = None) -> Any:
 
 def animate(frames: Iterable[Any], path: str | os.PathLike, *, L: float | None = None,
             diameters=None, shear_rate: float | None = None, fps: float = 10.0,
-            margin: float = 0.3, dpi: float = 80.0, title: str | None = None) -> Path:
+            margin: float = 0.3, dpi: float = 80.0, title: str | None = None,
+            progress: bool | None = False) -> Path:
     """Write an animation of the sliding cell: the disks of the cell dark, their images in the
     cells around it pale (the row above slides right by the offset D, the one below left),
     the cell's border and those of its neighbours, and the strain gamma t of each frame.
@@ -57,6 +85,9 @@ def animate(frames: Iterable[Any], path: str | os.PathLike, *, L: float | None =
         Resolution of the frames.
     title : str, optional
         Shown above the strain.
+    progress : bool, optional
+        A tqdm bar of the frames drawn; ``None``: only when stderr is a terminal. Off by
+        default.
 
     Returns
     -------
@@ -76,8 +107,7 @@ def animate(frames: Iterable[Any], path: str | os.PathLike, *, L: float | None =
         raise ParameterError(f"path = {os.fspath(path)!r}: an animation is written as one of "
                              f"{sorted(WRITERS)}")
     if writer == "ffmpeg" and not animation.writers.is_available("ffmpeg"):
-        raise RuntimeError("an .mp4 needs ffmpeg on the PATH (apt-get install ffmpeg, or "
-                           "conda install ffmpeg); write a .gif instead")
+        raise RuntimeError(_NO_FFMPEG)
     if not (isinstance(fps, (int, float)) and fps > 0):
         raise ParameterError(f"fps = {fps!r} is out of range: > 0")
     if not (isinstance(margin, (int, float)) and 0.0 <= margin <= 1.0):
@@ -138,5 +168,18 @@ def animate(frames: Iterable[Any], path: str | os.PathLike, *, L: float | None =
         return disks, borders, label
 
     anim = animation.FuncAnimation(fig, draw, frames=len(frames), blit=False)
-    anim.save(os.fspath(path), writer=writer, fps=fps, dpi=dpi)
+    if progress is None:
+        progress = sys.stderr.isatty()
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(frames), unit="frame", desc=f"granshear animate {path.name}",
+                   leave=False)
+    try:
+        anim.save(os.fspath(path), writer=writer, fps=fps, dpi=dpi,
+                  progress_callback=None if bar is None else lambda i, n: bar.update(1))
+    finally:
+        if bar is not None:
+            bar.close()
     return path

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from .. import _core
-from ..checkpoint import read_checkpoint
+from ..checkpoint import check_writable, read_checkpoint
 from ..errors import CheckpointError, ParameterError
 from ..measure import TrajectoryMeasure, measure_to_json, parse_measure
 from ..result import Result
@@ -106,7 +106,7 @@ def simulate(
         resumed run goes on writing it. ``Result.trajectory`` says where, and
         ``Result.animate(path)`` draws it.
     trajectory_every : float
-        Strain (gamma t) between two frames, > 0: a frame at a step at or after each multiple
+        Strain (gamma t) between two frames, >= 1e-12: a frame at a step at or after each multiple
         (the first one, for a fixed step; within a few events, event-driven), with that step's
         exact time and offset.
 
@@ -137,6 +137,8 @@ def simulate(
     if not scene.gamma > 0.0:
         raise ParameterError(f"gamma = {scene.gamma} is out of range: the run protocol needs "
                              "gamma > 0 (its stresses are scaled by gamma^2)")
+    if checkpoint is not None:
+        check_writable("checkpoint", checkpoint)
     measured = parse_measure(measure)
     if trajectory is not None:
         # Absolute, so that a run resumed from another folder goes on writing the same file.

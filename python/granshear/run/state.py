@@ -77,6 +77,10 @@ def scene_fields(scene: Scene) -> dict[str, Any]:
 
 def scene_from_fields(fields: dict[str, Any]) -> Scene:
     fields = dict(fields)
+    # Files written before scenes refused other strategies' knobs carry the resolved
+    # tolerance (and defaults) for every strategy: those knobs were never read.
+    if fields.get("strategy", "overlap") != "overlap":
+        fields["tolerance"] = None
     law = dict(fields.pop("contact"))
     law_kind = {"Smooth": Smooth, "Rough": Rough}[law.pop("law")]
     if fields.get("diameters") is not None:
