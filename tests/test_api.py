@@ -135,6 +135,16 @@ def test_a_default_contact_time_out_of_range_says_it_is_the_default():
         gs.Scene(nu=0.3, e=0.5, L=14, strategy="soft", gamma=1e-6)
 
 
+def test_a_misspelt_keyword_is_named_with_what_it_may_have_meant():
+    with pytest.raises(TypeError, match=r"^colisions_per_disk: not a keyword of simulate\(\) "
+                                        r"\(did you mean collisions_per_disk\?\)"):
+        gs.simulate(nu=0.3, e=0.5, L=14, colisions_per_disk=20)
+    with pytest.raises(TypeError, match=r"tolerence: .* \(did you mean tolerance\?\)"):
+        gs.accuracy_cost(nu=0.3, e=0.5, L=14, tolerence=0.01)
+    with pytest.raises(gs.ParameterError, match=r"^seed = .* 0 <= seed < 2\^64"):
+        gs.Scene(nu=0.3, e=0.5, L=14, seed=2**64)
+
+
 def test_mu_without_beta0_is_refused():
     with pytest.raises(gs.ParameterError, match="^contact.*beta0"):
         gs.Scene(nu=0.3, L=20.0, contact=gs.Rough(0.5, 0.5, None))

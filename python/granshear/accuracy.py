@@ -167,7 +167,7 @@ def accuracy_cost(scene: Scene | None = None, *, tolerances=TOLERANCES,
     """
     import pandas as pd
 
-    scene = as_scene(scene, scene_kwargs)
+    scene = as_scene(scene, scene_kwargs, accuracy_cost)
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
         raise ParameterError(f"seeds = {seeds!r} is out of range: an integer >= 1 (errors "
                              "need 2)")

@@ -412,7 +412,7 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
     """
     import pandas as pd
 
-    scene = as_scene(scene, scene_kwargs)
+    scene = as_scene(scene, scene_kwargs, advise)
     target = check_target("target", target)
     if isinstance(seeds, bool) or not isinstance(seeds, int) or not 1 <= seeds <= 16:
         raise ParameterError(f"seeds = {seeds!r} is out of range: an integer, 1 <= seeds <= 16")

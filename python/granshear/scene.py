@@ -247,8 +247,26 @@ class Scene:
         return _default_contact_time(self.real_nu, self.e, self.gamma)
 
 
-def as_scene(scene: Scene | None, scene_kwargs: dict[str, Any]) -> Scene:
-    """The scene of an entry point that takes a Scene or its fields as keywords."""
+def as_scene(scene: Scene | None, scene_kwargs: dict[str, Any], entry: Any = None) -> Scene:
+    """The scene of an entry point (``entry``, the function) that takes a Scene or its fields
+    as keywords; a keyword that is neither a field nor one of the entry's options is a
+    TypeError naming it and what it may have meant."""
+    fields = [f.name for f in dataclasses.fields(Scene) if f.init]
+    unknown = [k for k in scene_kwargs if k not in fields]
+    if unknown:
+        import difflib
+        import inspect
+
+        options = [] if entry is None else [
+            n for n, p in inspect.signature(entry).parameters.items()
+            if p.kind is p.KEYWORD_ONLY]
+        name = unknown[0]
+        near = difflib.get_close_matches(name, fields + options, n=1)
+        hint = f" (did you mean {near[0]}?)" if near else ""
+        where = f"{entry.__name__}()" if entry is not None else "this call"
+        raise TypeError(f"{name}: not a keyword of {where}{hint}; the scene's are "
+                        f"{', '.join(fields)}" + (f", its options {', '.join(options)}"
+                                                  if options else ""))
     if scene is None:
         return Scene(**scene_kwargs)
     if scene_kwargs:
@@ -304,8 +322,9 @@ def _typed(key: str, value: Any) -> Any:
             raise ParameterError(f"{name} = {value!r} must be a string")
         return value
     if key == "seed":
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
-            raise ParameterError(f"seed = {value!r} must be a non-negative integer")
+        if (isinstance(value, bool) or not isinstance(value, (int, np.integer))
+                or not 0 <= value < 2**64):
+            raise ParameterError(f"seed = {value!r} must be an integer, 0 <= seed < 2^64")
         return int(value)
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ParameterError(f"{name} = {value!r} must be a real number ({key})")

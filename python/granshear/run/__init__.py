@@ -121,7 +121,7 @@ def simulate(
     >>> r.stress.total.shape
     (2, 2)
     """
-    scene = as_scene(scene, scene_kwargs)
+    scene = as_scene(scene, scene_kwargs, simulate)
     if accuracy is not None:
         return _simulate_advised(scene, accuracy, collisions_per_disk, threads, progress,
                                  max_periods=max_periods, measure=measure,
