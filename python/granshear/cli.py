@@ -165,6 +165,17 @@ def _add_flow_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--L", type=float, required=True, dest="L", help="cell side in d")
 
 
+def _add_grid_options(p: argparse.ArgumentParser, L_help: str, *,  # noqa: N803
+                      L_required: bool = True) -> None:
+    """--nu, --e and --L of a grid of runs: lists, space- or comma-separated."""
+    p.add_argument("--nu", type=_floats, nargs="+", required=True, metavar="NU",
+                   help="area fractions, space- or comma-separated (0.1 0.3, or 0.1,0.3)")
+    p.add_argument("--e", type=_floats, nargs="+", required=True, metavar="E",
+                   help="coefficients of restitution, space- or comma-separated")
+    p.add_argument("--L", type=_floats, nargs="+", required=L_required, default=None,
+                   dest="L", metavar="L", help=f"{L_help}, space- or comma-separated")
+
+
 def _add_trajectory_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--trajectory", type=Path, default=None, metavar="FILE",
                    help="write a GSD trajectory (OVITO, freud, hoomd) to FILE as the run goes")
@@ -282,12 +293,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Run every combination of the given nu, e, L and seeds, each run on one\n"
                     "thread, in local processes or on a Dask cluster. A run that fails is\n"
                     "reported in its row; the others go on. Lists take spaces or commas.")
-    sweep.add_argument("--nu", type=_floats, nargs="+", required=True, metavar="NU",
-                       help="area fractions, space- or comma-separated (0.1 0.3, or 0.1,0.3)")
-    sweep.add_argument("--e", type=_floats, nargs="+", required=True, metavar="E",
-                       help="coefficients of restitution, space- or comma-separated")
-    sweep.add_argument("--L", type=_floats, nargs="+", required=True, dest="L", metavar="L",
-                       help="cell sides in disk diameters, space- or comma-separated")
+    _add_grid_options(sweep, "cell sides in disk diameters")
     sweep.add_argument("--seeds", type=_seeds, default=1, metavar="N|LIST",
                        help="n for seeds 1..n, or a comma-separated list (default 1)")
     add_scene_options(sweep)
@@ -363,13 +369,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "<F^2>max and the band amplitude against L/d and per period, and the L/d at\n"
                     "which uniform shear stops being steady (the criterion is in the report).\n"
                     "Lists take spaces or commas: --L 20.82 41.63 or --L 20.82,41.63.")
-    size.add_argument("--nu", type=_floats, nargs="+", required=True, metavar="NU",
-                      help="area fractions")
-    size.add_argument("--e", type=_floats, nargs="+", required=True, metavar="E",
-                      help="coefficients of restitution")
-    size.add_argument("--L", type=_floats, nargs="+", default=None, dest="L", metavar="L",
-                      help="cell sides in d (default the ladder 20.82 41.63 83.27 166.53 333 "
-                           "666 1000 2000)")
+    _add_grid_options(size, "cell sides in d (default the ladder 20.82 41.63 83.27 166.53 "
+                            "333 666 1000 2000)", L_required=False)
     size.add_argument("--seeds", type=_seeds, default=2, metavar="N|LIST",
                       help="seeds of each size: n for 1..n, or a comma-separated list "
                            "(default 2)")
