@@ -18,7 +18,8 @@ from hypothesis import strategies as st
 import granshear as gs
 
 SCENE_FIELDS = {"nu", "e", "L", "gamma", "contact", "diameters", "strategy", "contact_time",
-                "steps_per_contact", "tc", "tolerance", "v0", "correction",
+                "steps_per_contact", "tc", "tolerance", "v0", "correction", "overlap_rule",
+                "dt_floor",
                 # the fields of the scene's values, named as the user spelled them
                 "mu", "beta0", "ratio", "fraction", "max"}
 
@@ -42,9 +43,13 @@ def scenes(draw: st.DrawFn) -> dict:
                                         fraction=draw(st.floats(0.0, 1.0)))
     elif sizes == "spread":
         kw["diameters"] = gs.UniformSizes(max=draw(st.floats(0.5, 3.0)))
-    if strategy == "overlap":
+    if strategy == "overlap" or draw(st.integers(0, 4)) == 0:  # elsewhere: refused, named
         kw["tolerance"] = draw(st.sampled_from([0.005, 0.02, 0.05]))
         kw["correction"] = draw(st.sampled_from([None, "contact_time"]))
+    if strategy == "soft" and draw(st.booleans()):
+        kw["contact_time"] = draw(st.floats(1e-3, 0.1))
+    if strategy == "event" and draw(st.booleans()):
+        kw["tc"] = draw(st.sampled_from([0.0, 1e-8, 1e-4]))
     return kw
 
 
