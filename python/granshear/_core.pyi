@@ -8,6 +8,8 @@ import numpy.typing as npt
 __all__ = [
     "__version__",
     "BUILD_PROFILE",
+    "SPECTRUM_GRID_RANGE",
+    "PROFILE_MAX_STRIPS",
     "Batch",
     "EventDiagnostics",
     "OverlapDiagnostics",
@@ -21,6 +23,8 @@ __all__ = [
 
 __version__: str
 BUILD_PROFILE: str
+SPECTRUM_GRID_RANGE: tuple[int, int]
+PROFILE_MAX_STRIPS: int
 
 @final
 class Scene:

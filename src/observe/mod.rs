@@ -12,6 +12,9 @@ use self::profile::StripSums;
 use self::spectrum::{ConcentrationSpectrum, SpectrumConfig, SpectrumSums};
 use crate::error::{check_range, Result};
 
+/// The most strips of the velocity profile.
+pub const MAX_PROFILE_STRIPS: usize = 1_000_000;
+
 /// What to measure besides the batch sums.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct ObserveSpec {
@@ -48,7 +51,7 @@ impl Observers {
                 "profile_strips",
                 strips as f64,
                 1.0,
-                1e6,
+                MAX_PROFILE_STRIPS as f64,
                 "1 <= strips <= 1e6",
             )?;
         }

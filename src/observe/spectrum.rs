@@ -38,6 +38,8 @@ const RADIUS: f64 = 0.5;
 /// Rows or columns handled together in the transposed passes (keeps writes cache-friendly).
 const TILE: usize = 16;
 
+/// The smallest grid.
+pub const MIN_GRID: usize = 8;
 /// The largest grid: its arrays stay below about a gigabyte in all.
 pub const MAX_GRID: usize = 4096;
 
@@ -68,11 +70,11 @@ impl SpectrumConfig {
 
     fn validate(&self) -> Result<()> {
         let n = self.grid;
-        if !(8..=MAX_GRID).contains(&n) {
+        if !(MIN_GRID..=MAX_GRID).contains(&n) {
             return Err(Error::InvalidParameter {
                 name: "spectrum_grid",
                 value: n as f64,
-                expected: format!("8 <= spectrum_grid <= {MAX_GRID} cells per side"),
+                expected: format!("{MIN_GRID} <= spectrum_grid <= {MAX_GRID} cells per side"),
             });
         }
         if 2 * self.filter_half_width >= n {

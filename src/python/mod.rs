@@ -19,6 +19,15 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "release"
         },
     )?;
+    // Ranges the measurements check with the user's names (the core checks them too).
+    m.add("PROFILE_MAX_STRIPS", crate::observe::MAX_PROFILE_STRIPS)?;
+    m.add(
+        "SPECTRUM_GRID_RANGE",
+        (
+            crate::observe::spectrum::MIN_GRID,
+            crate::observe::spectrum::MAX_GRID,
+        ),
+    )?;
     simulation::register(m)?;
     spectrum::register(m)?;
     Ok(())

@@ -8,13 +8,14 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from .. import _core
 from ..bands import MODES, Drift, ProfileHistory, assess_drift, fourier_amplitudes
 from .base import Measurement, RunView, frozen, int_option
 
 #: The fewest strips: the band modes k = 1, 2, 3 (MODES) are resolved only by n > 2k strips.
 MIN_STRIPS = 2 * max(MODES) + 1
 #: The most strips (the core's bound).
-MAX_STRIPS = 10**6
+MAX_STRIPS = _core.PROFILE_MAX_STRIPS
 
 
 @dataclass(frozen=True)

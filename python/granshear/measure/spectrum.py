@@ -7,14 +7,15 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from .. import _core
 from ..errors import ParameterError
 from ..spectrum import DEFAULT_CELL_WIDTH, spectrum_from_sums
 from .base import Measurement, RunView, int_option, real_option
 
 __all__ = ["SpectrumMeasure", "fft_friendly"]
 
-#: The core's bounds on the grid, cells per side (src/observe/spectrum.rs).
-MIN_GRID, MAX_GRID = 8, 4096
+#: The core's bounds on the grid, cells per side.
+MIN_GRID, MAX_GRID = _core.SPECTRUM_GRID_RANGE
 #: The range of ic; a far smaller one overflows the filter's taps to NaN (1e-308 does).
 IC_RANGE = (1e-6, 1e6)
 
