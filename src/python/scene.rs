@@ -78,6 +78,7 @@ impl PyScene {
         large_fraction: f64,
         size_max: Option<f64>,
     ) -> PyResult<Self> {
+        let defaults = Params::new(nu, e, L);
         refuse_other_strategies_knobs(
             strategy,
             &[
@@ -86,16 +87,16 @@ impl PyScene {
                 (
                     "tolerance",
                     "overlap",
-                    tolerance.is_some_and(|t| t != Params::classic_tolerance(nu)),
+                    tolerance.is_some_and(|t| t != defaults.tolerance),
                 ),
                 ("overlap_rule", "overlap", overlap_rule != "all"),
-                ("dt_floor", "overlap", dt_floor != 0.1),
+                ("dt_floor", "overlap", dt_floor != defaults.dt_floor),
                 ("contact_time", "soft", contact_time.is_some()),
                 ("steps_per_contact", "soft", steps_per_contact != 50.0),
                 ("tc", "event", tc.is_some()),
             ],
         )?;
-        let mut p = Params::new(nu, e, L);
+        let mut p = defaults;
         p.shear_rate = gamma;
         p.seed = seed;
         p.initial_fluctuation = initial_fluctuation.unwrap_or(0.1 * gamma);
