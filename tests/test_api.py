@@ -82,6 +82,17 @@ def test_a_knob_of_another_strategy_is_refused_not_ignored(kwargs):
         gs.Scene(nu=0.3, e=0.5, L=20, **kwargs)
 
 
+def test_each_strategy_takes_its_own_knobs():
+    assert gs.Scene(nu=0.3, e=0.5, L=14, strategy="soft", steps_per_contact=20,
+                    ).steps_per_contact == 20.0
+    assert gs.Scene(nu=0.3, e=0.5, L=14, strategy="soft", contact_time=0.01,
+                    steps_per_contact=20).resolved_contact_time() == 0.01
+    assert gs.Scene(nu=0.3, e=0.5, L=14, strategy="event", tc=0.0).tc == 0.0
+    s = gs.Scene(nu=0.3, e=0.5, L=14, tolerance=0.02, overlap_rule="first", dt_floor=0.3,
+                 correction="contact_time")
+    assert (s.tolerance, s.overlap_rule, s.dt_floor) == (0.02, "first", 0.3)
+
+
 def test_with_strategy_keeps_the_flow_and_the_new_strategy_s_knobs():
     import dataclasses
 

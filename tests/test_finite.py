@@ -48,6 +48,8 @@ def scenes(draw: st.DrawFn) -> dict:
         kw["correction"] = draw(st.sampled_from([None, "contact_time"]))
     if strategy == "soft" and draw(st.booleans()):
         kw["contact_time"] = draw(st.floats(1e-3, 0.1))
+    if strategy == "soft" and draw(st.booleans()):
+        kw["steps_per_contact"] = draw(st.floats(5.0, 200.0))
     if strategy == "event" and draw(st.booleans()):
         kw["tc"] = draw(st.sampled_from([0.0, 1e-8, 1e-4]))
     return kw

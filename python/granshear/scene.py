@@ -170,7 +170,9 @@ class Scene:
             if resolved:
                 kw["contact_time"] = self.resolved_contact_time()
             else:
-                probe = _new_core_scene(dict(kw, strategy="overlap", contact_time=None))
+                # The same disks as an overlap scene (the soft knobs its defaults).
+                probe = _new_core_scene({**kw, "strategy": "overlap",
+                                         **{k: _DEFAULTS[k] for k in KNOBS["soft"]}})
                 kw["contact_time"] = _default_contact_time(probe.real_nu, self.e, self.gamma)
             try:
                 return _new_core_scene(kw)
