@@ -139,3 +139,11 @@ def test_states_of_an_earlier_layout_are_refused_by_name(magic):
     body = real.checkpoint_bytes()[8:]
     with pytest.raises(gs.CheckpointError, match="earlier granshear"):
         gs._core.Simulation.from_checkpoint(magic + body)
+
+
+@pytest.mark.parametrize("kw, name", [(dict(threads=-1), "threads"), (dict(threads=2.5), "threads"),
+                                      (dict(checkpoint_every=0), "checkpoint_every"),
+                                      (dict(checkpoint_every=float("nan")), "checkpoint_every")])
+def test_resume_checks_its_options_before_reading(tmp_path, kw, name):
+    with pytest.raises(gs.ParameterError, match=f"^{name} = "):
+        gs.resume(tmp_path / "none.gsc", **kw)

@@ -72,6 +72,20 @@ def test_two_agreeing_periods_are_steady_and_the_next_is_measured():
     assert steady and reason == "periods 1 and 2 agree"
 
 
+def test_agreement_in_the_last_period_says_the_measured_period_was_one_of_the_two():
+    """Periods 1 and 2 agree at max_periods = 2: no period after them was left, so the
+    measured period is the second of them, and the reason says so."""
+    noise = [0.0, 0.02, -0.02, 0.01, -0.01, 0.015, -0.015, 0.005, -0.005, 0.0]
+    p1, p2 = period([1.0 + n for n in noise]), period([1.01 + n for n in noise])
+    assert protocol.after_period([p1, p2], None, scale=SCALE, max_periods=2) == (2, True)
+    steady, reason = protocol.verdict(2, max_periods=2)
+    assert steady and reason == ("periods 1 and 2 agree, the last of max_periods = 2: the "
+                                 "measured period is the second of them, not one after")
+    r = gs.simulate(nu=0.3, e=0.5, L=16.0, seed=2, collisions_per_disk=50, max_periods=2,
+                    progress=False)
+    assert r.steady and r.measured_period == 2 and "not one after" in r.steady_reason
+
+
 def test_a_drifting_sequence_is_not_steady():
     noise = [0.0, 0.01, -0.01, 0.005, -0.005, 0.0, 0.01, -0.01, 0.005, -0.005]
     periods, steady_at, done = [], None, False

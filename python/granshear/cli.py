@@ -615,10 +615,12 @@ def _cmd_study_size(args: argparse.Namespace) -> int:
         progress=False if args.no_progress else None, **_store_args(args),
         **scene_kwargs(args, e=_flat(args.e)[0] if len(_flat(args.e)) == 1 else None))
     print(study.report())
-    failed = int(study.runs["error"].notna().sum())
+    failed, runs = int(study.runs["error"].notna().sum()), len(study.runs)
+    where = (f"the error column of {args.out / 'runs.csv'}" if args.out is not None
+             else "--out DIR writes runs.csv, whose error column says why")
     if failed:
-        print(f"granshear: note: {failed} of {len(study.runs)} runs failed (see the error "
-              f"column of runs.csv)", file=sys.stderr)
+        what = "error: all" if failed == runs else f"note: {failed} of"
+        print(f"granshear: {what} {runs} runs failed ({where})", file=sys.stderr)
     if args.out is not None:
         try:
             import matplotlib  # noqa: F401
@@ -627,7 +629,7 @@ def _cmd_study_size(args: argparse.Namespace) -> int:
                   '"granshear[plot]"', file=sys.stderr)
         written = study.save(args.out)
         print("wrote " + ", ".join(str(p) for p in written))
-    return 0
+    return 1 if failed == runs else 0
 
 
 def main(argv: list[str] | None = None) -> int:

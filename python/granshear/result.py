@@ -149,7 +149,9 @@ class Result:
     ``stress`` holds the measured period's stresses; ``periods`` every period's, so the
     approach to the steady state can be checked. Counting convention: a collision involves two
     disks, so ``collisions_per_disk = 2 N_coll / J`` and ``steps_per_collision`` is the number of
-    steps in the mean time between one disk's collisions, ``steps J / (2 N_coll)``.
+    steps in the mean time between one disk's collisions, ``steps J / (2 N_coll)``. ``steps``
+    and ``collisions`` count the whole run; ``collisions_per_disk``, ``steps_per_collision``,
+    the overlaps and ``repeat_fraction`` the measured period, as the stresses do.
 
     The event-driven strategy has no steps and no overlaps: ``steps_per_collision``,
     ``mean_overlap``, ``mean_overlap_first``, ``max_overlap`` and ``repeat_fraction`` are None
@@ -285,16 +287,18 @@ class Result:
         else:
             knob = "event-driven"
         if self.steps_per_collision is not None:
-            method = (f"{self.steps} steps, {self.collisions} collisions "
-                      f"({self.collisions_per_disk:.0f} per disk, counted 2 N/J), "
-                      f"{self.steps_per_collision:.1f} steps per collision time; mean overlap "
+            method = (f"{self.steps} steps and {self.collisions} collisions in all; measured "
+                      f"period: {self.collisions_per_disk:.0f} collisions per disk "
+                      f"(counted 2 N/J), {self.steps_per_collision:.1f} steps per collision "
+                      f"time, mean overlap "
                       f"{self.mean_overlap:.4f} d ({100 * (self.repeat_fraction or 0):.0f}% "
                       f"repeat contacts), ")
         else:
             d = self.diagnostics
             fired = f", {d.tc_fired} made elastic by the TC rule" if hasattr(d, "tc_fired") else ""
-            method = (f"{self.steps} events, {self.collisions} collisions "
-                      f"({self.collisions_per_disk:.0f} per disk, counted 2 N/J){fired}, ")
+            method = (f"{self.steps} events and {self.collisions} collisions in all{fired}; "
+                      f"measured period: {self.collisions_per_disk:.0f} collisions per disk "
+                      f"(counted 2 N/J), ")
         lines = [
             f"granshear: nu = {self.nu:.4f} (J = {self.n_disks}), e = {s.e}, L/d = {s.L:.2f}, "
             f"{knob}, seed = {s.seed}",

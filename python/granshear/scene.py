@@ -189,6 +189,13 @@ class Scene:
         """The core's scene (``_core.Scene``), built anew (a Scene stays picklable)."""
         return self._build(resolved=True)
 
+    def __repr__(self) -> str:
+        """The fields, without the other strategies' knobs (all at their defaults)."""
+        others = {n for s, names in KNOBS.items() if s != self.strategy for n in names}
+        shown = [f"{f.name}={getattr(self, f.name)!r}" for f in dataclasses.fields(self)
+                 if f.repr and f.name not in others]
+        return f"Scene({', '.join(shown)})"
+
     def with_strategy(self, strategy: str, **knobs: Any) -> Scene:
         """The same flow simulated another way: ``strategy`` with ``knobs`` (its own:
         ``tolerance``, ``overlap_rule``, ``dt_floor``, ``correction`` for ``"overlap"``;

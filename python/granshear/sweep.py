@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import itertools
+import math
 import multiprocessing
 import numbers
 import os
@@ -18,7 +19,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError
-from .run import resume, simulate
+from .run import check_protocol, check_run_options, resume, simulate
 from .store import STATE_COLUMNS, Store, point_key, sweep_settings
 
 __all__ = ["sweep", "run_point"]
@@ -34,6 +35,8 @@ def _values(name: str, value: Any) -> list[float]:
     for v in items:
         if isinstance(v, bool) or not isinstance(v, numbers.Real):
             raise TypeError(f"{name} must be a number or a list of numbers, got {v!r}")
+        if not math.isfinite(v):
+            raise ParameterError(f"{name} = {v}: the grid's values must be finite numbers")
     return [float(v) for v in items]
 
 
@@ -73,6 +76,10 @@ def _check_keywords(simulate_kwargs: dict[str, Any]) -> None:
     options = [n for n, p in inspect.signature(simulate).parameters.items()
                if p.kind is p.KEYWORD_ONLY and n not in ("progress", "checkpoint",
                                                           "trajectory", "checkpoint_every")]
+    check_protocol(simulate_kwargs.get("collisions_per_disk"),
+                   simulate_kwargs.get("max_periods", 6))
+    if simulate_kwargs.get("threads") is not None:
+        check_run_options(simulate_kwargs["threads"], 60.0)
     for name in simulate_kwargs:
         if name == "seed":
             raise ParameterError("seed: a sweep takes seeds= (n for 1..n, or a list)")

@@ -127,13 +127,8 @@ def simulate(
                                  max_periods=max_periods, measure=measure,
                                  checkpoint=checkpoint, checkpoint_every=checkpoint_every,
                                  trajectory=trajectory, trajectory_every=trajectory_every)
-    cpd = _check_int("collisions_per_disk",
-                     500 if collisions_per_disk is None else collisions_per_disk, 1, 10**7)
-    max_periods = _check_int("max_periods", max_periods, 2, 1000)
-    if threads is not None:
-        threads = _check_int("threads", threads, 1, 1024)
-    if not (isinstance(checkpoint_every, (int, float)) and checkpoint_every > 0):
-        raise ParameterError(f"checkpoint_every = {checkpoint_every} is out of range: > 0 s")
+    cpd, max_periods = check_protocol(collisions_per_disk, max_periods)
+    threads, checkpoint_every = check_run_options(threads, checkpoint_every)
     if not scene.gamma > 0.0:
         raise ParameterError(f"gamma = {scene.gamma} is out of range: the run protocol needs "
                              "gamma > 0 (its stresses are scaled by gamma^2)")
@@ -173,6 +168,25 @@ def _simulate_advised(scene: Scene, accuracy: Any, collisions_per_disk: int | No
     return dataclasses.replace(result, advice=advice)
 
 
+def check_protocol(collisions_per_disk: Any = None, max_periods: Any = 6) -> tuple[int, int]:
+    """The run protocol's ``collisions_per_disk`` (None: 500) and ``max_periods``, checked
+    (``simulate``'s, and a sweep's before any of its runs)."""
+    cpd = _check_int("collisions_per_disk",
+                     500 if collisions_per_disk is None else collisions_per_disk, 1, 10**7)
+    return cpd, _check_int("max_periods", max_periods, 2, 1000)
+
+
+def check_run_options(threads: Any, checkpoint_every: Any) -> tuple[int | None, float]:
+    """``threads`` (None: every core) and ``checkpoint_every`` of a run, checked."""
+    if threads is not None:
+        threads = _check_int("threads", threads, 1, 1024)
+    if (isinstance(checkpoint_every, bool) or not isinstance(checkpoint_every, (int, float))
+            or not 0 < checkpoint_every < math.inf):
+        raise ParameterError(f"checkpoint_every = {checkpoint_every!r} is out of range: a "
+                             "finite number of seconds > 0")
+    return threads, float(checkpoint_every)
+
+
 def resume(path: str | os.PathLike, *, threads: int | None = None,
            progress: bool | None = None, checkpoint_every: float = 60.0) -> Result:
     """Finish the run saved in checkpoint ``path`` and return its :class:`Result`.
@@ -180,6 +194,7 @@ def resume(path: str | os.PathLike, *, threads: int | None = None,
     The checkpoint goes on being updated at ``path``. Raises ``CheckpointError`` for a file that
     is truncated, corrupt, of another format or whose parts do not match.
     """
+    threads, checkpoint_every = check_run_options(threads, checkpoint_every)
     meta, core = read_checkpoint(path)
     try:
         scene = scene_from_fields(meta["scene"])
@@ -190,4 +205,4 @@ def resume(path: str | os.PathLike, *, threads: int | None = None,
     if (sim.n_disks != scene.n_disks or sim.strategy != scene.strategy
             or state.scene_fields != meta["scene"]):
         raise CheckpointError(f"{path}: the core state does not belong to its scene")
-    return Run(scene, sim, state, path, float(checkpoint_every), progress).execute()
+    return Run(scene, sim, state, path, checkpoint_every, progress).execute()

@@ -140,6 +140,9 @@ def verdict(steady_at: int | None, *, max_periods: int, steady_possible: bool = 
                        "periods, a larger tc, or gs.Smooth(e, v0=...) for slow impacts elastic)")
         return False, reason
     reason = f"periods {steady_at - 1} and {steady_at} agree"
+    if steady_at >= max_periods:  # the last two: no period after them was left to measure
+        reason += (f", the last of max_periods = {max_periods}: the measured period is the "
+                   "second of them, not one after")
     if drift_reason is not None:
         if drifting:
             return False, drift_reason
