@@ -190,18 +190,30 @@ def power_spectrum(
     >>> spec.grid, spec.power.shape
     (64, (64, 64))
     """
-    from ._core import concentration_spectrum
+    from ._core import SPECTRUM_GRID_RANGE, concentration_spectrum
+    from .errors import ParameterError
 
     positions = np.ascontiguousarray(positions, dtype=np.float64)
+    if positions.ndim not in (2, 3) or positions.shape[-1] != 2 or positions.shape[-2] == 0:
+        raise ParameterError(f"positions: shape (J, 2) or (S, J, 2) with J >= 1 disks, got "
+                             f"{positions.shape}")
+    if not np.isfinite(positions).all():
+        raise ParameterError("positions: every coordinate must be finite")
     box_length = float(L)
     if not (math.isfinite(box_length) and box_length > 0.0):
-        raise ValueError(f"L = {L} must be a finite length > 0 (the side of the cell, in d)")
+        raise ParameterError(f"L = {L} must be a finite length > 0 (the side of the cell, in d)")
+    derived = ""
     if grid is None:
         cell_width = float(cell_width)
         if not (math.isfinite(cell_width) and cell_width > 0.0):
-            raise ValueError(f"cell_width = {cell_width} must be a finite length > 0 (in d)")
+            raise ParameterError(f"cell_width = {cell_width} must be a finite length > 0 (in d)")
         grid = round(box_length / cell_width)
+        derived = f" (L / cell_width = {box_length:g} / {cell_width:g}: give grid or cell_width)"
     grid = _count("grid", grid)
+    lo, hi = SPECTRUM_GRID_RANGE
+    if not lo <= grid <= hi:
+        raise ParameterError(f"grid = {grid} is out of range: {lo} <= grid <= {hi} cells per "
+                             f"side{derived}")
     filter_half_width = _count("filter_half_width", filter_half_width)
     power_sum, sigma2_sum, n_snapshots = concentration_spectrum(
         positions, box_length, grid, filter_half_width, float(ic), bool(exact)

@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from ..errors import ParameterError
+
 __all__ = ["snapshot", "spectrum", "sliding_images"]
 
 
@@ -100,10 +102,15 @@ def snapshot(
 
     positions = np.asarray(positions, dtype=np.float64)
     if positions.ndim != 2 or positions.shape[1] != 2:
-        raise ValueError(f"positions must have shape (J, 2), got {positions.shape}")
+        raise ParameterError(f"positions must have shape (J, 2), got {positions.shape}")
+    if not np.isfinite(positions).all():
+        raise ParameterError("positions: every coordinate must be finite")
     side = float(L)
     if not (math.isfinite(side) and side > 0.0):
-        raise ValueError(f"L = {L} must be a finite length > 0 (in d)")
+        raise ParameterError(f"L = {L} must be a finite length > 0 (in d)")
+    if not math.isfinite(offset):
+        raise ParameterError(f"offset = {offset} must be a finite number (the Lees-Edwards "
+                             "offset D, in d)")
     images, sizes, _, disk = sliding_images(positions, side, offset, diameters, 0.0, side)
     if values is not None:
         values = np.asarray(values, dtype=np.float64)
@@ -198,6 +205,8 @@ def spectrum(spec, *, zoom: float | None = None, path=None):
     if zoom is None:
         lambda_d = metrics["lambda_d"]
         zoom = 3.0 / lambda_d if math.isfinite(lambda_d) else f_limit
+    elif not (isinstance(zoom, (int, float)) and math.isfinite(zoom) and zoom > 0.0):
+        raise ParameterError(f"zoom = {zoom!r} must be a finite half-width > 0 (in 1/d)")
     zoom = min(float(zoom), f_limit)
 
     fig, (ax_full, ax_zoom) = plt.subplots(1, 2, figsize=(11.5, 5.0), layout="constrained")
