@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from .checks import int_option
 from .contact import Rough
 from .errors import ParameterError
 from .run import simulate
@@ -168,9 +169,7 @@ def accuracy_cost(scene: Scene | None = None, *, tolerances=TOLERANCES,
     import pandas as pd
 
     scene = as_scene(scene, scene_kwargs, accuracy_cost)
-    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
-        raise ParameterError(f"seeds = {seeds!r} is out of range: an integer >= 1 (errors "
-                             "need 2)")
+    int_option("seeds", seeds, 1, why=" (errors need 2)")
     if reference not in ("event", "overlap"):
         raise ParameterError(f"reference = {reference!r} is not one of 'event', 'overlap'")
     if reference == "overlap" and not (len(tolerances) and len(corrections)):

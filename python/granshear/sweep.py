@@ -18,8 +18,9 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
+from .checks import int_option
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError
-from .run import check_protocol, check_run_options, resume, simulate
+from .run import check_protocol, check_threads, resume, simulate
 from .store import STATE_COLUMNS, Store, point_key, sweep_settings
 
 __all__ = ["sweep", "run_point"]
@@ -78,8 +79,7 @@ def _check_keywords(simulate_kwargs: dict[str, Any]) -> None:
                                                           "trajectory", "checkpoint_every")]
     check_protocol(simulate_kwargs.get("collisions_per_disk"),
                    simulate_kwargs.get("max_periods", 6))
-    if simulate_kwargs.get("threads") is not None:
-        check_run_options(simulate_kwargs["threads"], 60.0)
+    check_threads(simulate_kwargs.get("threads"))
     for name in simulate_kwargs:
         if name == "seed":
             raise ParameterError("seed: a sweep takes seeds= (n for 1..n, or a list)")
@@ -114,10 +114,8 @@ def _grid_e(e: Any, contact: Any) -> list[float]:
 
 
 def _check_workers(max_workers: Any) -> None:
-    if max_workers is not None and (isinstance(max_workers, bool)
-                                    or not isinstance(max_workers, int) or max_workers < 1):
-        raise ParameterError(f"max_workers = {max_workers!r} is out of range: an integer >= 1 "
-                             "(or None: one process per core)")
+    if max_workers is not None:
+        int_option("max_workers", max_workers, 1, why=" (or None: one process per core)")
 
 
 def run_point(task: dict[str, Any]) -> dict[str, Any]:

@@ -24,10 +24,9 @@ import math
 import os
 from typing import Any
 
-import numpy as np
-
 from .. import _core
 from ..checkpoint import check_writable, read_checkpoint
+from ..checks import int_option
 from ..errors import CheckpointError, ParameterError
 from ..measure import TrajectoryMeasure, measure_to_json, parse_measure
 from ..result import Result
@@ -37,14 +36,6 @@ from .runner import Run
 from .state import RunState, scene_fields, scene_from_fields
 
 __all__ = ["simulate", "resume", "BATCHES", "STEADY_RTOL"]
-
-
-def _check_int(name: str, value: object, lo: int, hi: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ParameterError(f"{name} = {value!r} must be an integer")
-    if not lo <= int(value) <= hi:
-        raise ParameterError(f"{name} = {value} is out of range: {lo} <= {name} <= {hi}")
-    return int(value)
 
 
 def simulate(
@@ -171,15 +162,19 @@ def _simulate_advised(scene: Scene, accuracy: Any, collisions_per_disk: int | No
 def check_protocol(collisions_per_disk: Any = None, max_periods: Any = 6) -> tuple[int, int]:
     """The run protocol's ``collisions_per_disk`` (None: 500) and ``max_periods``, checked
     (``simulate``'s, and a sweep's before any of its runs)."""
-    cpd = _check_int("collisions_per_disk",
+    cpd = int_option("collisions_per_disk",
                      500 if collisions_per_disk is None else collisions_per_disk, 1, 10**7)
-    return cpd, _check_int("max_periods", max_periods, 2, 1000)
+    return cpd, int_option("max_periods", max_periods, 2, 1000)
+
+
+def check_threads(threads: Any) -> int | None:
+    """A run's ``threads`` (None: every core), checked."""
+    return None if threads is None else int_option("threads", threads, 1, 1024)
 
 
 def check_run_options(threads: Any, checkpoint_every: Any) -> tuple[int | None, float]:
-    """``threads`` (None: every core) and ``checkpoint_every`` of a run, checked."""
-    if threads is not None:
-        threads = _check_int("threads", threads, 1, 1024)
+    """``threads`` and ``checkpoint_every`` of a run, checked."""
+    threads = check_threads(threads)
     if (isinstance(checkpoint_every, bool) or not isinstance(checkpoint_every, (int, float))
             or not 0 < checkpoint_every < math.inf):
         raise ParameterError(f"checkpoint_every = {checkpoint_every!r} is out of range: a "

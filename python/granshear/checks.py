@@ -1,0 +1,49 @@
+"""The checks of a user's numbers, one definition: a ParameterError naming the option as the
+user wrote it and its range, else the value as a plain Python number."""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Any
+
+from .errors import ParameterError
+
+__all__ = ["int_option", "real_option"]
+
+
+def int_option(name: str, value: Any, lo: int, hi: int | None = None, why: str = "") -> int:
+    """``value`` as an int (a Python or numpy integer, not a bool or a float) in
+    ``lo <= value <= hi`` (no upper bound if ``hi`` is None); else a ParameterError naming
+    ``name``, the range and ``why``."""
+    bounds = f"{lo} <= {name}" + ("" if hi is None else f" <= {hi}")
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ParameterError(f"{name} = {value!r} must be an integer, {bounds}{why}")
+    if not (lo <= value and (hi is None or value <= hi)):
+        raise ParameterError(f"{name} = {value} is out of range: {bounds}{why}")
+    return int(value)
+
+
+def real_option(name: str, value: Any, lo: float, hi: float | None = None, *,
+                lo_open: bool = False, why: str = "") -> float:
+    """``value`` as a float (any real number but a bool), finite, in ``lo <= value <= hi``
+    (``lo < value`` if ``lo_open``; no upper bound if ``hi`` is None); else a ParameterError
+    naming ``name``, the range and ``why``."""
+    bounds = f"{_num(lo)} {'<' if lo_open else '<='} {name}" + (
+        "" if hi is None else f" <= {_num(hi)}")
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name} = {value!r} must be a number, {bounds}{why}")
+    try:
+        x = float(value)
+    except OverflowError:  # an int beyond the floats
+        x = math.inf
+    if not (math.isfinite(x) and (lo < x if lo_open else lo <= x)
+            and (hi is None or x <= hi)):
+        shown = value if isinstance(value, numbers.Integral) else repr(x)
+        raise ParameterError(f"{name} = {shown} is out of range: a finite number, {bounds}{why}")
+    return x
+
+
+def _num(x: float) -> str:
+    """A bound as written: 1000000 rather than 1000000.0, 1e-06 as it is."""
+    return str(int(x)) if float(x).is_integer() else repr(float(x))
