@@ -111,6 +111,10 @@ pub struct Params {
     pub sizes: Sizes,
 }
 
+/// The overlap controller's floor on dt, as a fraction of the step at the collision rate
+/// (`Params::dt_floor`), unless given.
+pub const DEFAULT_DT_FLOOR: f64 = 0.1;
+
 impl Params {
     /// The classic tolerance for a concentration (SPEC section 4): 2% of d at nu = 0.1, 1% at
     /// 0.3, 0.5% at 0.6, interpolated linearly in log(tolerance) and held beyond the ends.
@@ -138,7 +142,7 @@ impl Params {
             seed: 0,
             tolerance: Self::classic_tolerance(area_fraction),
             overlap_rule: OverlapRule::All,
-            dt_floor: 0.1,
+            dt_floor: DEFAULT_DT_FLOOR,
             correction: Correction::Classic,
             elastic_below: 0.0,
             initial_fluctuation: 0.1,

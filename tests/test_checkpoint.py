@@ -95,7 +95,7 @@ def test_truncated_checkpoint_is_refused(saved):
     data = saved.read_bytes()
     for cut in (10, len(data) // 2, len(data) - 1):
         saved.write_bytes(data[:cut])
-        with pytest.raises(gs.CheckpointError):
+        with pytest.raises(gs.CheckpointError, match="truncated"):
             gs.resume(saved)
 
 
@@ -147,3 +147,25 @@ def test_states_of_an_earlier_layout_are_refused_by_name(magic):
 def test_resume_checks_its_options_before_reading(tmp_path, kw, name):
     with pytest.raises(gs.ParameterError, match=f"^{name} = "):
         gs.resume(tmp_path / "none.gsc", **kw)
+
+
+def test_a_measurement_this_version_refuses_is_a_checkpoint_error(tmp_path):
+    """A checkpoint saved with a measurement option that a later granshear refuses (here a
+    profile of 4 strips, before 7 became the least) names the checkpoint and the option."""
+    import json
+    import warnings
+
+    from granshear.checkpoint import read_checkpoint, write_checkpoint
+
+    path = tmp_path / "run.gsc"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gs.NoSteadyStateWarning)  # two short periods
+        gs.simulate(nu=0.3, e=0.5, L=10.0, collisions_per_disk=5, max_periods=2,
+                    progress=False, measure=[gs.ProfileMeasure(strips=8)], checkpoint=path)
+    meta, core = read_checkpoint(path)
+    assert '"strips": 8' in json.dumps(meta)
+    meta = json.loads(json.dumps(meta).replace('"strips": 8', '"strips": 4'))
+    meta["run"]["done"] = False
+    write_checkpoint(path, meta, core)
+    with pytest.raises(gs.CheckpointError, match="refuses.*strips = 4"):
+        gs.resume(path, progress=False)

@@ -154,6 +154,32 @@ def test_frames_written_after_the_checkpoint_are_dropped_on_resume(tmp_path):
     assert back[2]["step"] == sim.steps
 
 
+def test_a_resumed_run_whose_trajectory_is_gone_or_short_says_so(tmp_path):
+    """A run resumed after its trajectory was deleted or cut short would append to a file that
+    lacks its first frames: it stops with a CheckpointError at its first frame instead."""
+    from granshear.measure import RunView, TrajectoryMeasure
+
+    scene = gs.Scene(nu=0.3, e=0.5, L=L, seed=1)
+    sim = gs._core.Simulation(scene.core_scene(), threads=1)
+    path = tmp_path / "t.gsd"
+    first = TrajectoryMeasure(path=str(path), every=0.5)
+    state = first.new_state()
+    view = RunView(sim=sim, scene=scene, periods=[], current=[])
+    for _ in range(1000):
+        if state["frames"] == 3:
+            break
+        sim.run_steps(first.before_steps(state, view))
+    first.result(state, view)  # closes the file
+    write_gsd(path, read_gsd(path)[:2], L=L)  # cut short
+    again = TrajectoryMeasure(path=str(path), every=0.5)  # a resumed run: a new process
+    with pytest.raises(gs.CheckpointError, match="holds 2 frames, the run had written 3"):
+        again.before_steps(dict(state, next=0.0), view)
+    path.unlink()
+    with pytest.raises(gs.CheckpointError, match="gone .it held 3 frames"):
+        again.before_steps(dict(state, next=0.0), view)
+    assert not path.exists()
+
+
 def test_snapshots_to_gsd_and_write_gsd_take_the_cell_from_the_snapshots(tmp_path):
     r = gs.simulate(**RUN, gamma=2.0, measure=("stress", "snapshots"))
     snaps = r.snapshots

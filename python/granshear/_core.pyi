@@ -10,6 +10,9 @@ __all__ = [
     "BUILD_PROFILE",
     "SPECTRUM_GRID_RANGE",
     "PROFILE_MAX_STRIPS",
+    "DEFAULT_OVERLAP_RULE",
+    "DEFAULT_DT_FLOOR",
+    "DEFAULT_STEPS_PER_CONTACT",
     "Batch",
     "EventDiagnostics",
     "OverlapDiagnostics",
@@ -25,6 +28,9 @@ __version__: str
 BUILD_PROFILE: str
 SPECTRUM_GRID_RANGE: tuple[int, int]
 PROFILE_MAX_STRIPS: int
+DEFAULT_OVERLAP_RULE: str
+DEFAULT_DT_FLOOR: float
+DEFAULT_STEPS_PER_CONTACT: float
 
 @final
 class Scene:
@@ -39,12 +45,12 @@ class Scene:
         initial_fluctuation: float | None = None,
         strategy: str = "overlap",
         tolerance: float | None = None,
-        overlap_rule: str = "all",
-        dt_floor: float = 0.1,
+        overlap_rule: str = ...,
+        dt_floor: float = ...,
         correction: str | None = None,
         v0: float | None = None,
         contact_time: float | None = None,
-        steps_per_contact: float = 50.0,
+        steps_per_contact: float = ...,
         tc: float | None = None,
         mu: float | None = None,
         beta0: float | None = None,

@@ -106,6 +106,9 @@ def read_checkpoint(path: str | os.PathLike) -> tuple[dict[str, Any], bytes]:
     except OSError as err:
         raise CheckpointError(f"{path}: cannot be read ({err})") from err
     if not data.startswith(MAGIC):
+        if data and MAGIC.startswith(data):
+            raise CheckpointError(f"{path}: truncated ({len(data)} bytes, within the "
+                                  "checkpoint's first line)")
         raise CheckpointError(f"{path}: not a granshear checkpoint")
     if len(data) < len(MAGIC) + 2 * _LEN.size + 32:
         raise CheckpointError(f"{path}: truncated ({len(data)} bytes)")

@@ -127,7 +127,12 @@ Diagnostics = OverlapDiagnostics | SoftDiagnostics | EventDiagnostics
 class Period:
     """One period of the run protocol (each disk has `collisions_per_disk` collisions).
     ``mean_overlap``, ``repeat_fraction`` and ``dt_mean`` are None for the event-driven
-    strategy (no overlaps, no steps)."""
+    strategy (no overlaps, no steps).
+
+    Units: ``duration`` and ``dt_mean`` (the mean step) are simulated time in 1/gamma,
+    ``temperature`` is in (gamma d)^2 and the stresses in rho d^2 gamma^2 (docs/physics.md,
+    "Units and conventions"), ``mean_overlap`` is a fraction of d, ``wall_time`` seconds on
+    the clock."""
 
     index: int
     stress: Stress

@@ -108,11 +108,11 @@ class Scene:
     seed: int = 0
     tolerance: float | None = None
     gamma: float = 1.0
-    overlap_rule: str = "all"
-    dt_floor: float = 0.1
+    overlap_rule: str = _core.DEFAULT_OVERLAP_RULE
+    dt_floor: float = _core.DEFAULT_DT_FLOOR
     strategy: str = "overlap"
     contact_time: float | None = None
-    steps_per_contact: float = 50.0
+    steps_per_contact: float = _core.DEFAULT_STEPS_PER_CONTACT
     contact: Smooth | Rough | None = None
     diameters: Bidisperse | UniformSizes | None = None
     tc: float | None = None

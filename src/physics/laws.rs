@@ -236,6 +236,9 @@ pub struct SpringDashpot {
 }
 
 impl SpringDashpot {
+    /// Steps of the soft integration a contact lasts, unless given.
+    pub const DEFAULT_STEPS_PER_CONTACT: f64 = 50.0;
+
     /// The ranges soft disks accept (`contact_time` None: chosen later by the caller).
     pub fn check(e: f64, contact_time: Option<f64>, steps_per_contact: f64) -> crate::Result<()> {
         use crate::error::check_range;

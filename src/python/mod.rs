@@ -19,6 +19,13 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
             "release"
         },
     )?;
+    // The knobs' defaults that do not depend on the scene (the Scene's fields read them).
+    m.add("DEFAULT_OVERLAP_RULE", scene::DEFAULT_OVERLAP_RULE)?;
+    m.add("DEFAULT_DT_FLOOR", crate::params::DEFAULT_DT_FLOOR)?;
+    m.add(
+        "DEFAULT_STEPS_PER_CONTACT",
+        crate::physics::laws::SpringDashpot::DEFAULT_STEPS_PER_CONTACT,
+    )?;
     // Ranges the measurements check with the user's names (the core checks them too).
     m.add("PROFILE_MAX_STRIPS", crate::observe::MAX_PROFILE_STRIPS)?;
     m.add(

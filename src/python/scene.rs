@@ -3,7 +3,8 @@
 
 use super::errors::{to_pyerr, ParameterError};
 use crate::error::Error;
-use crate::params::{Correction, OverlapRule, Params, Sizes};
+use crate::params::{Correction, OverlapRule, Params, Sizes, DEFAULT_DT_FLOOR};
+use crate::physics::laws::SpringDashpot;
 use crate::scene::{Law, Scene, Strategy};
 use pyo3::prelude::*;
 
@@ -13,6 +14,9 @@ pub struct PyScene {
     pub(crate) inner: Scene,
 }
 
+/// The overlap rule unless given (`OverlapRule::All`, by its Python name).
+pub(super) const DEFAULT_OVERLAP_RULE: &str = "all";
+
 /// `what = value` is not one of `allowed`.
 fn not_one_of(what: &str, value: &str, allowed: &str) -> PyErr {
     ParameterError::new_err(format!("{what} = {value:?} is not one of {allowed}"))
@@ -20,7 +24,9 @@ fn not_one_of(what: &str, value: &str, allowed: &str) -> PyErr {
 
 /// Each knob given (name, its strategy, set to other than its default) for a strategy that
 /// does not read it is refused, rather than ignored: a user who tightened the tolerance of an
-/// event-driven run would otherwise believe it more accurate. (`correction` is checked with
+/// event-driven run would otherwise believe it more accurate. A knob at its default counts as
+/// not given (the tolerance's is the classic one for nu): a scene changed to another strategy
+/// (`dataclasses.replace`) carries the defaults its first strategy resolved. (`correction` is checked with
 /// the other combinations, in `Scene::validate`; an unknown strategy below.)
 fn refuse_other_strategies_knobs(
     strategy: &str,
@@ -52,8 +58,10 @@ fn refuse_other_strategies_knobs(
 impl PyScene {
     #[new]
     #[pyo3(signature = (*, nu, e, L, gamma = 1.0, seed = 0, initial_fluctuation = None,
-        strategy = "overlap", tolerance = None, overlap_rule = "all", dt_floor = 0.1,
-        correction = None, v0 = None, contact_time = None, steps_per_contact = 50.0, tc = None, mu = None, beta0 = None,
+        strategy = "overlap", tolerance = None, overlap_rule = DEFAULT_OVERLAP_RULE,
+        dt_floor = DEFAULT_DT_FLOOR, correction = None, v0 = None, contact_time = None,
+        steps_per_contact = SpringDashpot::DEFAULT_STEPS_PER_CONTACT, tc = None, mu = None,
+        beta0 = None,
         size_ratio = None, large_fraction = 0.5, size_max = None))]
     #[allow(clippy::too_many_arguments, non_snake_case)]
     fn new(
@@ -82,17 +90,23 @@ impl PyScene {
         refuse_other_strategies_knobs(
             strategy,
             &[
-                // The classic tolerance for nu counts as not given: a scene changed to another
-                // strategy (`dataclasses.replace`) carries the one its overlap scene resolved.
                 (
                     "tolerance",
                     "overlap",
                     tolerance.is_some_and(|t| t != defaults.tolerance),
                 ),
-                ("overlap_rule", "overlap", overlap_rule != "all"),
+                (
+                    "overlap_rule",
+                    "overlap",
+                    overlap_rule != DEFAULT_OVERLAP_RULE,
+                ),
                 ("dt_floor", "overlap", dt_floor != defaults.dt_floor),
                 ("contact_time", "soft", contact_time.is_some()),
-                ("steps_per_contact", "soft", steps_per_contact != 50.0),
+                (
+                    "steps_per_contact",
+                    "soft",
+                    steps_per_contact != SpringDashpot::DEFAULT_STEPS_PER_CONTACT,
+                ),
                 ("tc", "event", tc.is_some()),
             ],
         )?;

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from ..checkpoint import check_writable
-from ..errors import ParameterError
+from ..errors import CheckpointError, ParameterError
 from .base import Measurement, RunView
 
 __all__ = ["TrajectoryMeasure", "TrajectoryFile", "FLUSH_EVERY"]
@@ -111,11 +111,22 @@ class TrajectoryMeasure(Measurement):
         if traj is None:  # the first frame of this process: a new file, or one to go on with
             path = os.fspath(self.path)
             first = state["frames"] == 0
+            if not first and not os.path.exists(path):
+                raise CheckpointError(
+                    f"{path}: the trajectory this run writes is gone (it held {state['frames']} "
+                    "frames at the checkpoint): put it back to resume, or start the run again")
             traj = _open(path, "w" if first else "a", "single")
             if len(traj) > state["frames"]:  # frames written after the checkpoint resumed from
                 traj.close()
                 truncate_gsd(path, state["frames"])
                 traj = _open(path, "a", "single")
+            elif len(traj) < state["frames"]:
+                held = len(traj)
+                traj.close()
+                raise CheckpointError(
+                    f"{path}: the trajectory holds {held} frames, the run had written "
+                    f"{state['frames']} at the checkpoint: put the whole file back to resume, "
+                    "or start the run again")
             object.__setattr__(self, "_file", traj)  # not a field: the options stay as given
             object.__setattr__(self, "_flushed", time.monotonic())
         traj.append(_frame(frame_of(run.sim), run.scene.L, run.scene.gamma))

@@ -200,4 +200,9 @@ def resume(path: str | os.PathLike, *, threads: int | None = None,
     if (sim.n_disks != scene.n_disks or sim.strategy != scene.strategy
             or state.scene_fields != meta["scene"]):
         raise CheckpointError(f"{path}: the core state does not belong to its scene")
-    return Run(scene, sim, state, path, checkpoint_every, progress).execute()
+    try:
+        run = Run(scene, sim, state, path, checkpoint_every, progress)
+    except ParameterError as err:
+        raise CheckpointError(f"{path}: saved with a measurement this granshear refuses "
+                              f"({err})") from err
+    return run.execute()
