@@ -82,6 +82,11 @@ def test_report_states_the_criterion_and_tabulates_every_size(tiny):
         assert text.count(L) >= 3  # stresses, microstructure and the per-period table
     assert "kinetic T11 imposed" in text and "kinetic T11 measured" in text
     assert "(1 for L/d >= 15)" in text
+    # Why a size is not uniform: its runs not steady (the drifting among them) and banded.
+    assert "| not steady | drifting | band |" in text
+    for r in tiny.table.itertuples():
+        n = int(r.runs)
+        assert f"| {int(r.not_steady)}/{n} | {int(r.drifting)}/{n} | {int(r.band)}/{n} |" in text
 
 
 def test_save_writes_tables_report_and_figures(tiny, tmp_path):

@@ -486,13 +486,14 @@ def _report(study: SizeStudy) -> str:
                      for _, r in g.iterrows()]),
                 "", "Microstructure and bands against L/d (band amplitudes of the measured "
                 "period: the largest A_k of u - u_imposed in gamma d and of nu; the ratio is the "
-                "larger of the two over its random level):", "",
+                "larger of the two over its random level; the runs not steady, the drifting "
+                "among them, and those with a band, which together are the not uniform):", "",
                 _md_table(
                     ["L/d", "lambda/d", "F2max", "band u", "band nu", "band ratio",
-                     "drifting", "band", "wall time (s)"],
+                     "not steady", "drifting", "band", "wall time (s)"],
                     [[f"{r['L']:g}", _pm(r, "spectrum_lambda_d"), _pm(r, "spectrum_F2max"),
                       _pm(r, "band_u"), _pm(r, "band_nu"), _pm(r, "band_ratio", ".3g"),
-                      _count(r, "drifting"), _count(r, "band"),
+                      _count(r, "not_steady"), _count(r, "drifting"), _count(r, "band"),
                       _pm(r, "wall_time", ".3g")] for _, r in g.iterrows()])]
         h = hist[(hist["nu_requested"] == nu) & (hist["e"] == e)]
         if len(h):
