@@ -66,8 +66,9 @@ def test_run_point_never_raises_for_a_run():
     (dict(nu=[]), gs.ParameterError, "nu is empty"),
     (dict(checkpoint="x.gsc"), TypeError, "checkpoint"),
     (dict(client=42), TypeError, "client must be"),
-    (dict(bogus=3), gs.ParameterError, r"bogus = 3: not a keyword of sweep\(\); it takes the "
-                                       r"Scene fields tolerance, .*run options .*max_periods"),
+    (dict(bogus=3), gs.ParameterError, r"bogus: not a keyword of sweep\(\); it takes the "
+                                       r"scene's fields tolerance, .*options .*max_periods"),
+    (dict(tolerence=0.01), gs.ParameterError, r"tolerence: .* \(did you mean tolerance\?\)"),
     (dict(seed=3), gs.ParameterError, "a sweep takes seeds="),
     (dict(seeds=[1, 2, 1]), gs.ParameterError, "seed 1 is given more than once"),
     (dict(max_workers=0), gs.ParameterError, "max_workers = 0 is out of range"),

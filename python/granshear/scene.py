@@ -263,19 +263,13 @@ def as_scene(scene: Scene | None, scene_kwargs: dict[str, Any], entry: Any = Non
     fields = [f.name for f in dataclasses.fields(Scene) if f.init]
     unknown = [k for k in scene_kwargs if k not in fields]
     if unknown:
-        import difflib
         import inspect
 
         options = [] if entry is None else [
             n for n, p in inspect.signature(entry).parameters.items()
             if p.kind is p.KEYWORD_ONLY]
-        name = unknown[0]
-        near = difflib.get_close_matches(name, fields + options, n=1)
-        hint = f" (did you mean {near[0]}?)" if near else ""
         where = f"{entry.__name__}()" if entry is not None else "this call"
-        raise TypeError(f"{name}: not a keyword of {where}{hint}; the scene's are "
-                        f"{', '.join(fields)}" + (f", its options {', '.join(options)}"
-                                                  if options else ""))
+        raise TypeError(not_a_keyword(unknown[0], where, fields, options))
     if scene is None:
         return Scene(**scene_kwargs)
     if scene_kwargs:
@@ -283,6 +277,19 @@ def as_scene(scene: Scene | None, scene_kwargs: dict[str, Any], entry: Any = Non
     if not isinstance(scene, Scene):
         raise TypeError(f"scene must be a granshear.Scene, got {type(scene).__name__}")
     return scene
+
+
+def not_a_keyword(name: str, where: str, fields: list[str], options: list[str],
+                  besides: str = "") -> str:
+    """The message for a keyword ``name`` that ``where`` does not take: the nearest of its
+    scene fields and options, and all of them."""
+    import difflib
+
+    near = difflib.get_close_matches(name, fields + options, n=1)
+    hint = f" (did you mean {near[0]}?)" if near else ""
+    return (f"{name}: not a keyword of {where}{hint}; it takes the scene's fields "
+            f"{', '.join(fields)}" + (f" and the options {', '.join(options)}" if options else "")
+            + (f" ({besides})" if besides else ""))
 
 
 #: Each strategy's knobs (a scene refuses those of another strategy).

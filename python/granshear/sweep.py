@@ -70,7 +70,7 @@ _NO_COLUMNS = {
 def _check_keywords(simulate_kwargs: dict[str, Any]) -> None:
     """Refuse, before any run, a keyword that is neither a Scene field nor a run option, and
     a measurement a row cannot hold."""
-    from .scene import Scene
+    from .scene import Scene, not_a_keyword
 
     fields = [f.name for f in dataclasses.fields(Scene)
               if f.init and f.name not in ("nu", "e", "L", "seed")]
@@ -84,11 +84,9 @@ def _check_keywords(simulate_kwargs: dict[str, Any]) -> None:
         if name == "seed":
             raise ParameterError("seed: a sweep takes seeds= (n for 1..n, or a list)")
         if name not in fields and name not in options:
-            raise ParameterError(
-                f"{name} = {simulate_kwargs[name]!r}: not a keyword of sweep(); it takes the "
-                f"Scene fields {', '.join(fields)} and the run options {', '.join(options)} "
-                "(besides nu, e, L, seeds, client, max_workers, progress, keep_state, store, "
-                "retries, checkpoint_every)")
+            raise ParameterError(not_a_keyword(
+                name, "sweep()", fields, options, besides="besides nu, e, L, seeds, client, "
+                "max_workers, progress, keep_state, store, retries, checkpoint_every"))
     from .measure import parse_measure
 
     for name in parse_measure(simulate_kwargs.get("measure", ("stress",))):
