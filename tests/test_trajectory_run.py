@@ -254,7 +254,7 @@ def test_mp4_needs_ffmpeg(tmp_path):
     if animation.writers.is_available("ffmpeg"):
         pytest.skip("ffmpeg is here: the mp4 is written")
     r = gs.simulate(**RUN, trajectory=tmp_path / "t.gsd", trajectory_every=1.0)
-    with pytest.raises(RuntimeError, match="needs ffmpeg"):
+    with pytest.raises(gs.ParameterError, match="^path = .*a.mp4: an .mp4 needs ffmpeg"):
         r.animate(tmp_path / "a.mp4")
 
 

@@ -24,9 +24,10 @@ WRITERS = {".gif": "pillow", ".mp4": "ffmpeg"}
 
 
 def check_animation(name: str, path: str | os.PathLike) -> Path:
-    """Refuse, before a run, an animation that could not be written, with a ParameterError
-    naming ``name`` (the option as the user wrote it): a suffix without a writer, a folder that
-    is not there or takes no files, no matplotlib, an ``.mp4`` without ffmpeg."""
+    """Refuse an animation that could not be written (before a run, or before drawing), with a
+    ParameterError naming ``name`` (the option as the user wrote it): a suffix without a
+    writer, a folder that is not there or takes no files, no matplotlib, an ``.mp4`` without
+    ffmpeg."""
     from ..checkpoint import check_writable
     from ..errors import ParameterError
 
@@ -101,13 +102,8 @@ def animate(frames: Iterable[Any], path: str | os.PathLike, *, L: float | None =
 
     from ..errors import ParameterError
 
-    path = Path(path)
-    writer = WRITERS.get(path.suffix.lower())
-    if writer is None:
-        raise ParameterError(f"path = {os.fspath(path)!r}: an animation is written as one of "
-                             f"{sorted(WRITERS)}")
-    if writer == "ffmpeg" and not animation.writers.is_available("ffmpeg"):
-        raise RuntimeError(_NO_FFMPEG)
+    path = check_animation("path =", path)
+    writer = WRITERS[path.suffix.lower()]
     if not (isinstance(fps, (int, float)) and fps > 0):
         raise ParameterError(f"fps = {fps!r} is out of range: > 0")
     if not (isinstance(margin, (int, float)) and 0.0 <= margin <= 1.0):
