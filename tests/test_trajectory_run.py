@@ -124,22 +124,31 @@ def test_a_killed_run_resumed_writes_each_frame_once(tmp_path):
         np.testing.assert_array_equal(x["positions"], y["positions"])
 
 
-def test_frames_written_after_the_checkpoint_are_dropped_on_resume(tmp_path):
-    """A file with more frames than the checkpoint's state counts (written after it, before a
-    crash) is cut back to that count before the next frame is appended."""
+def _trajectory_of(path, frames):
+    """A run's trajectory measurement stepped until it has written `frames` frames to `path`
+    (flushed, still open): the measurement, its state, the run's view and the simulation."""
     from granshear.measure import RunView, TrajectoryMeasure
 
     scene = gs.Scene(nu=0.3, e=0.5, L=L, seed=1)
     sim = gs._core.Simulation(scene.core_scene(), threads=1)
-    path = tmp_path / "t.gsd"
-    first = TrajectoryMeasure(path=str(path), every=0.5)
-    state = first.new_state()
+    measure = TrajectoryMeasure(path=str(path), every=0.5)
+    state = measure.new_state()
     view = RunView(sim=sim, scene=scene, periods=[], current=[])
     for _ in range(1000):
-        if state["frames"] == 4:
+        if state["frames"] == frames:
             break
-        sim.run_steps(first.before_steps(state, view))
-    first.before_checkpoint(state)
+        sim.run_steps(measure.before_steps(state, view))
+    measure.before_checkpoint(state)
+    return measure, state, view, sim
+
+
+def test_frames_written_after_the_checkpoint_are_dropped_on_resume(tmp_path):
+    """A file with more frames than the checkpoint's state counts (written after it, before a
+    crash) is cut back to that count before the next frame is appended."""
+    from granshear.measure import TrajectoryMeasure
+
+    path = tmp_path / "t.gsd"
+    _, state, view, sim = _trajectory_of(path, 4)
     written = read_gsd(path)
     assert len(written) == state["frames"] == 4
     again = TrajectoryMeasure(path=str(path), every=0.5)  # a resumed run: a new process
@@ -157,18 +166,10 @@ def test_frames_written_after_the_checkpoint_are_dropped_on_resume(tmp_path):
 def test_a_resumed_run_whose_trajectory_is_gone_or_short_says_so(tmp_path):
     """A run resumed after its trajectory was deleted or cut short would append to a file that
     lacks its first frames: it stops with a CheckpointError at its first frame instead."""
-    from granshear.measure import RunView, TrajectoryMeasure
+    from granshear.measure import TrajectoryMeasure
 
-    scene = gs.Scene(nu=0.3, e=0.5, L=L, seed=1)
-    sim = gs._core.Simulation(scene.core_scene(), threads=1)
     path = tmp_path / "t.gsd"
-    first = TrajectoryMeasure(path=str(path), every=0.5)
-    state = first.new_state()
-    view = RunView(sim=sim, scene=scene, periods=[], current=[])
-    for _ in range(1000):
-        if state["frames"] == 3:
-            break
-        sim.run_steps(first.before_steps(state, view))
+    first, state, view, _ = _trajectory_of(path, 3)
     first.result(state, view)  # closes the file
     write_gsd(path, read_gsd(path)[:2], L=L)  # cut short
     again = TrajectoryMeasure(path=str(path), every=0.5)  # a resumed run: a new process
