@@ -26,8 +26,8 @@ fn not_one_of(what: &str, value: &str, allowed: &str) -> PyErr {
 /// does not read it is refused, rather than ignored: a user who tightened the tolerance of an
 /// event-driven run would otherwise believe it more accurate. A knob at its default counts as
 /// not given (the tolerance's is the classic one for nu): a scene changed to another strategy
-/// (`dataclasses.replace`) carries the defaults its first strategy resolved. (`correction` is checked with
-/// the other combinations, in `Scene::validate`; an unknown strategy below.)
+/// (`dataclasses.replace`) carries the defaults its first strategy resolved. (`correction` is
+/// checked with the other combinations, in `Scene::validate`; an unknown strategy below.)
 fn refuse_other_strategies_knobs(
     strategy: &str,
     given: &[(&'static str, &str, bool)],
