@@ -18,7 +18,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from .checks import int_option
+from .checks import int_option, real_option
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError
 from .run import check_protocol, check_threads, resume, simulate
 from .store import STATE_COLUMNS, Store, point_key, sweep_settings
@@ -77,8 +77,9 @@ def _check_keywords(simulate_kwargs: dict[str, Any]) -> None:
     options = [n for n, p in inspect.signature(simulate).parameters.items()
                if p.kind is p.KEYWORD_ONLY and n not in ("progress", "checkpoint",
                                                           "trajectory", "checkpoint_every")]
+    run_defaults = inspect.signature(simulate).parameters
     check_protocol(simulate_kwargs.get("collisions_per_disk"),
-                   simulate_kwargs.get("max_periods", 6))
+                   simulate_kwargs.get("max_periods", run_defaults["max_periods"].default))
     check_threads(simulate_kwargs.get("threads"))
     for name in simulate_kwargs:
         if name == "seed":
@@ -271,12 +272,8 @@ def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
             raise TypeError(f"sweep() runs many points: it takes no {name!r} for simulate")
     _check_keywords(simulate_kwargs)
     _check_workers(max_workers)
-    if isinstance(retries, bool) or not isinstance(retries, int) or not 0 <= retries <= 100:
-        raise ParameterError(f"retries = {retries!r} is out of range: an integer, "
-                             "0 <= retries <= 100")
-    if isinstance(checkpoint_every, bool) or not (isinstance(checkpoint_every, numbers.Real)
-                                                  and checkpoint_every > 0):
-        raise ParameterError(f"checkpoint_every = {checkpoint_every!r} is out of range: > 0 s")
+    int_option("retries", retries, 0, 100)
+    real_option("checkpoint_every", checkpoint_every, 0.0, lo_open=True, why=" (seconds)")
     common = {"threads": 1, **simulate_kwargs, "progress": False}
     tasks = [dict(common, nu=a, e=b, L=c, seed=s) for a, b, c, s in itertools.product(
         _values("nu", nu), _grid_e(e, simulate_kwargs.get("contact")), _values("L", L),

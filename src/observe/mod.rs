@@ -52,7 +52,7 @@ impl Observers {
                 strips as f64,
                 1.0,
                 MAX_PROFILE_STRIPS as f64,
-                "1 <= strips <= 1e6",
+                &format!("1 <= strips <= {MAX_PROFILE_STRIPS}"),
             )?;
         }
         Ok(Self {

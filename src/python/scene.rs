@@ -61,8 +61,7 @@ impl PyScene {
         strategy = "overlap", tolerance = None, overlap_rule = DEFAULT_OVERLAP_RULE,
         dt_floor = DEFAULT_DT_FLOOR, correction = None, v0 = None, contact_time = None,
         steps_per_contact = SpringDashpot::DEFAULT_STEPS_PER_CONTACT, tc = None, mu = None,
-        beta0 = None,
-        size_ratio = None, large_fraction = 0.5, size_max = None))]
+        beta0 = None, size_ratio = None, large_fraction = 0.5, size_max = None))]
     #[allow(clippy::too_many_arguments, non_snake_case)]
     fn new(
         nu: f64,
@@ -100,7 +99,7 @@ impl PyScene {
                     "overlap",
                     overlap_rule != DEFAULT_OVERLAP_RULE,
                 ),
-                ("dt_floor", "overlap", dt_floor != defaults.dt_floor),
+                ("dt_floor", "overlap", dt_floor != DEFAULT_DT_FLOOR),
                 ("contact_time", "soft", contact_time.is_some()),
                 (
                     "steps_per_contact",

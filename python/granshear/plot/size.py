@@ -14,9 +14,10 @@ import math
 
 import numpy as np
 
+from .. import _core
 from ..bands import BAND_THRESHOLD
+from ..checks import int_option, real_option
 from ..errors import ParameterError
-from ..measure.base import int_option
 
 __all__ = ["stresses_vs_size", "microstructure_vs_size", "bands_vs_size", "band_history",
            "profile_snapshot"]
@@ -184,10 +185,8 @@ def profile_snapshot(positions, velocities, L: float, *, gamma: float = 1.0, str
     """
     from matplotlib.colors import TwoSlopeNorm
 
-    if not (isinstance(L, (int, float)) and math.isfinite(L) and L > 0.0):
-        raise ParameterError(f"L = {L!r} must be a finite length > 0 (in d)")
-    if not (isinstance(gamma, (int, float)) and math.isfinite(gamma) and gamma > 0.0):
-        raise ParameterError(f"gamma = {gamma!r} must be a finite shear rate > 0")
+    L = real_option("L", L, 0.0, lo_open=True, why=" (the side of the cell, in d)")
+    gamma = real_option("gamma", gamma, 0.0, lo_open=True, why=" (the shear rate)")
     pos = np.mod(np.asarray(positions, dtype=np.float64), L)
     vel = np.asarray(velocities, dtype=np.float64)
     if pos.ndim != 2 or pos.shape[1] != 2 or vel.shape != pos.shape or len(pos) == 0:
@@ -195,7 +194,8 @@ def profile_snapshot(positions, velocities, L: float, *, gamma: float = 1.0, str
                              f"got {pos.shape} and {vel.shape}")
     if not (np.isfinite(pos).all() and np.isfinite(vel).all()):
         raise ParameterError("positions and velocities: every coordinate must be finite")
-    n = max(1, round(L / 2)) if strips is None else int_option("strips", strips, 1, 10**6)
+    n = max(1, round(L / 2)) if strips is None else int_option("strips", strips, 1,
+                                                                _core.PROFILE_MAX_STRIPS)
     du = (vel[:, 0] - gamma * (pos[:, 1] - L / 2)) / gamma
     j = np.minimum((pos[:, 1] / L * n).astype(int), n - 1)
     counts = np.bincount(j, minlength=n)

@@ -26,7 +26,7 @@ from typing import Any
 
 from .. import _core
 from ..checkpoint import check_writable, read_checkpoint
-from ..checks import int_option
+from ..checks import int_option, real_option
 from ..errors import CheckpointError, ParameterError
 from ..measure import TrajectoryMeasure, measure_to_json, parse_measure
 from ..result import Result
@@ -159,7 +159,7 @@ def _simulate_advised(scene: Scene, accuracy: Any, collisions_per_disk: int | No
     return dataclasses.replace(result, advice=advice)
 
 
-def check_protocol(collisions_per_disk: Any = None, max_periods: Any = 6) -> tuple[int, int]:
+def check_protocol(collisions_per_disk: Any, max_periods: Any) -> tuple[int, int]:
     """The run protocol's ``collisions_per_disk`` (None: 500) and ``max_periods``, checked
     (``simulate``'s, and a sweep's before any of its runs)."""
     cpd = int_option("collisions_per_disk",
@@ -174,12 +174,8 @@ def check_threads(threads: Any) -> int | None:
 
 def check_run_options(threads: Any, checkpoint_every: Any) -> tuple[int | None, float]:
     """``threads`` and ``checkpoint_every`` of a run, checked."""
-    threads = check_threads(threads)
-    if (isinstance(checkpoint_every, bool) or not isinstance(checkpoint_every, (int, float))
-            or not 0 < checkpoint_every < math.inf):
-        raise ParameterError(f"checkpoint_every = {checkpoint_every!r} is out of range: a "
-                             "finite number of seconds > 0")
-    return threads, float(checkpoint_every)
+    return check_threads(threads), real_option("checkpoint_every", checkpoint_every, 0.0,
+                                               lo_open=True, why=" (seconds)")
 
 
 def resume(path: str | os.PathLike, *, threads: int | None = None,
