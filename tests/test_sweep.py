@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import granshear as gs
+from granshear.result import Stress
 from granshear.sweep import run_point, sweep
 
 pd = pytest.importorskip("pandas")
@@ -47,6 +48,15 @@ def test_a_failed_point_is_reported_in_its_row():
     assert df.loc[0, "error"] is None and bool(df.loc[0, "steady"]) in (True, False)
     assert df.loc[1, "error"].startswith("ParameterError: nu = 0.95 is out of range")
     assert math.isnan(df.loc[1, "total_T11"])
+
+
+def test_a_sweep_whose_every_point_failed_has_the_stress_columns():
+    df = sweep(nu=[0.95, 0.99], seeds=[7], max_workers=1, progress=False, **SMALL)
+    assert df["error"].str.startswith("ParameterError").all()
+    assert set(Stress.columns()) <= set(df.columns)
+    assert df[list(Stress.columns())].isna().all().all()
+    zero = np.zeros((2, 2))
+    assert Stress.columns() == tuple(Stress(zero, zero, zero, zero, zero).to_dict())
 
 
 def test_run_point_never_raises_for_a_run():

@@ -20,6 +20,7 @@ __all__ = ["Stress", "Period", "Result", "OverlapDiagnostics", "SoftDiagnostics"
            "EventDiagnostics", "Diagnostics"]
 
 _COMPONENTS = (("T11", 0, 0), ("T12", 0, 1), ("T21", 1, 0), ("T22", 1, 1))
+_PARTS = ("kinetic", "collisional", "total")
 
 
 @dataclass(frozen=True)
@@ -67,9 +68,16 @@ class Stress:
             lines.append(f"{name:<22}" + "".join(f"{v:>10.4f} ± {s:<6.4f}" for v, s in vals))
         return "\n".join(lines)
 
+    @staticmethod
+    def columns() -> tuple[str, ...]:
+        """The keys of :meth:`to_dict`, in its order: ``kinetic_T11``, ``kinetic_T11_err``, ...
+        (a sweep's table has them even where every point failed)."""
+        return tuple(f"{part}_{name}{err}" for part in _PARTS for name, _, _ in _COMPONENTS
+                     for err in ("", "_err"))
+
     def to_dict(self) -> dict[str, float]:
         out: dict[str, float] = {}
-        for part in ("kinetic", "collisional", "total"):
+        for part in _PARTS:
             t = getattr(self, part)
             err = getattr(self, f"{part}_err")
             for name, i, j in _COMPONENTS:

@@ -20,6 +20,7 @@ from typing import Any
 
 from .checks import int_option, real_option
 from .errors import CheckpointError, NoSteadyStateWarning, ParameterError
+from .result import Stress
 from .run import check_protocol, check_threads, resume, simulate
 from .store import STATE_COLUMNS, Store, point_key, sweep_settings
 
@@ -352,7 +353,8 @@ def _without_state(row: dict[str, Any]) -> dict[str, Any]:
 
 def _table(rows: list[Any]):
     """The sweep's DataFrame: the leading columns first; ``error`` None, not NaN, and so is
-    a failed row's gap in a column the other rows fill with None."""
+    a failed row's gap in a column the other rows fill with None. The stresses' columns are
+    there (NaN) even where every point failed."""
     try:
         import pandas as pd
     except ImportError as err:
@@ -362,6 +364,9 @@ def _table(rows: list[Any]):
     rows = [r if r["error"] is None else dict.fromkeys(nones) | r for r in rows]
     df = pd.DataFrame([_without_state(r) for r in rows])
     df["error"] = pd.Series([r["error"] for r in rows], dtype=object)
+    for col in Stress.columns():
+        if col not in df.columns:
+            df[col] = math.nan
     if any("final_positions" in r for r in rows):
         for col in STATE_COLUMNS:
             df[col] = pd.Series([r.get(col) for r in rows], dtype=object)
