@@ -104,7 +104,8 @@ pub struct Params {
     /// Smooth hard disks: impact speed v0 (in gamma d) below which a collision is elastic;
     /// 0 for none.
     pub elastic_below: f64,
-    /// Rms of each initial fluctuation velocity component, in d per unit time.
+    /// Rms of each initial fluctuation velocity component, in d per unit time
+    /// (`DEFAULT_FLUCTUATION` gamma d unless given).
     pub initial_fluctuation: f64,
     /// The disks' diameters.
     #[serde(default)]
@@ -114,6 +115,10 @@ pub struct Params {
 /// The overlap controller's floor on dt, as a fraction of the step at the collision rate
 /// (`Params::dt_floor`), unless given.
 pub const DEFAULT_DT_FLOOR: f64 = 0.1;
+
+/// The initial fluctuation's rms per component in gamma d (`Params::initial_fluctuation`),
+/// unless given.
+pub const DEFAULT_FLUCTUATION: f64 = 0.1;
 
 impl Params {
     /// The classic tolerance for a concentration (SPEC section 4): 2% of d at nu = 0.1, 1% at
@@ -145,7 +150,7 @@ impl Params {
             dt_floor: DEFAULT_DT_FLOOR,
             correction: Correction::Classic,
             elastic_below: 0.0,
-            initial_fluctuation: 0.1,
+            initial_fluctuation: DEFAULT_FLUCTUATION, // gamma = 1
             sizes: Sizes::Mono,
         }
     }

@@ -3,7 +3,9 @@
 
 use super::errors::{to_pyerr, ParameterError};
 use crate::error::Error;
-use crate::params::{Correction, OverlapRule, Params, Sizes, DEFAULT_DT_FLOOR};
+use crate::params::{
+    Correction, OverlapRule, Params, Sizes, DEFAULT_DT_FLOOR, DEFAULT_FLUCTUATION,
+};
 use crate::physics::laws::SpringDashpot;
 use crate::scene::{Law, Scene, Strategy};
 use pyo3::prelude::*;
@@ -112,7 +114,7 @@ impl PyScene {
         let mut p = defaults;
         p.shear_rate = gamma;
         p.seed = seed;
-        p.initial_fluctuation = initial_fluctuation.unwrap_or(0.1 * gamma);
+        p.initial_fluctuation = initial_fluctuation.unwrap_or(DEFAULT_FLUCTUATION * gamma);
         p.tolerance = tolerance.unwrap_or(p.tolerance);
         p.overlap_rule = match overlap_rule {
             "all" => OverlapRule::All,
