@@ -28,7 +28,7 @@ from .. import _core
 from ..checkpoint import check_writable, read_checkpoint
 from ..checks import int_option, real_option
 from ..errors import CheckpointError, ParameterError
-from ..measure import TrajectoryMeasure, measure_to_json, parse_measure
+from ..measure import TrajectoryMeasure, measure_from_json, measure_to_json, parse_measure
 from ..result import Result
 from ..scene import Scene, as_scene
 from .protocol import BATCHES, STEADY_RTOL
@@ -140,7 +140,9 @@ def simulate(
                      max_periods=max_periods,
                      per_batch=max(1, math.ceil(cpd * sim.n_disks / 2 / BATCHES)),
                      measure=measure_to_json(measured))
-    return Run(scene, sim, state, checkpoint, float(checkpoint_every), progress).execute()
+    # The measurements as a resumed run reads them back.
+    return Run(scene, sim, state, measure_from_json(state.measure), checkpoint,
+               float(checkpoint_every), progress).execute()
 
 
 def _simulate_advised(scene: Scene, accuracy: Any, collisions_per_disk: int | None,
@@ -190,15 +192,14 @@ def resume(path: str | os.PathLike, *, threads: int | None = None,
     try:
         scene = scene_from_fields(meta["scene"])
         state = RunState.from_json(meta["run"])
+        measures = measure_from_json(state.measure)
+    except ParameterError as err:
+        raise CheckpointError(f"{path}: saved with a measurement this granshear refuses "
+                              f"({err})") from err
     except (KeyError, TypeError, ValueError) as err:
         raise CheckpointError(f"{path}: the run's description does not parse ({err})") from err
     sim = _core.Simulation.from_checkpoint(core, threads=threads)
     if (sim.n_disks != scene.n_disks or sim.strategy != scene.strategy
             or state.scene_fields != meta["scene"]):
         raise CheckpointError(f"{path}: the core state does not belong to its scene")
-    try:
-        run = Run(scene, sim, state, path, checkpoint_every, progress)
-    except ParameterError as err:
-        raise CheckpointError(f"{path}: saved with a measurement this granshear refuses "
-                              f"({err})") from err
-    return run.execute()
+    return Run(scene, sim, state, measures, path, checkpoint_every, progress).execute()

@@ -12,7 +12,7 @@ from typing import Any
 
 from .. import _core
 from ..checkpoint import write_checkpoint
-from ..measure import Measurement, RunView, measure_from_json
+from ..measure import Measurement, RunView
 from ..result import Result
 from ..scene import Scene
 from .assemble import assemble
@@ -26,8 +26,8 @@ class Run:
     """Drives the core through the protocol; can stop at any chunk and go on from a checkpoint."""
 
     def __init__(self, scene: Scene, sim: _core.Simulation, state: RunState,
-                 checkpoint: str | os.PathLike | None, every: float,
-                 progress: bool | None) -> None:
+                 measures: dict[str, Measurement], checkpoint: str | os.PathLike | None,
+                 every: float, progress: bool | None) -> None:
         self.scene, self.sim, self.state = scene, sim, state
         self.path, self.every = checkpoint, every
         self.progress = sys.stderr.isatty() if progress is None else progress
@@ -35,7 +35,7 @@ class Run:
         self.last_save = self.t0
         # About a tenth of a second of stepping between two looks at the clock.
         self.chunk = max(1, 5_000_000 // sim.n_disks)
-        self.measures: list[Measurement] = list(measure_from_json(state.measure).values())
+        self.measures = list(measures.values())
         for m in self.measures:
             state.states.setdefault(m.name, m.new_state())
         self.sampling = [m for m in self.measures if m.samples_at_zero_offset]
