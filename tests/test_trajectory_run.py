@@ -176,7 +176,7 @@ def test_a_resumed_run_whose_trajectory_is_gone_or_short_says_so(tmp_path):
     with pytest.raises(gs.CheckpointError, match="holds 2 frames, the run had written 3"):
         again.before_steps(dict(state, next=0.0), view)
     path.unlink()
-    with pytest.raises(gs.CheckpointError, match="gone .it held 3 frames"):
+    with pytest.raises(gs.CheckpointError, match="is gone, the run had written 3"):
         again.before_steps(dict(state, next=0.0), view)
     assert not path.exists()
 

@@ -110,23 +110,22 @@ class TrajectoryMeasure(Measurement):
         traj = self.__dict__.get("_file")
         if traj is None:  # the first frame of this process: a new file, or one to go on with
             path = os.fspath(self.path)
-            first = state["frames"] == 0
-            if not first and not os.path.exists(path):
+            first, frames = state["frames"] == 0, state["frames"]
+            gone = not first and not os.path.exists(path)
+            traj = None if gone else _open(path, "w" if first else "a", "single")
+            held = 0 if traj is None else len(traj)
+            if held < frames:
+                if traj is not None:
+                    traj.close()
                 raise CheckpointError(
-                    f"{path}: the trajectory this run writes is gone (it held {state['frames']} "
-                    "frames at the checkpoint): put it back to resume, or start the run again")
-            traj = _open(path, "w" if first else "a", "single")
-            if len(traj) > state["frames"]:  # frames written after the checkpoint resumed from
+                    f"{path}: the trajectory this run writes "
+                    f"{'is gone' if gone else f'holds {held} frames'}, the run had written "
+                    f"{frames} at the checkpoint: put the whole file back to resume, or start "
+                    "the run again")
+            if held > frames:  # frames written after the checkpoint resumed from
                 traj.close()
-                truncate_gsd(path, state["frames"])
+                truncate_gsd(path, frames)
                 traj = _open(path, "a", "single")
-            elif len(traj) < state["frames"]:
-                held = len(traj)
-                traj.close()
-                raise CheckpointError(
-                    f"{path}: the trajectory holds {held} frames, the run had written "
-                    f"{state['frames']} at the checkpoint: put the whole file back to resume, "
-                    "or start the run again")
             object.__setattr__(self, "_file", traj)  # not a field: the options stay as given
             object.__setattr__(self, "_flushed", time.monotonic())
         traj.append(_frame(frame_of(run.sim), run.scene.L, run.scene.gamma))
