@@ -18,20 +18,12 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from .._arrays import read_only
-from ..checks import int_option, real_option
-
 if TYPE_CHECKING:
     from .. import _core
     from ..bands import Drift
     from ..scene import Scene
 
-__all__ = ["Measurement", "RunView", "ZeroOffsetMeasurement", "frozen", "int_option",
-           "real_option"]
-
-
-#: A read-only float64 copy, the name a measurement's results are made with.
-frozen = read_only
+__all__ = ["Measurement", "RunView", "ZeroOffsetMeasurement"]
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,8 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .. import _core
-from .base import Measurement, RunView, frozen
+from .._arrays import read_only
+from .base import Measurement, RunView
 
 
 @dataclass(frozen=True)
@@ -61,5 +62,5 @@ class CollisionsMeasure(Measurement):
             rate_per_disk=2.0 * n / (n_disks * dur) / gamma,
             mean_impact_speed=b.impact_speed / max(n, 1) / gamma,
             repeat_fraction=1.0 - first / max(n, 1),
-            impact_speed=frozen(np.sqrt(edges[1:] * edges[:-1]) / gamma),
-            impact_density=frozen(density * gamma))
+            impact_speed=read_only(np.sqrt(edges[1:] * edges[:-1]) / gamma),
+            impact_density=read_only(density * gamma))

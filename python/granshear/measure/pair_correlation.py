@@ -8,8 +8,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from .._arrays import read_only
+from ..checks import int_option, real_option
 from ..errors import ParameterError
-from .base import ZeroOffsetMeasurement, frozen, int_option, real_option
+from .base import ZeroOffsetMeasurement
 
 #: The most bins (radial times angular): the counts are kept, and checkpointed, as lists.
 MAX_BINS = 10**6
@@ -99,6 +101,6 @@ class PairCorrelationMeasure(ZeroOffsetMeasurement):
         # Ideal count of unordered pairs in a folded bin of area a: n_samples J (J-1) a / L^2.
         area = 0.5 * np.outer(rb[1:] ** 2 - rb[:-1] ** 2, np.diff(tb))
         g = np.array(st["counts"]) / (st["n"] * j * (j - 1) * area / L**2)
-        return PairCorrelation(r=frozen(0.5 * (rb[1:] + rb[:-1])),
-                               theta_deg=frozen(np.degrees(0.5 * (tb[1:] + tb[:-1]))),
-                               g=frozen(g), g_r=frozen(g.mean(axis=1)), n_samples=st["n"])
+        return PairCorrelation(r=read_only(0.5 * (rb[1:] + rb[:-1])),
+                               theta_deg=read_only(np.degrees(0.5 * (tb[1:] + tb[:-1]))),
+                               g=read_only(g), g_r=read_only(g.mean(axis=1)), n_samples=st["n"])

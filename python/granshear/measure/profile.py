@@ -9,8 +9,10 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .. import _core
+from .._arrays import read_only
 from ..bands import MODES, Drift, ProfileHistory, assess_drift, fourier_amplitudes
-from .base import Measurement, RunView, frozen, int_option
+from ..checks import int_option
+from .base import Measurement, RunView
 
 #: The fewest strips: the band modes k = 1, 2, 3 (MODES) are resolved only by n > 2k strips.
 MIN_STRIPS = 2 * max(MODES) + 1
@@ -48,7 +50,7 @@ class Profile:
     def mean_flow_stress(self) -> np.ndarray:
         """(2, 2) the strips' mean-flow stress, kinetic_stress_imposed - kinetic_stress."""
         du = self.u - self.u_imposed
-        return frozen([[np.mean(self.nu * du * du), np.mean(self.nu * du * self.v)],
+        return read_only([[np.mean(self.nu * du * du), np.mean(self.nu * du * self.v)],
                         [np.mean(self.nu * self.v * du), np.mean(self.nu * self.v * self.v)]])
 
     def u_modes(self, modes=MODES) -> np.ndarray:
@@ -147,17 +149,17 @@ class ProfileMeasure(Measurement):
         scale = math.pi / 4.0 / (L**2 * gamma**2 * duration)
 
         def tensor(xx, xy, yy):
-            return frozen([[xx.sum(), xy.sum()], [xy.sum(), yy.sum()]]) * scale
+            return read_only([[xx.sum(), xy.sum()], [xy.sum(), yy.sum()]]) * scale
 
         measured = tensor(cxx - mean_cx * cx, cxy - mean_cx * cy, cyy - mean_cy * cy)
         imposed = tensor(cxx, cxy, cyy)
         imposed_u = gamma * (y - L / 2)
         disks = count.sum() / duration  # J: every disk is in one strip at every instant
         c2 = (cxx - mean_cx * cx).sum() / count.sum() if count.sum() > 0 else 0.0
-        return Profile(y=frozen(y), u=frozen((imposed_u + mean_cx) / gamma),
-                       u_imposed=frozen(imposed_u / gamma), nu=frozen(nu),
-                       kinetic_stress=frozen(measured), kinetic_stress_imposed=imposed,
-                       v=frozen(mean_cy / gamma),
+        return Profile(y=read_only(y), u=read_only((imposed_u + mean_cx) / gamma),
+                       u_imposed=read_only(imposed_u / gamma), nu=read_only(nu),
+                       kinetic_stress=read_only(measured), kinetic_stress_imposed=imposed,
+                       v=read_only(mean_cy / gamma),
                        velocity_noise=2.0 * math.sqrt(max(c2, 0.0) / disks) / gamma,
                        concentration_noise=2.0 * float(nu.mean()) / math.sqrt(disks))
 

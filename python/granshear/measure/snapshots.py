@@ -9,7 +9,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .base import RunView, ZeroOffsetMeasurement, frozen, int_option
+from .._arrays import read_only
+from ..checks import int_option
+from .base import RunView, ZeroOffsetMeasurement
 
 
 @dataclass(frozen=True)
@@ -88,8 +90,8 @@ class SnapshotsMeasure(ZeroOffsetMeasurement):
 
     def summarize(self, st: dict, *, L: float = float("nan"), gamma: float = 1.0,
                   diameters: np.ndarray | None = None, **_: Any) -> Snapshots:
-        return Snapshots(times=frozen(st["times"]), positions=frozen(st["positions"]),
-                         velocities=frozen(st["velocities"]), L=float(L),
+        return Snapshots(times=read_only(st["times"]), positions=read_only(st["positions"]),
+                         velocities=read_only(st["velocities"]), L=float(L),
                          shear_rate=float(gamma),
                          steps=np.asarray(st.get("steps", []), dtype=np.int64),
                          diameters=diameters)
@@ -99,4 +101,4 @@ class SnapshotsMeasure(ZeroOffsetMeasurement):
         sizes = run.scene.diameters is not None
         return {self.name: self.summarize(
             acc, L=run.scene.L, gamma=run.scene.gamma,
-            diameters=frozen(run.sim.diameters()) if sizes else None)}
+            diameters=read_only(run.sim.diameters()) if sizes else None)}

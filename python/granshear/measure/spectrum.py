@@ -8,9 +8,10 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .. import _core
+from ..checks import int_option, real_option
 from ..errors import ParameterError
 from ..spectrum import DEFAULT_CELL_WIDTH, spectrum_from_sums
-from .base import Measurement, RunView, int_option, real_option
+from .base import Measurement, RunView
 
 __all__ = ["SpectrumMeasure", "fft_friendly"]
 

@@ -8,7 +8,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .base import ZeroOffsetMeasurement, frozen, int_option, real_option
+from .._arrays import read_only
+from ..checks import int_option, real_option
+from .base import ZeroOffsetMeasurement
 
 #: The most bins: the counts are kept, and checkpointed, as lists.
 MAX_BINS = 10**6
@@ -83,6 +85,6 @@ class VelocityDistributionMeasure(ZeroOffsetMeasurement):
         n = st["n"]
         flat = [(st["m4"][k] / n) / (st["m2"][k] / n) ** 2 for k in (0, 1)]
         return VelocityDistribution(
-            x=frozen(0.5 * (edges[1:] + edges[:-1])), p_x=frozen(px / px.sum() / width),
-            p_y=frozen(py / py.sum() / width), flatness_x=flat[0], flatness_y=flat[1],
+            x=read_only(0.5 * (edges[1:] + edges[:-1])), p_x=read_only(px / px.sum() / width),
+            p_y=read_only(py / py.sum() / width), flatness_x=flat[0], flatness_y=flat[1],
             n_samples=n)
