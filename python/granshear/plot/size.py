@@ -18,6 +18,7 @@ from .. import _core
 from ..bands import BAND_THRESHOLD
 from ..checks import int_option, real_option
 from ..errors import ParameterError
+from ..measure import ProfileMeasure
 
 __all__ = ["stresses_vs_size", "microstructure_vs_size", "bands_vs_size", "band_history",
            "profile_snapshot"]
@@ -181,7 +182,8 @@ def profile_snapshot(positions, velocities, L: float, *, gamma: float = 1.0, str
     gamma : float
         Shear rate.
     strips : int, optional
-        Strips of the profile panel (default one per 2 d).
+        Strips of the profile panel (default: the profile measurement's, one per 2 d and at
+        least 7).
     """
     from matplotlib.colors import TwoSlopeNorm
 
@@ -194,8 +196,8 @@ def profile_snapshot(positions, velocities, L: float, *, gamma: float = 1.0, str
                              f"got {pos.shape} and {vel.shape}")
     if not (np.isfinite(pos).all() and np.isfinite(vel).all()):
         raise ParameterError("positions and velocities: every coordinate must be finite")
-    n = max(1, round(L / 2)) if strips is None else int_option("strips", strips, 1,
-                                                                _core.PROFILE_MAX_STRIPS)
+    n = (ProfileMeasure().resolved_strips(L) if strips is None
+         else int_option("strips", strips, 1, _core.PROFILE_MAX_STRIPS))
     du = (vel[:, 0] - gamma * (pos[:, 1] - L / 2)) / gamma
     j = np.minimum((pos[:, 1] / L * n).astype(int), n - 1)
     counts = np.bincount(j, minlength=n)
