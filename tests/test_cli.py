@@ -8,6 +8,7 @@ import pytest
 
 import granshear as gs
 from granshear import cli
+from granshear._jsontext import strict_json
 
 RUN = ["run", "--nu", "0.3", "--e", "0.5", "--L", "20.82", "--collisions-per-disk", "30",
        "--max-periods", "3", "--threads", "1", "--no-progress"]
@@ -59,7 +60,7 @@ def test_run_prints_the_summary_and_writes_result_json(capsys, tmp_path):
     data = json.loads((tmp_path / "a" / "result.json").read_text())
     ref = gs.simulate(nu=0.3, e=0.5, L=20.82, seed=1, collisions_per_disk=30, max_periods=3,
                       threads=1, progress=False).to_dict()
-    assert data == json.loads(json.dumps(ref)) | {"wall_time": data["wall_time"]}
+    assert data == json.loads(strict_json(ref)) | {"wall_time": data["wall_time"]}
 
 
 def test_run_reports_a_bad_parameter(capsys):

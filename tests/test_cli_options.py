@@ -10,6 +10,7 @@ import pytest
 
 import granshear as gs
 from granshear import cli
+from granshear._jsontext import strict_json
 
 pytestmark = pytest.mark.filterwarnings("ignore::granshear.NoSteadyStateWarning")
 
@@ -42,7 +43,21 @@ def run_json(capsys, argv):
 def test_each_run_option_is_the_api_s(capsys, options, kwargs):
     got = run_json(capsys, TINY + options)
     want = gs.simulate(**{**SCENE, **PROTOCOL, "progress": False, **kwargs}).to_dict()
-    assert got == json.loads(json.dumps(want)) | {"wall_time": got["wall_time"]}
+    assert got == json.loads(strict_json(want)) | {"wall_time": got["wall_time"]}
+
+
+def _refuse(constant):
+    raise ValueError(f"{constant} is not JSON")
+
+
+@pytest.mark.filterwarnings("ignore::granshear.NoSteadyStateWarning")
+def test_json_output_is_strict_json_with_null_for_what_was_not_measured(capsys, tmp_path):
+    """A run of two periods has no stress drift (NaN): null in JSON, which has no NaN."""
+    assert cli.main(TINY + ["--format", "json", "--out", str(tmp_path / "r")]) == 0
+    for text in (capsys.readouterr().out, (tmp_path / "r" / "result.json").read_text()):
+        data = json.loads(text, parse_constant=_refuse)
+        assert data["stress_drift_T11_relative"] is None
+        assert isinstance(data["total_T11"], float)
 
 
 def test_csv_output_is_one_row_with_a_header(capsys):

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from . import __version__
+from ._jsontext import strict_json
 from .checkpoint import check_writable
 from .cli_options import (
     add_format_option,
@@ -25,7 +26,6 @@ from .cli_options import (
     measure_of,
     scene_kwargs,
     table_json,
-    to_json,
     write_table,
 )
 from .errors import CheckpointError, ParameterError, SimulationError
@@ -466,7 +466,7 @@ def _report(result: Any, args: argparse.Namespace) -> int:
                                       progress=False if args.no_progress else None))
     if args.out is not None:
         path = args.out / "result.json"
-        path.write_text(to_json(result.to_dict()) + "\n")
+        path.write_text(strict_json(result.to_dict()) + "\n")
         written.append(path)
         figures = [("plot_snapshot", "snapshot.png")]
         asked = hasattr(args, "measure") and "spectrum" in measure_of(args)

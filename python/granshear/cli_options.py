@@ -8,10 +8,10 @@ from __future__ import annotations
 import argparse
 import csv
 import io
-import json
 from pathlib import Path
 from typing import Any
 
+from ._jsontext import strict_json
 from .contact import Bidisperse, Rough, UniformSizes
 from .errors import ParameterError
 from .scene import STRATEGIES
@@ -123,20 +123,10 @@ def add_format_option(p: argparse.ArgumentParser) -> None:
                         "as JSON or as CSV (a header and one row per run)")
 
 
-def _plain(value: Any) -> Any:
-    if hasattr(value, "tolist"):  # numpy scalars and arrays
-        return value.tolist()
-    raise TypeError(f"{type(value).__name__} is not JSON serializable")
-
-
-def to_json(value: Any) -> str:
-    return json.dumps(value, indent=2, default=_plain)
-
-
 def emit_row(rows: list[dict[str, Any]], fmt: str) -> str:
     """Rows as JSON (one object, or a list) or CSV (the union of their columns)."""
     if fmt == "json":
-        return to_json(rows[0] if len(rows) == 1 else rows)
+        return strict_json(rows[0] if len(rows) == 1 else rows)
     columns = list(dict.fromkeys(k for r in rows for k in r))
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
@@ -148,7 +138,7 @@ def emit_row(rows: list[dict[str, Any]], fmt: str) -> str:
 def table_json(df: Any) -> str:
     """A sweep's table as JSON records, every float to the last bit, missing values null."""
     rows = df.astype(object).where(df.notna(), None).to_dict("records")
-    return to_json(rows)
+    return strict_json(rows)
 
 
 def write_table(df: Any, path: Path) -> None:

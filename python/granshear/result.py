@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -10,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ._arrays import read_only
+from ._jsontext import strict_json
 from .scene import Scene
 
 if TYPE_CHECKING:
@@ -417,4 +417,5 @@ class Result:
         return compare_with_theory(self, g0=g0)
 
     def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2)
+        """:meth:`to_dict` as strict JSON: a value not measured (NaN) is null."""
+        return strict_json(self.to_dict())
