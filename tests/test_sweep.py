@@ -80,7 +80,9 @@ def test_run_point_never_raises_for_a_run():
                                        r"scene's fields tolerance, .*options .*max_periods"),
     (dict(tolerence=0.01), gs.ParameterError, r"tolerence: .* \(did you mean tolerance\?\)"),
     (dict(seed=3), gs.ParameterError, "a sweep takes seeds="),
-    (dict(seeds=[1, 2, 1]), gs.ParameterError, "seed 1 is given more than once"),
+    (dict(seeds=[1, 2, 1]), gs.ParameterError, r"seeds = \[1, 2, 1\]: 1 is given more than once"),
+    (dict(e=[0.5, 0.7, 0.5]), gs.ParameterError, "e = .*: 0.5 is given more than once"),
+    (dict(seeds=np.int64(0)), gs.ParameterError, "seeds = 0 is out of range"),
     (dict(max_workers=0), gs.ParameterError, "max_workers = 0 is out of range"),
     (dict(max_workers=-2), gs.ParameterError, "max_workers = -2 is out of range"),
     (dict(e=None), gs.ParameterError, "e = None: give e"),
@@ -94,6 +96,13 @@ def test_bad_arguments(kwargs, exc, match):
     args.update(kwargs)
     with pytest.raises(exc, match=match):
         sweep(**args)
+
+
+def test_numpy_integers_are_seeds():
+    from granshear.sweep import _seeds
+
+    assert _seeds(np.int64(2)) == [1, 2] and _seeds(np.arange(3, 6)) == [3, 4, 5]
+    assert all(type(s) is int for s in _seeds(np.arange(3)))
 
 
 def test_missing_dask_names_the_extra(monkeypatch):

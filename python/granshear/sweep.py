@@ -39,24 +39,32 @@ def _values(name: str, value: Any) -> list[float]:
             raise TypeError(f"{name} must be a number or a list of numbers, got {v!r}")
         if not math.isfinite(v):
             raise ParameterError(f"{name} = {v}: the grid's values must be finite numbers")
-    return [float(v) for v in items]
+    values = [float(v) for v in items]
+    _once(name, value, values)
+    return values
 
 
 def _seeds(seeds: Any) -> list[int]:
-    if isinstance(seeds, bool) or not isinstance(seeds, (int, Iterable)):
+    """``n`` (seeds 1..n) or a list of seeds, Python or numpy integers."""
+    if isinstance(seeds, numbers.Integral) and not isinstance(seeds, bool):
+        return list(range(1, int_option("seeds", seeds, 1, why=" (seeds 1..n)") + 1))
+    if not isinstance(seeds, Iterable) or isinstance(seeds, str):
         raise TypeError(f"seeds must be an int or a list of ints, got {seeds!r}")
-    if isinstance(seeds, int):
-        if seeds < 1:
-            raise ParameterError(f"seeds = {seeds} is out of range: seeds >= 1 (seeds 1..n)")
-        return list(range(1, seeds + 1))
     items = list(seeds)
-    if not items or any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in items):
+    if not items or any(isinstance(s, bool) or not isinstance(s, numbers.Integral) or s < 0
+                        for s in items):
         raise ParameterError(f"seeds = {seeds!r}: give n >= 1 or a non-empty list of ints >= 0")
-    twice = sorted({s for s in items if items.count(s) > 1})
+    values = [int(s) for s in items]
+    _once("seeds", seeds, values)
+    return values
+
+
+def _once(name: str, given: Any, values: list[Any]) -> None:
+    """Refuse a value of the grid given twice: its points would be the same runs."""
+    twice = sorted({v for v in values if values.count(v) > 1})
     if twice:
-        raise ParameterError(f"seeds = {seeds!r}: seed {', '.join(map(str, twice))} is given "
-                             "more than once (a seed's run is the same every time)")
-    return items
+        raise ParameterError(f"{name} = {given!r}: {', '.join(map(str, twice))} is given more "
+                             "than once (a point's run is the same every time)")
 
 
 #: Measurements without a scalar summary for a row: what they give is not a column.
