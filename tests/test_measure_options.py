@@ -118,7 +118,8 @@ def test_options_are_stored_as_plain_numbers():
 def test_measure_none_and_bad_measures():
     assert parse_measure(None) == {} == parse_measure(("stress",))
     for bad, match in ((3, "must be a name"), ((SpectrumMeasure,), r"SpectrumMeasure\(...\)"),
-                       ([np.zeros(2)], "is not one of"), (("rdf",), "is not one of")):
+                       ([np.zeros(2)], "is not one of"), (("rdf",), "is not one of"),
+                       ({"spectrum": {"grid": 8}}, r"a dict is not read.*SpectrumMeasure\(")):
         with pytest.raises(gs.ParameterError, match=f"^measure = .*{match}"):
             parse_measure(bad)
     for twice in (("spectrum", "spectrum"), ("profile", ProfileMeasure(strips=8))):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 from ..errors import ParameterError
@@ -32,6 +33,10 @@ def parse_measure(measure: Any) -> dict[str, Measurement]:
         return {}
     if isinstance(measure, (str, Measurement)):
         measure = (measure,)
+    if isinstance(measure, Mapping):  # its values would be dropped: say what to give instead
+        objects = ", ".join(f"{KINDS[k].__name__}(...)" for k in measure if k in KINDS)
+        raise ParameterError(f"measure = {measure!r}: a dict is not read; give the names or "
+                             f"the option objects{' (' + objects + ')' if objects else ''}")
     try:
         items = list(measure)
     except TypeError:
