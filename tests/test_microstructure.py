@@ -98,6 +98,24 @@ def test_pictures(tmp_path, inelastic_pair):
         assert fig is not None and (tmp_path / name).stat().st_size > 10_000
 
 
+@pytest.mark.filterwarnings("ignore::granshear.NoSteadyStateWarning")
+def test_the_final_state_is_drawn_at_the_final_offset(monkeypatch):
+    """The run ends at some offset D = gamma L t (mod L); its images across the top and the
+    bottom are drawn shifted by it."""
+    pytest.importorskip("matplotlib")
+    import granshear.plot.microstructure as micro
+
+    r = gs.simulate(nu=0.3, e=0.5, L=16.0, seed=1, collisions_per_disk=30, max_periods=2,
+                    gamma=2.0, progress=False)
+    t = sum(p.duration for p in r.periods)
+    assert abs(math.remainder(r.offset - 2.0 * 16.0 * t, 16.0)) < 1e-9 * 16.0 * t
+    assert abs(math.remainder(r.offset, 16.0)) > 0.1  # a test of something
+    drawn = []
+    monkeypatch.setattr(micro, "snapshot", lambda *a, **kw: drawn.append(kw["offset"]))
+    r.plot_snapshot()
+    assert drawn == [r.offset]
+
+
 def test_measuring_the_spectrum_does_not_change_the_flow():
     kw = dict(nu=0.3, e=0.5, L=20.82, seed=5, collisions_per_disk=40)
     a = gs.simulate(**kw)

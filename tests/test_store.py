@@ -128,6 +128,7 @@ def test_kept_states_come_back_from_the_store(tmp_path):
     for col in ("final_positions", "final_velocities"):
         np.testing.assert_array_equal(again[col].iloc[1], first[col].iloc[1])
         assert again[col].iloc[1].shape == (first["n_disks"].iloc[1], 2)
+    assert again["final_offset"].iloc[1] == first["final_offset"].iloc[1]
 
 
 SMALL = dict(nu=0.3, e=0.5, L=10.0, seeds=1, collisions_per_disk=20, max_periods=2,

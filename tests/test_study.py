@@ -163,6 +163,7 @@ def test_sweep_carries_the_band_columns_and_chosen_final_states():
     assert df.loc[0, "final_positions"] is None
     np.testing.assert_array_equal(df.loc[1, "final_positions"], one.positions)
     np.testing.assert_array_equal(df.loc[1, "final_velocities"], one.velocities)
+    assert df.loc[1, "final_offset"] == one.offset and one.offset != 0.0
     plain = sweep(nu=0.3, e=0.5, L=10.41, collisions_per_disk=20, max_periods=2,
                   max_workers=1, progress=False)
     assert "final_positions" not in plain.columns and "band_u" not in plain.columns

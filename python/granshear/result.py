@@ -200,8 +200,11 @@ class Result:
     strategy: str
     #: The typed diagnostics of the strategy that ran.
     diagnostics: Diagnostics = field(repr=False)
+    #: The final state: positions (J, 2) in the cell, lab-frame velocities (J, 2), and the
+    #: Lees-Edwards offset (d) at which the row of images above the cell is shifted.
     positions: np.ndarray = field(repr=False)
     velocities: np.ndarray = field(repr=False)
+    offset: float = 0.0
     #: Disk diameters in d (disks of several sizes only; None for equal disks).
     diameters: np.ndarray | None = field(default=None, repr=False)
     meta: dict[str, Any] = field(default_factory=dict)
@@ -374,12 +377,14 @@ class Result:
         return d
 
     def plot_snapshot(self, *, path=None, title=None):
-        """The disks in the cell at the end of the run, with the shear arrows (HL91 Fig. 3)."""
+        """The disks in the cell at the end of the run, their sliding images at its final offset,
+        and the shear arrows (HL91 Fig. 3)."""
         from .plot.microstructure import snapshot
 
         if title is None:
             title = f"nu = {self.nu:.3f}, e = {self.e}, L/d = {self.L:.2f}"
-        return snapshot(self.positions, self.L, diameters=self.diameters, path=path, title=title)
+        return snapshot(self.positions, self.L, offset=self.offset, diameters=self.diameters,
+                        path=path, title=title)
 
     def animate(self, path, *, frames: slice | None = None, **kwargs):
         """Write an animation (``.gif``, or ``.mp4`` with ffmpeg) of the cell and its sliding

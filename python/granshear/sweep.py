@@ -144,7 +144,8 @@ def run_point(task: dict[str, Any]) -> dict[str, Any]:
         point's ``nu_requested, e, L, seed`` with ``error`` the exception's type and message.
         A run that reaches no steady state is not an error: its row has ``steady = False``
         and the reason in ``steady_reason``.
-        With ``keep_state``, also ``final_positions`` and ``final_velocities``, (J, 2) arrays.
+        With ``keep_state``, also ``final_positions`` and ``final_velocities``, (J, 2) arrays,
+        and ``final_offset``, the Lees-Edwards offset they are at.
         With ``checkpoint``, also ``resumed``: whether the run went on from a checkpoint.
     """
     task = dict(task)
@@ -164,6 +165,7 @@ def run_point(task: dict[str, Any]) -> dict[str, Any]:
     if keep:
         row["final_positions"] = result.positions
         row["final_velocities"] = result.velocities
+        row["final_offset"] = result.offset
     return row
 
 
@@ -228,7 +230,8 @@ def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
         Also return the final positions and velocities of every run (``True``) or of the runs
         ``keep_state(nu, e, L, seed)`` picks (it is called here, not on the workers), in the
         columns ``final_positions`` and ``final_velocities`` ((J, 2) arrays; None in the
-        other rows). Keep it to a few runs: the states travel back with the rows. Drop these
+        other rows) and ``final_offset`` (the Lees-Edwards offset in d they are at; NaN in
+        the other rows). Keep it to a few runs: the states travel back with the rows. Drop these
         columns before writing a CSV.
     store : path, optional
         A directory (:mod:`granshear.store`) that keeps every point the moment it finishes, as
