@@ -175,3 +175,11 @@ def test_sweep_bad_input_is_refused_before_the_runs(capsys, tmp_path):
               "cannot be made")
     one_error(capsys, grid + ["--store", str(tmp_path / "f")], "--store",
               "is a file, not a folder")
+
+
+def test_a_size_study_whose_runs_all_failed_says_why(capsys):
+    argv = ["study", "size", "--nu", "0.3", "--e", "0.5", "--L", "3", "--seeds", "1",
+            "--no-progress", "--no-spectrum", "--no-snapshot"]
+    assert cli.main(argv) == 1
+    err = capsys.readouterr().err
+    assert "error: all 1 runs failed" in err and "L = 3 is out of range" in err

@@ -148,6 +148,12 @@ def test_arguments_are_checked():
         gs.size_study(nu=0.3, e=0.5, L=[10.41], measure=("stress",))
     with pytest.raises(gs.ParameterError, match="large_from"):
         gs.size_study(nu=0.3, e=0.5, L=[10.41], large_from=math.nan)
+    with pytest.raises(gs.ParameterError, match=r"^seeds_large = 0 is out of range"):
+        gs.size_study(nu=0.3, e=0.5, L=[10.41], seeds_large=0)
+    with pytest.raises(gs.ParameterError,
+                       match=r"^tolerence: not a keyword of size_study\(\) \(did you mean "
+                             r"tolerance\?\).*seeds_large"):
+        gs.size_study(nu=0.3, e=0.5, L=[10.41], tolerence=0.01)
 
 
 def test_sweep_carries_the_band_columns_and_chosen_final_states():

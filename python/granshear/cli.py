@@ -238,7 +238,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--e", type=float, required=True,
                      help="coefficient of restitution, 0 <= e <= 1 (e = 1 heats without bound)")
     run.add_argument("--L", type=float, required=True, dest="L",
-                     help="side of the square cell in disk diameters, L >= 4")
+                     help="side of the square cell in disk diameters, 4 <= L <= 1e5")
     run.add_argument("--seed", type=int, default=1, metavar="N",
                      help="seed of the initial state (default 1)")
     add_scene_options(run)
@@ -620,7 +620,9 @@ def _cmd_study_size(args: argparse.Namespace) -> int:
              else "--out DIR writes runs.csv, whose error column says why")
     if failed:
         what = "error: all" if failed == runs else f"note: {failed} of"
-        print(f"granshear: {what} {runs} runs failed ({where})", file=sys.stderr)
+        errors = list(dict.fromkeys(study.runs["error"].dropna()))
+        print(f"granshear: {what} {runs} runs failed ({where}): " + "; ".join(errors[:3])
+              + ("; ..." if len(errors) > 3 else ""), file=sys.stderr)
     if args.out is not None:
         try:
             import matplotlib  # noqa: F401

@@ -39,7 +39,7 @@ from .bands import (
 from .errors import ParameterError
 from .run import BATCHES
 from .store import STATE_COLUMNS
-from .sweep import _seeds, _values, sweep
+from .sweep import _check_keywords, _seeds, _values, sweep
 
 __all__ = ["size_study", "SizeStudy", "LADDER", "AGGREGATED", "ONSET_FRACTION"]
 
@@ -228,6 +228,10 @@ class SizeStudy:
         return written
 
 
+_SIZE_STUDY_OWN = ("besides nu, e, L, seeds, seeds_large, large_from, client, max_workers, "
+                   "spectrum, snapshot, progress, store, retries, checkpoint_every")
+
+
 def size_study(nu: Any, e: Any, *, L: Any = LADDER, seeds: Any = 2, seeds_large: Any = None,
                large_from: float = 300.0, client: Any = None, max_workers: int | None = None,
                threads: int = 1, collisions_per_disk: int = 500, max_periods: int = 6,
@@ -280,9 +284,10 @@ def size_study(nu: Any, e: Any, *, L: Any = LADDER, seeds: Any = 2, seeds_large:
 
     if "measure" in simulate_kwargs:
         raise TypeError("size_study() chooses its measurements: use spectrum=True/False")
-    sizes = sorted(set(_values("L", L)))
+    _check_keywords(simulate_kwargs, "size_study()", besides=_SIZE_STUDY_OWN)
+    sizes = sorted(_values("L", L))
     small_seeds = _seeds(seeds)
-    big_seeds = _seeds(seeds_large) if seeds_large is not None else small_seeds
+    big_seeds = _seeds(seeds_large, "seeds_large") if seeds_large is not None else small_seeds
     if not (isinstance(large_from, numbers.Real) and math.isfinite(large_from)):
         raise ParameterError(f"large_from = {large_from!r} must be a finite length in d")
     groups = [(sizes_, s) for sizes_, s in (

@@ -44,18 +44,19 @@ def _values(name: str, value: Any) -> list[float]:
     return values
 
 
-def _seeds(seeds: Any) -> list[int]:
+def _seeds(seeds: Any, name: str = "seeds") -> list[int]:
     """``n`` (seeds 1..n) or a list of seeds, Python or numpy integers."""
     if isinstance(seeds, numbers.Integral) and not isinstance(seeds, bool):
-        return list(range(1, int_option("seeds", seeds, 1, why=" (seeds 1..n)") + 1))
+        return list(range(1, int_option(name, seeds, 1, why=" (seeds 1..n)") + 1))
     if not isinstance(seeds, Iterable) or isinstance(seeds, str):
-        raise TypeError(f"seeds must be an int or a list of ints, got {seeds!r}")
+        raise TypeError(f"{name} must be an int or a list of ints, got {seeds!r}")
     items = list(seeds)
     if not items or any(isinstance(s, bool) or not isinstance(s, numbers.Integral) or s < 0
                         for s in items):
-        raise ParameterError(f"seeds = {seeds!r}: give n >= 1 or a non-empty list of ints >= 0")
+        raise ParameterError(f"{name} = {seeds!r}: give n >= 1 or a non-empty list of ints "
+                             ">= 0")
     values = [int(s) for s in items]
-    _once("seeds", seeds, values)
+    _once(name, seeds, values)
     return values
 
 
@@ -76,9 +77,14 @@ _NO_COLUMNS = {
 }
 
 
-def _check_keywords(simulate_kwargs: dict[str, Any]) -> None:
-    """Refuse, before any run, a keyword that is neither a Scene field nor a run option, and
-    a measurement a row cannot hold."""
+_SWEEP_OWN = ("besides nu, e, L, seeds, client, max_workers, progress, keep_state, store, "
+              "retries, checkpoint_every")
+
+
+def _check_keywords(simulate_kwargs: dict[str, Any], entry: str = "sweep()",
+                    besides: str = _SWEEP_OWN) -> None:
+    """Refuse, before any run, a keyword that is neither a Scene field nor a run option (nor
+    one of ``entry``'s own, named in ``besides``), and a measurement a row cannot hold."""
     from .scene import Scene, not_a_keyword
 
     fields = [f.name for f in dataclasses.fields(Scene)
@@ -94,9 +100,7 @@ def _check_keywords(simulate_kwargs: dict[str, Any]) -> None:
         if name == "seed":
             raise ParameterError("seed: a sweep takes seeds= (n for 1..n, or a list)")
         if name not in fields and name not in options:
-            raise ParameterError(not_a_keyword(
-                name, "sweep()", fields, options, besides="besides nu, e, L, seeds, client, "
-                "max_workers, progress, keep_state, store, retries, checkpoint_every"))
+            raise ParameterError(not_a_keyword(name, entry, fields, options, besides=besides))
     from .measure import parse_measure
 
     for name in parse_measure(simulate_kwargs.get("measure", ("stress",))):
