@@ -183,3 +183,22 @@ def test_a_size_study_whose_runs_all_failed_says_why(capsys):
     assert cli.main(argv) == 1
     err = capsys.readouterr().err
     assert "error: all 1 runs failed" in err and "L = 3 is out of range" in err
+
+
+@pytest.mark.parametrize("options, fractions", [([], None), (["--no-soft"], ()),
+                                                (["--contact-fractions", "0.04,0.02"],
+                                                 [0.04, 0.02])])
+def test_accuracy_passes_its_soft_ladder(monkeypatch, capsys, options, fractions):
+    seen = {}
+    monkeypatch.setattr(importlib.import_module("granshear.accuracy"), "accuracy_cost",
+                        lambda **kwargs: seen.update(kwargs) or "the table")
+    argv = ["accuracy", "--nu", "0.3", "--e", "0.5", "--L", "14"] + options
+    assert cli.main(argv) == 0
+    assert seen["contact_fractions"] == fractions and "the table" in capsys.readouterr().out
+
+
+def test_accuracy_takes_no_soft_and_a_soft_ladder_together(capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["accuracy", "--nu", "0.3", "--e", "0.5", "--L", "14", "--no-soft",
+                  "--contact-fractions", "0.04"])
+    assert "not allowed with" in capsys.readouterr().err

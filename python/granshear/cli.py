@@ -324,9 +324,12 @@ def build_parser() -> argparse.ArgumentParser:
     acc.add_argument("--seeds", type=int, default=3, metavar="N", help="seeds per point (3)")
     acc.add_argument("--tolerances", type=_floats, default=None, metavar="LIST",
                      help="overlap tolerances, fractions of d (0.04,0.02,0.01,0.005,0.0025)")
-    acc.add_argument("--contact-fractions", type=_floats, default=None, metavar="LIST",
-                     help="soft contact times as fractions of the mean free time "
-                          "(0.08,0.04,0.02,0.01; none for rough disks)")
+    soft = acc.add_mutually_exclusive_group()
+    soft.add_argument("--contact-fractions", type=_floats, default=None, metavar="LIST",
+                      help="soft contact times as fractions of the mean free time "
+                           "(0.08,0.04,0.02,0.01)")
+    soft.add_argument("--no-soft", action="store_true",
+                      help="leave out soft disks (their ladder costs the most)")
     add_run_options(acc)
     acc.add_argument("--out", type=Path, default=None, metavar="DIR",
                      help="write DIR/accuracy.csv, DIR/extrapolated.csv and DIR/accuracy.png")
@@ -567,7 +570,7 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
     _check_outputs(args)
     cost = accuracy_cost(nu=args.nu, e=args.e, L=args.L, seeds=args.seeds,
                          tolerances=args.tolerances or TOLERANCES,
-                         contact_fractions=args.contact_fractions or None,
+                         contact_fractions=() if args.no_soft else args.contact_fractions,
                          collisions_per_disk=args.collisions_per_disk,
                          max_periods=args.max_periods)
     print(cost)
