@@ -17,10 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from .checks import int_option
+from .checks import check_numbers, int_option
 from .contact import Rough
 from .errors import ParameterError
-from .run import simulate
+from .run import check_gamma, simulate
 from .scene import Scene, as_scene
 
 __all__ = ["AccuracyCost", "accuracy_cost", "extrapolate", "TOLERANCES", "CONTACT_FRACTIONS",
@@ -85,6 +85,14 @@ def _row(strategy: str, knob: str, value: float | None, runs: list) -> dict[str,
     return row
 
 
+def _iterable(value: Any) -> bool:
+    try:
+        iter(value)
+    except TypeError:
+        return False
+    return True
+
+
 def _strategy_label(correction: str | None) -> str:
     return "overlap" if correction is None else f"overlap+{correction}"
 
@@ -142,13 +150,16 @@ def accuracy_cost(scene: Scene | None = None, *, tolerances=TOLERANCES,
     scene : Scene, optional
         The scene (or its fields as keywords); its ``strategy`` and knobs are overridden.
     tolerances : sequence of float
-        Overlap tolerances (fractions of d) to run.
+        Overlap tolerances (fractions of d) to run, each one the scene takes
+        (0 < tolerance <= 0.1); empty for no overlap ladder.
     corrections : sequence of {None, "contact_time"}
         The overlap rules to run the tolerances with (strategy ``"overlap"`` for the classic
-        rule, ``"overlap+contact_time"`` for the corrected one).
+        rule, ``"overlap+contact_time"`` for the corrected one): a sequence, so
+        ``("contact_time",)`` for the corrected rule alone; empty for no overlap ladder.
     contact_fractions : sequence of float, optional
         Soft-disk contact times, as fractions of the kinetic theory's mean free time; by
-        default ``CONTACT_FRACTIONS``, or none where soft disks do not apply (rough disks).
+        default ``CONTACT_FRACTIONS``, or none where soft disks do not apply (rough disks);
+        empty for no soft ladder. At least one ladder (overlap or soft) must be left.
     seeds : int
         Seeds per point, at least 1 (mean and standard error across seeds, which needs 2).
     threads : int
@@ -169,20 +180,47 @@ def accuracy_cost(scene: Scene | None = None, *, tolerances=TOLERANCES,
     import pandas as pd
 
     scene = as_scene(scene, scene_kwargs, accuracy_cost)
+    check_gamma(scene)
     int_option("seeds", seeds, 1, why=" (errors need 2)")
     if reference not in ("event", "overlap"):
         raise ParameterError(f"reference = {reference!r} is not one of 'event', 'overlap'")
-    if reference == "overlap" and not (len(tolerances) and len(corrections)):
-        raise ParameterError("reference = 'overlap' needs tolerances and a correction")
+    tolerances = check_numbers(
+        "tolerances", tolerances,
+        ": overlap tolerances, each in (0, 0.1] (a fraction of d); () for none")
+    if isinstance(corrections, (str, bytes)) or not _iterable(corrections):
+        raise ParameterError(f"corrections = {corrections!r} must be a sequence of overlap "
+                             f"rules, each one of {CORRECTIONS} (None the classic rule): "
+                             "('contact_time',) for the corrected one alone")
+    corrections = tuple(corrections)
     if contact_fractions is None:
         contact_fractions = () if isinstance(scene.contact, Rough) else CONTACT_FRACTIONS
+    contact_fractions = check_numbers(
+        "contact_fractions", contact_fractions,
+        ": soft-disk contact times over the mean free time, each > 0; () for none")
+    if reference == "overlap" and not (tolerances and corrections):
+        raise ParameterError("reference = 'overlap' needs tolerances and a correction")
+    if not (tolerances and corrections or contact_fractions):
+        raise ParameterError(f"tolerances = {tolerances}, corrections = {corrections} and "
+                             f"contact_fractions = {contact_fractions}: no ladder to run; "
+                             "give tolerances and corrections (overlap) or contact_fractions "
+                             "(soft disks)")
+
+    def knob_scene(name: str, given: Any, strategy: str, **knobs: Any) -> Scene:
+        try:
+            return scene.with_strategy(strategy, **knobs)
+        except ParameterError as err:
+            raise ParameterError(f"{name} = {given!r}: {err}") from err
+
     # Every point's scene first: a knob the scene refuses is an error before any run.
     t_free = scene.free_time
-    ladders = [(_strategy_label(c), "tolerance", float(tol),
-                scene.with_strategy("overlap", tolerance=float(tol), correction=c))
+    for c in corrections:
+        knob_scene("corrections", corrections, "overlap", correction=c)
+    ladders = [(_strategy_label(c), "tolerance", tol,
+                knob_scene("tolerances", tolerances, "overlap", tolerance=tol, correction=c))
                for c in corrections for tol in tolerances]
-    ladders += [("soft", "contact_time/t_free", float(frac),
-                 scene.with_strategy("soft", contact_time=float(frac) * t_free))
+    ladders += [("soft", "contact_time/t_free", frac,
+                 knob_scene("contact_fractions", contact_fractions, "soft",
+                            contact_time=frac * t_free))
                 for frac in contact_fractions]
     if reference == "event":
         ladders.append(("event", "exact", None, scene.with_strategy("event")))

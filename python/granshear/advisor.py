@@ -44,7 +44,9 @@ from typing import Any
 
 import numpy as np
 
+from .checks import check_numbers, int_option
 from .errors import ParameterError
+from .run import MAX_COLLISIONS_PER_DISK, check_gamma, check_threads
 from .scene import Scene, as_scene
 
 __all__ = ["advise", "Advice", "Candidate", "PILOT_TOLERANCES", "PERIODS", "MIN_CPD", "TIE"]
@@ -76,7 +78,9 @@ class Candidate:
     """One ladder's best way to the target: its knob, period length and the predicted error
     (worst stress; ``bias`` and ``se`` its parts) and wall time (``time_err`` the relative
     standard error of its timed cost per collision); ``note`` says why a ladder has no pick
-    (not available, cannot reach the target, pruned) or that it won a tie."""
+    (not available, cannot reach the target, pruned) or that it won a tie. ``reach``: the least
+    error its knobs tried give within the longest period ``simulate`` runs (NaN for a ladder
+    not optimised: not available or pruned)."""
 
     strategy: str
     knob: str | None
@@ -88,6 +92,7 @@ class Candidate:
     wall_time: float
     note: str = ""
     time_err: float = 0.0
+    reach: float = math.nan
 
     def line(self) -> str:
         if self.collisions_per_disk is None:
@@ -304,27 +309,38 @@ def _cost_fit(knobs: np.ndarray, costs: np.ndarray,
 
 def _best(strategy: str, knob: str | None, grid: np.ndarray, bias_of, cost_of,
           s: dict[str, float], target: float, half_disks: float,
-          time_err: float = 0.0) -> Candidate:
-    """The knob of ``grid`` (rounded to two digits, as advised) and the period length that
-    meet ``target`` in the least time (``time_err``: the relative error of ``cost_of``)."""
-    best = None
+          time_err: float = 0.0, max_cpd: int | None = None) -> Candidate:
+    """The knob of ``grid`` (rounded to two digits, as advised) and the period length, at most
+    ``max_cpd`` (default: the longest ``simulate`` runs), that meet ``target`` in the least
+    time (``time_err``: the relative error of ``cost_of``)."""
+    cap = MAX_COLLISIONS_PER_DISK if max_cpd is None else max_cpd
+    best, reach, too_long = None, math.inf, False
     for k in sorted({float(f"{k:.2g}") for k in grid}):
         bias = {q: bias_of(q, k) for q, *_ in _STRESSES}
+        reach = min(reach, max(math.hypot(bias[q], math.sqrt(s[q] / cap))
+                               for q, *_ in _STRESSES))
         if max(bias.values()) >= target:
             continue
         cpd = max(s[q] / (target**2 - bias[q] ** 2) for q, *_ in _STRESSES)
-        cpd = _round_up(max(cpd, MIN_CPD))
+        if not cpd <= cap:
+            too_long = True
+            continue
+        cpd = min(_round_up(max(cpd, MIN_CPD)), cap)
         wall = PERIODS * cpd * half_disks * cost_of(k)
         if best is None or wall < best[0]:
             se = {q: math.sqrt(s[q] / cpd) for q, *_ in _STRESSES}
             worst = max((math.hypot(bias[q], se[q]), q) for q, *_ in _STRESSES)[1]
             best = (wall, k, cpd, bias[worst], se[worst])
     if best is None:
+        at = "" if knob is None else f" at every {knob} tried"
+        note = (f"the target needs periods longer than simulate runs ({cap:,} collisions per "
+                f"disk){at}: its least error within them is {reach:.3g}" if too_long else
+                f"its bias exceeds the target{at}")
         return Candidate(strategy, knob, None, None, math.nan, math.nan, math.inf, math.inf,
-                         note=f"its bias exceeds the target at every {knob} tried")
+                         note=note, reach=reach)
     wall, k, cpd, b, se = best
     return Candidate(strategy, knob, None if knob is None else k, cpd, b, se,
-                     math.hypot(b, se), wall, time_err=time_err)
+                     math.hypot(b, se), wall, time_err=time_err, reach=reach)
 
 
 def _round_up(x: float) -> int:
@@ -333,15 +349,18 @@ def _round_up(x: float) -> int:
     return int(math.ceil(x / p) * p)
 
 
-def _noise(near: list[dict[str, Any]]) -> tuple[dict[str, float], dict[str, Any]]:
+def _noise(near: list[dict[str, Any]],
+           notes: dict[str, str] | None = None) -> tuple[dict[str, float], dict[str, Any]]:
     """The variance term s^2 of each stress from the pilots ``near`` the exact answer: the
     larger of their batch errors' and of the scatter of their whole periods, times the upper
     one-sigma bound of a sample variance (relative error sqrt(2 / dof)), as the bias takes its
-    slope's: the pilots' few periods do not undersell it. Also what the model prints."""
+    slope's: the pilots' few periods do not undersell it. Also what the model prints.
+    ``notes``: why pilots did not run, said when none measured."""
     s2 = {q: [x for r in near for x in r[f"{q}_s2"] if math.isfinite(x)]
           for q, *_ in _STRESSES}
     if not all(s2.values()):
-        raise ParameterError("the pilots measured no stress: no strategy runs this scene")
+        why = "".join(f"; {k}: {v}" for k, v in (notes or {}).items())
+        raise ParameterError(f"the pilots measured no stress: no strategy runs this scene{why}")
     batch = {q: float(np.mean(v)) for q, v in s2.items()}
     block, dof = {}, 0
     for q, *_ in _STRESSES:
@@ -397,33 +416,42 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
     pilot_collisions_per_disk : int
         Period length of the pilots (3 periods each), 20 to 10^5.
     pilot_tolerances : sequence of float, optional
-        The overlap tolerances piloted, with each rule (at least two, each in (0, 0.1]); by
-        default ``PILOT_TOLERANCES`` times the scene's classic tolerance.
+        The overlap tolerances piloted, with each rule (at least two different ones, each in
+        (0, 0.1]); by default ``PILOT_TOLERANCES`` times the scene's classic tolerance.
     soft : bool
         Consider soft disks (piloted for their bias only when they could win).
     threads : int, optional
-        Threads of the pilots, and so of the runs the prediction is for.
+        Threads of the pilots, and so of the runs the prediction is for; checked as
+        ``simulate`` checks it, before any pilot.
 
     Returns
     -------
     Advice
         ``print(advice)`` explains it; ``advice.run()`` or ``simulate(scene, accuracy=target)``
-        runs it.
+        runs it. Its period length is one ``simulate`` runs (at most
+        ``granshear.run.MAX_COLLISIONS_PER_DISK`` collisions per disk).
+
+    Raises
+    ------
+    ParameterError
+        For an option out of range (before any pilot), and for a target no strategy reaches
+        within the longest period ``simulate`` runs: the message gives the least error one
+        reaches within it (rather than an advice that misses the target).
     """
     import pandas as pd
 
     scene = as_scene(scene, scene_kwargs, advise)
+    check_gamma(scene)
     target = check_target("target", target)
-    if isinstance(seeds, bool) or not isinstance(seeds, int) or not 1 <= seeds <= 16:
-        raise ParameterError(f"seeds = {seeds!r} is out of range: an integer, 1 <= seeds <= 16")
-    cpd = pilot_collisions_per_disk
-    if isinstance(cpd, bool) or not isinstance(cpd, int) or not 20 <= cpd <= 10**5:
-        raise ParameterError(f"pilot_collisions_per_disk = {cpd!r} is out of range: an "
-                             "integer, 20 <= pilot_collisions_per_disk <= 100000")
+    seeds = int_option("seeds", seeds, 1, 16)
+    cpd = int_option("pilot_collisions_per_disk", pilot_collisions_per_disk, 20, 10**5)
+    # Before any pilot: a pilot's ParameterError is taken as its strategy not running here.
+    threads = check_threads(threads)
     if pilot_tolerances is None:
         classic = scene.with_strategy("overlap", tolerance=None).tolerance
         pilot_tolerances = [min(0.1, m * classic) for m in PILOT_TOLERANCES]
-    tols = sorted({float(t) for t in pilot_tolerances})
+    tols = sorted(set(check_numbers("pilot_tolerances", pilot_tolerances,
+                                    ": at least two tolerances, each in (0, 0.1]")))
     if len(tols) < 2 or not all(0 < t <= 0.1 for t in tols):
         raise ParameterError(f"pilot_tolerances = {pilot_tolerances!r}: at least two "
                              "tolerances, each in (0, 0.1]")
@@ -471,7 +499,7 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
     # gives half the scatter), and the advised runs are at fine knobs.
     near = ([event] if event is not None else []) + [min(pts, key=lambda tp: tp[0])[1]
                                                      for pts in ladders.values() if pts]
-    s, noise = _noise(near)
+    s, noise = _noise(near, notes)
     half = scene.n_disks / 2.0
     model: dict[str, Any] = {"ladders": {}, "seeds": seeds, **noise}
 
@@ -508,8 +536,14 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
     candidates = _pick(candidates)
     pick = candidates[0]
     if not math.isfinite(pick.wall_time):
-        raise ParameterError(f"target = {target}: no strategy reaches it on this scene "
-                             "(every ladder's bias exceeds it); try a larger target")
+        closest = min(candidates, key=lambda c: c.reach if math.isfinite(c.reach) else math.inf)
+        least = (f"; the least error within it is {closest.reach:.3g} ({closest.strategy})"
+                 if math.isfinite(closest.reach) else "")
+        raise ParameterError(
+            f"target = {target}: no strategy reaches it on this scene within the longest "
+            f"period simulate runs ({MAX_COLLISIONS_PER_DISK:,} collisions per disk){least}: "
+            "try a "
+            "larger target")
     advised = _scene_of(scene, pick)
     warnings = []
     if scene.real_nu >= DENSE_INELASTIC[0] and scene.e <= DENSE_INELASTIC[1] and scene.tc is None:

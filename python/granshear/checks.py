@@ -9,7 +9,7 @@ from typing import Any
 
 from .errors import ParameterError
 
-__all__ = ["int_option", "real_option"]
+__all__ = ["int_option", "real_option", "check_numbers"]
 
 
 def int_option(name: str, value: Any, lo: int, hi: int | None = None, why: str = "") -> int:
@@ -33,10 +33,7 @@ def real_option(name: str, value: Any, lo: float, hi: float | None = None, *,
         "" if hi is None else f" <= {_num(hi)}")
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ParameterError(f"{name} = {value!r} must be a number, {bounds}{why}")
-    try:
-        x = float(value)
-    except OverflowError:  # an int beyond the floats
-        x = math.inf
+    x = _float(value)
     if not (math.isfinite(x) and (lo < x if lo_open else lo <= x)
             and (hi is None or x <= hi)):
         shown = value if isinstance(value, numbers.Integral) else repr(x)
@@ -47,3 +44,24 @@ def real_option(name: str, value: Any, lo: float, hi: float | None = None, *,
 def _num(x: float) -> str:
     """A bound as written: 1000000 rather than 1000000.0, 1e-06 as it is."""
     return str(int(x)) if float(x).is_integer() else repr(float(x))
+
+
+def check_numbers(name: str, value: Any, why: str = "") -> tuple[float, ...]:
+    """``value``, a sequence of real numbers (not a string, nor a single number), as floats;
+    else a ParameterError naming ``name``, ``why`` saying what they are. Their range is the
+    caller's to check."""
+    try:
+        items = None if isinstance(value, (str, bytes)) else list(value)
+    except TypeError:
+        items = None
+    if items is None or not all(isinstance(x, numbers.Real) and not isinstance(x, bool)
+                                for x in items):
+        raise ParameterError(f"{name} = {value!r} must be a sequence of numbers{why}")
+    return tuple(map(_float, items))
+
+
+def _float(x: Any) -> float:
+    try:
+        return float(x)
+    except OverflowError:  # an int beyond the floats
+        return math.inf if x > 0 else -math.inf

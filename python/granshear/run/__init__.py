@@ -35,7 +35,7 @@ from .protocol import BATCHES, STEADY_RTOL
 from .runner import Run
 from .state import RunState, scene_fields, scene_from_fields
 
-__all__ = ["simulate", "resume", "BATCHES", "STEADY_RTOL"]
+__all__ = ["simulate", "resume", "BATCHES", "STEADY_RTOL", "MAX_COLLISIONS_PER_DISK"]
 
 
 def simulate(
@@ -119,21 +119,11 @@ def simulate(
                                  checkpoint=checkpoint, checkpoint_every=checkpoint_every,
                                  trajectory=trajectory, trajectory_every=trajectory_every)
     cpd, max_periods = check_protocol(collisions_per_disk, max_periods)
-    threads, checkpoint_every = check_run_options(threads, checkpoint_every)
-    if not scene.gamma > 0.0:
-        raise ParameterError(f"gamma = {scene.gamma} is out of range: the run protocol needs "
-                             "gamma > 0 (its stresses are scaled by gamma^2)")
-    if checkpoint is not None:
-        check_writable("checkpoint", checkpoint)
-    measured = parse_measure(measure)
-    if trajectory is not None:
-        # Absolute, so that a run resumed from another folder goes on writing the same file.
-        path = (os.path.abspath(trajectory) if isinstance(trajectory, (str, os.PathLike))
-                and os.fspath(trajectory) else trajectory)
-        measured["trajectory"] = TrajectoryMeasure(path=path, every=trajectory_every)
+    threads, checkpoint_every, measured = _check_run(scene, threads, checkpoint,
+                                                     checkpoint_every, measure, trajectory,
+                                                     trajectory_every)
     keywords: dict[str, Any] = {}
     for m in measured.values():
-        m.check(scene)
         keywords.update(m.core_keywords(scene))
     sim = _core.Simulation(scene.core_scene(), threads=threads, **keywords)
     state = RunState(scene_fields=scene_fields(scene), collisions_per_disk=cpd,
@@ -143,6 +133,33 @@ def simulate(
     # The measurements as a resumed run reads them back.
     return Run(scene, sim, state, measure_from_json(state.measure), checkpoint,
                float(checkpoint_every), progress).execute()
+
+
+def check_gamma(scene: Scene) -> None:
+    """The run protocols need shear: their stresses are scaled by gamma^2."""
+    if not scene.gamma > 0.0:
+        raise ParameterError(f"gamma = {scene.gamma} is out of range: the run protocol needs "
+                             "gamma > 0 (its stresses are scaled by gamma^2)")
+
+
+def _check_run(scene: Scene, threads: Any, checkpoint: Any, checkpoint_every: Any,
+               measure: Any, trajectory: Any, trajectory_every: Any
+               ) -> tuple[int | None, float, dict[str, Any]]:
+    """simulate's checks of a run's options but its period length, before anything runs:
+    ``threads``, ``checkpoint_every`` and the measurements (checked against the scene)."""
+    threads, checkpoint_every = check_run_options(threads, checkpoint_every)
+    check_gamma(scene)
+    if checkpoint is not None:
+        check_writable("checkpoint", checkpoint)
+    measured = parse_measure(measure)
+    if trajectory is not None:
+        # Absolute, so that a run resumed from another folder goes on writing the same file.
+        path = (os.path.abspath(trajectory) if isinstance(trajectory, (str, os.PathLike))
+                and os.fspath(trajectory) else trajectory)
+        measured["trajectory"] = TrajectoryMeasure(path=path, every=trajectory_every)
+    for m in measured.values():
+        m.check(scene)
+    return threads, checkpoint_every, measured
 
 
 def _simulate_advised(scene: Scene, accuracy: Any, collisions_per_disk: int | None,
@@ -155,17 +172,28 @@ def _simulate_advised(scene: Scene, accuracy: Any, collisions_per_disk: int | No
     if collisions_per_disk is not None:
         raise ParameterError(f"collisions_per_disk = {collisions_per_disk}: accuracy= chooses "
                              "the period length; give one or the other")
-    advice = advise(scene, target=check_target("accuracy", accuracy), threads=threads)
+    target = check_target("accuracy", accuracy)
+    # The run's other options before the pilots (minutes on a real scene); the measurements'
+    # checks read the scene's L, which the advice keeps.
+    check_protocol(None, kwargs["max_periods"])
+    _check_run(scene, threads, kwargs["checkpoint"], kwargs["checkpoint_every"],
+               kwargs["measure"], kwargs["trajectory"], kwargs["trajectory_every"])
+    advice = advise(scene, target=target, threads=threads)
     result = simulate(advice.scene, collisions_per_disk=advice.collisions_per_disk,
                       threads=threads, progress=progress, **kwargs)
     return dataclasses.replace(result, advice=advice)
+
+
+#: The longest period a run takes, in collisions per disk.
+MAX_COLLISIONS_PER_DISK = 10**7
 
 
 def check_protocol(collisions_per_disk: Any, max_periods: Any) -> tuple[int, int]:
     """The run protocol's ``collisions_per_disk`` (None: 500) and ``max_periods``, checked
     (``simulate``'s, and a sweep's before any of its runs)."""
     cpd = int_option("collisions_per_disk",
-                     500 if collisions_per_disk is None else collisions_per_disk, 1, 10**7)
+                     500 if collisions_per_disk is None else collisions_per_disk, 1,
+                     MAX_COLLISIONS_PER_DISK)
     return cpd, int_option("max_periods", max_periods, 2, 1000)
 
 

@@ -1,0 +1,57 @@
+"""accuracy_cost's ladders: each refused by name before any run when it is not a sequence of
+what it holds, an empty one meaning no such ladder, and at least one ladder left."""
+
+import re
+import warnings
+
+import pytest
+
+import granshear as gs
+import granshear.accuracy as acc
+
+BASE = dict(nu=0.3, e=0.5, L=10.41)
+
+
+@pytest.fixture
+def no_run(monkeypatch):
+    def simulate(*args, **kwargs):
+        raise AssertionError("a run started")
+
+    monkeypatch.setattr(acc, "simulate", simulate)
+
+
+@pytest.mark.parametrize("kw, said", [
+    (dict(tolerances=0.01), "tolerances = 0.01 must be a sequence of numbers: overlap "
+                            "tolerances, each in (0, 0.1]"),
+    (dict(tolerances=["abc"]), "tolerances = ['abc'] must be a sequence of numbers"),
+    (dict(tolerances="0.01"), "tolerances = '0.01' must be a sequence of numbers"),
+    (dict(tolerances=None), "tolerances = None must be a sequence of numbers"),
+    (dict(tolerances=(0.02, 0.5)), "tolerances = (0.02, 0.5): tolerance = 0.5 is out of range"),
+    (dict(tolerances=[10**400]), "tolerances = (inf,): tolerance = inf is out of range"),
+    (dict(corrections="contact_time"), "corrections = 'contact_time' must be a sequence of "
+                                       "overlap rules, each one of (None, 'contact_time')"),
+    (dict(corrections=None), "corrections = None must be a sequence"),
+    (dict(corrections=("classic",)), "corrections = ('classic',): correction = "),
+    (dict(contact_fractions=0.05), "contact_fractions = 0.05 must be a sequence of numbers"),
+    (dict(contact_fractions=[True]), "contact_fractions = [True] must be a sequence"),
+    (dict(contact_fractions=(0.0,)), "contact_fractions = (0.0,): contact_time = 0"),
+    (dict(corrections=(), contact_fractions=()), "no ladder to run"),
+    (dict(tolerances=(), contact_fractions=()), "no ladder to run"),
+    (dict(reference="overlap", corrections=()), "reference = 'overlap' needs tolerances")])
+def test_bad_ladders_are_named_before_any_run(no_run, kw, said):
+    with pytest.raises(gs.ParameterError, match=re.escape(said)):
+        gs.accuracy_cost(**{**BASE, **kw})
+
+
+def test_rough_disks_without_an_overlap_ladder_have_no_ladder(no_run):
+    with pytest.raises(gs.ParameterError, match="contact_fractions = \\(\\): no ladder to run"):
+        gs.accuracy_cost(nu=0.3, L=10.41, contact=gs.Rough(0.5, 0.3, 0.1), corrections=())
+
+
+def test_an_empty_ladder_is_left_out():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gs.NoSteadyStateWarning)
+        cost = gs.accuracy_cost(**BASE, tolerances=[], contact_fractions=iter([0.05]),
+                                seeds=1, collisions_per_disk=20, max_periods=2)
+    assert list(cost.table["strategy"]) == ["soft", "event"]
+    assert list(cost.extrapolated["strategy"]) == ["soft"]
