@@ -4,7 +4,7 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    #[error("{name} = {value} is out of range: {expected}")]
+    #[error("{name} = {} is out of range: {expected}", Shown(*value))]
     InvalidParameter {
         name: &'static str,
         value: f64,
@@ -35,6 +35,21 @@ pub enum Error {
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
+/// A value as a message shows it: plain decimals, or an exponent where those would run long
+/// (1e-300, not three hundred zeros).
+struct Shown(f64);
+
+impl std::fmt::Display for Shown {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || !a.is_finite() || (1e-5..1e16).contains(&a) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
+
 /// Check `lo <= value <= hi` (and finiteness), naming the parameter on failure.
 pub fn check_range(
     name: &'static str,
@@ -51,5 +66,21 @@ pub fn check_range(
             value,
             expected: expected.to_string(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_are_shown_short() {
+        let shown = |v: f64| Shown(v).to_string();
+        assert_eq!(shown(0.95), "0.95");
+        assert_eq!(shown(1e-300), "1e-300");
+        assert_eq!(shown(-2.5e20), "-2.5e20");
+        assert_eq!(shown(1e9), "1000000000");
+        assert_eq!(shown(f64::NAN), "NaN");
+        assert_eq!(shown(0.0), "0");
     }
 }

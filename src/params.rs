@@ -122,7 +122,8 @@ pub const DEFAULT_FLUCTUATION: f64 = 0.1;
 
 impl Params {
     /// The classic tolerance for a concentration (SPEC section 4): 2% of d at nu = 0.1, 1% at
-    /// 0.3, 0.5% at 0.6, interpolated linearly in log(tolerance) and held beyond the ends.
+    /// 0.3, 0.5% at 0.6, interpolated linearly in log(tolerance) and held beyond the ends
+    /// (geometrically, so that the paper's values come out exactly).
     pub fn classic_tolerance(nu: f64) -> f64 {
         let pts = [(0.1, 0.02f64), (0.3, 0.01), (0.6, 0.005)];
         if nu <= pts[0].0 {
@@ -132,7 +133,7 @@ impl Params {
             let ((a, ta), (b, tb)) = (w[0], w[1]);
             if nu <= b {
                 let s = (nu - a) / (b - a);
-                return (ta.ln() + s * (tb.ln() - ta.ln())).exp();
+                return ta * (tb / ta).powf(s);
             }
         }
         pts[2].1
@@ -196,7 +197,16 @@ impl Params {
             });
         }
         check_range("e", self.restitution, 0.0, 1.0, "0 <= e <= 1")?;
-        check_range("gamma", self.shear_rate, 0.0, 1.0e12, "0 <= gamma <= 1e12")?;
+        // Stresses are scaled by gamma^2 and times run in 1/gamma: 1e-12 keeps both finite.
+        let gamma_range = "gamma = 0 or 1e-12 <= gamma <= 1e12";
+        check_range("gamma", self.shear_rate, 0.0, 1.0e12, gamma_range)?;
+        if self.shear_rate > 0.0 && self.shear_rate < 1.0e-12 {
+            return Err(Error::InvalidParameter {
+                name: "gamma",
+                value: self.shear_rate,
+                expected: gamma_range.into(),
+            });
+        }
         if !(self.tolerance > 0.0 && self.tolerance <= 0.1) {
             return Err(Error::InvalidParameter {
                 name: "tolerance",
@@ -265,9 +275,9 @@ mod tests {
 
     #[test]
     fn classic_tolerance_hits_the_papers_values() {
-        assert!((Params::classic_tolerance(0.1) - 0.02).abs() < 1e-15);
-        assert!((Params::classic_tolerance(0.3) - 0.01).abs() < 1e-15);
-        assert!((Params::classic_tolerance(0.6) - 0.005).abs() < 1e-15);
+        assert_eq!(Params::classic_tolerance(0.1), 0.02);
+        assert_eq!(Params::classic_tolerance(0.3), 0.01);
+        assert_eq!(Params::classic_tolerance(0.6), 0.005);
         assert!(Params::classic_tolerance(0.45) < 0.01 && Params::classic_tolerance(0.45) > 0.005);
     }
 

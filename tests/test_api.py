@@ -23,6 +23,7 @@ import granshear as gs
         (dict(nu=0.3, e=0.5, L=20, tolerance=0.0), "tolerance"),
         (dict(nu=0.3, e=0.5, L=20, tolerance=0.2), "tolerance"),
         (dict(nu=0.3, e=0.5, L=20, gamma=-1.0), "gamma"),
+        (dict(nu=0.3, e=0.5, L=20, gamma=1e-300), "gamma"),  # its gamma^2 is 0
         (dict(nu=0.3, e=0.5, L=20, dt_floor=2.0), "dt_floor"),
         (dict(nu=float("nan"), e=0.5, L=20), "nu"),
         (dict(nu=0.3, e=float("inf"), L=20), "e"),
@@ -47,7 +48,13 @@ def test_overpacked_scene_is_a_parameter_error():
                                           (dict(nu=0.3, e=0.5, L=20, seed=-1), "seed"),
                                           (dict(nu=0.3, e=0.5, L=20, tc="x"), "tc"),
                                           (dict(nu=0.3, L=20, contact=gs.Rough(0.5, "a", 0.1)),
-                                           "contact")])
+                                           "contact"),
+                                          (dict(nu=None, e=0.5, L=20), "nu"),
+                                          (dict(nu=0.3, e=0.5, L=20, seed=None), "seed"),
+                                          (dict(nu=0.3, e=0.5, L=20, dt_floor=None), "dt_floor"),
+                                          (dict(nu=0.3, e=0.5, L=20, strategy=None), "strategy"),
+                                          (dict(nu=0.3, e=0.5, L=20, overlap_rule=None),
+                                           "overlap_rule")])
 def test_wrong_types_are_parameter_errors_naming_the_field(kwargs, name):
     with pytest.raises(gs.ParameterError, match=rf"^{name}\b"):
         gs.Scene(**kwargs)

@@ -43,11 +43,12 @@ def test_rough_run_resumes_bit_for_bit(tmp_path):
     assert np.array_equal(a.stress.total, b.stress.total) and a.spin == b.spin
 
 
-@pytest.mark.parametrize("law, name", [(gs.Rough(0.9, -0.1, 0.4), "mu"),
-                                       (gs.Rough(0.9, 0.5, 1.2), "beta0"),
-                                       (gs.Rough(1.2, 0.5, 0.4), "e")])
-def test_bad_rough_parameters_name_themselves(law, name):
-    with pytest.raises(gs.ParameterError, match=rf"^{name} = "):
+@pytest.mark.parametrize("law, name, bounds", [(gs.Rough(0.9, -0.1, 0.4), "mu", "0 <= mu <= 1e6"),
+                                               (gs.Rough(0.9, 1e9, 0.4), "mu", "0 <= mu <= 1e6"),
+                                               (gs.Rough(0.9, 0.5, 1.2), "beta0", "-1 <= beta0"),
+                                               (gs.Rough(1.2, 0.5, 0.4), "e", "0 <= e <= 1")])
+def test_bad_rough_parameters_name_themselves(law, name, bounds):
+    with pytest.raises(gs.ParameterError, match=rf"^{name} = .*{bounds}"):
         gs.Scene(nu=0.3, L=20.82, contact=law)
 
 

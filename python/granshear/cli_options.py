@@ -55,7 +55,7 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--gamma", type=float, default=None, metavar="RATE",
                    help="shear rate (default 1; the scaled stresses do not depend on it)")
     g.add_argument("--rough", type=float, nargs=2, default=None, metavar=("MU", "BETA0"),
-                   help="rough disks (Walton's law): friction MU >= 0 and tangential "
+                   help="rough disks (Walton's law): friction 0 <= MU <= 1e6 and tangential "
                         "restitution BETA0 in [-1, 1] (default: smooth disks)")
     sizes = g.add_mutually_exclusive_group()
     sizes.add_argument("--bidisperse", type=float, nargs=2, default=None,

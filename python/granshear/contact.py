@@ -27,9 +27,9 @@ class Smooth:
 @dataclass(frozen=True)
 class Rough:
     """Rough disks (Walton's model, SPEC section 3): normal restitution ``e``, Coulomb friction
-    ``mu`` >= 0 and tangential restitution ``beta0`` in [-1, 1] (sticking contacts reverse their
-    slip by beta0, sliding ones are limited by mu). Spins are stored and measured only for
-    these. ``mu = 0`` or ``beta0 = -1`` gives the smooth trajectory exactly."""
+    ``mu`` in [0, 1e6] and tangential restitution ``beta0`` in [-1, 1] (sticking contacts
+    reverse their slip by beta0, sliding ones are limited by mu). Spins are stored and
+    measured only for these. ``mu = 0`` or ``beta0 = -1`` gives the smooth trajectory exactly."""
 
     e: float
     mu: float

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -49,8 +50,8 @@ class Scene:
         Normal coefficient of restitution, 0 <= e <= 1. At e = 1 shear heats the flow without
         bound and there is no steady state. ``e=`` alone means smooth disks.
     L : float
-        Side of the square periodic cell in disk diameters d, L >= 4. The paper's cells are
-        ``CLASSIC_L[32] = 20.82``, ``CLASSIC_L[64] = 41.63``, 83.27 and 166.53.
+        Side of the square periodic cell in disk diameters d, 4 <= L <= 1e5. The paper's cells
+        are ``CLASSIC_L[32] = 20.82``, ``CLASSIC_L[64] = 41.63``, 83.27 and 166.53.
     seed : int
         Seed of the initial state (positions and velocity fluctuations).
     tolerance : float or None
@@ -59,8 +60,9 @@ class Scene:
         interpolated in log). The overlap strategy only, as are ``overlap_rule``, ``dt_floor``
         and ``correction``: another strategy refuses them (and keeps ``tolerance`` None).
     gamma : float
-        Shear rate, 0 <= gamma <= 1e12 (stresses, scaled by rho d^2 gamma^2, do not depend on
-        it). A scene without shear (0) can be stepped by the core (``_core.Simulation``);
+        Shear rate, gamma = 0 or 1e-12 <= gamma <= 1e12 (stresses, scaled by rho d^2 gamma^2,
+        do not depend on it). A scene without shear (0) can be stepped by the core
+        (``_core.Simulation``);
         ``simulate`` and the other run protocols need gamma > 0.
     overlap_rule : {"all", "first"}
         Which collisions the step controller averages the overlap over: ``"all"`` (the paper's
@@ -328,11 +330,22 @@ def _new_core_scene(kw: dict[str, Any]) -> _core.Scene:
     return _core.Scene(**{k: _typed(k, v) for k, v in kw.items()})
 
 
+#: The core keywords that take None (not given), from the core's own signature.
+_TAKES_NONE = frozenset(k for k, p in inspect.signature(_core.Scene).parameters.items()
+                        if p.default is None)
+
+
 def _typed(key: str, value: Any) -> Any:
-    """``value`` as the type of core keyword ``key`` (None stays None)."""
-    if value is None:
-        return None
+    """``value`` as the type of core keyword ``key`` (None stays None where the core takes
+    it)."""
     name = _FIELD_OF.get(key, key)
+    if value is None:
+        if key in _TAKES_NONE:
+            return None
+        default = _DEFAULTS.get(name, dataclasses.MISSING)
+        raise ParameterError(f"{name} = None: the scene needs {name}" if default is
+                             dataclasses.MISSING else f"{name} = None: give a value or leave "
+                             f"it out (its default is {default!r})")
     if key in ("strategy", "overlap_rule", "correction"):
         if not isinstance(value, str):
             raise ParameterError(f"{name} = {value!r} must be a string")

@@ -368,7 +368,7 @@ impl Rough {
         tangential_restitution: f64,
     ) -> crate::Result<Self> {
         use crate::error::check_range;
-        check_range("mu", friction, 0.0, 1e6, "0 <= mu")?;
+        check_range("mu", friction, 0.0, 1e6, "0 <= mu <= 1e6")?;
         check_range(
             "beta0",
             tangential_restitution,
