@@ -154,7 +154,9 @@ def small():
 def test_small_cell_is_uniform_and_its_two_kinetic_stresses_agree(small):
     assert small.steady and "no drift" in small.steady_reason
     p, h = small.profile, small.profile_history
-    np.testing.assert_allclose(p.kinetic_stress, p.kinetic_stress_imposed, rtol=0.02)
+    # A uniform cell's strip means still carry some flow of their own: at this size and
+    # length 0.8-3.6% of the kinetic T11 over seeds 1-8, 0.01-0.06% of T22 (measured).
+    np.testing.assert_allclose(p.kinetic_stress, p.kinetic_stress_imposed, rtol=0.05)
     assert not h.band and h.band_ratio[-1] < BAND_THRESHOLD
     assert not small.drift.drifting
 

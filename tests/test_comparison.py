@@ -47,6 +47,7 @@ def test_dense_run_uses_the_dense_limit():
     (dict(e=0.5, diameters=gs.Bidisperse(1.4)), "several sizes"),
     (dict(contact=gs.Smooth(0.5, v0=0.5)), "below v0"),
 ])
+@pytest.mark.filterwarnings("ignore::granshear.NoSteadyStateWarning")  # two short periods
 def test_a_run_the_theory_does_not_describe_gets_a_caveat(kw, words):
     r = gs.simulate(nu=0.3, L=14.0, seed=1, collisions_per_disk=30, max_periods=2,
                     progress=False, **kw)
