@@ -56,6 +56,7 @@ def scenes(draw: st.DrawFn) -> dict:
 
 
 @pytest.mark.filterwarnings("ignore::granshear.NoSteadyStateWarning")
+@pytest.mark.filterwarnings("ignore::granshear.ToleranceWarning")  # dense scenes: told, finite
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(kw=scenes())
 def test_finite_stresses_or_a_named_error(kw):

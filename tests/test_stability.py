@@ -125,6 +125,7 @@ def test_near_jamming_step_does_not_collapse(e):
     for seed in (1, 2, 3, 4):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", gs.NoSteadyStateWarning)
+            warnings.simplefilter("ignore", gs.ToleranceWarning)  # near jamming: expected
             r = gs.simulate(nu=0.8, e=e, L=gs.CLASSIC_L[32], seed=seed,
                             collisions_per_disk=100, progress=False, threads=1)
         check_result(r, max_overlap=0.2)

@@ -148,3 +148,16 @@ def test_accuracy_cost_of_rough_disks_has_no_soft_ladder():
                              tolerances=(0.02,), corrections=(None,), collisions_per_disk=20,
                              max_periods=2)
     assert list(cost.table["strategy"]) == ["overlap", "event"]
+
+
+@pytest.mark.filterwarnings("ignore::granshear.NoSteadyStateWarning")  # two short periods
+def test_a_controller_that_lost_its_tolerance_says_so():
+    """At nu = 0.85 in a small cell the step sits at its floor and the mean overlap runs to
+    several tolerances: a ToleranceWarning says so; at nu = 0.3 the tolerance is held."""
+    with pytest.warns(gs.ToleranceWarning, match=r"times the tolerance \(dt at its floor"):
+        r = gs.simulate(nu=0.85, e=0.9, L=10.0, seed=1, collisions_per_disk=50, max_periods=2,
+                        progress=False)
+    assert r.mean_overlap > 1.5 * r.scene.tolerance
+    held = gs.simulate(nu=0.3, e=0.5, L=14.0, seed=1, collisions_per_disk=50, max_periods=2,
+                       progress=False)  # a ToleranceWarning here fails (an error in the tests)
+    assert held.mean_overlap < 1.5 * held.scene.tolerance

@@ -18,7 +18,13 @@ from .accuracy import AccuracyCost, accuracy_cost
 from .advisor import Advice, advise
 from .bands import Drift, ProfileHistory, fourier_amplitudes
 from .contact import Bidisperse, Rough, Smooth, UniformSizes
-from .errors import CheckpointError, NoSteadyStateWarning, ParameterError, SimulationError
+from .errors import (
+    CheckpointError,
+    NoSteadyStateWarning,
+    ParameterError,
+    SimulationError,
+    ToleranceWarning,
+)
 from .measure import (
     CollisionsMeasure,
     PairCorrelationMeasure,
@@ -51,6 +57,7 @@ __all__ = [
     "SnapshotsMeasure",
     "VelocityDistributionMeasure",
     "NoSteadyStateWarning",
+    "ToleranceWarning",
     "ParameterError",
     "Period",
     "Result",

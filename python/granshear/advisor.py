@@ -195,14 +195,16 @@ def _label(scene: Scene) -> str:
 
 
 def _pilot(scene: Scene, cpd: int, threads: int | None):
-    """One pilot run of 3 periods (a pilot that found no steady state still measures)."""
+    """One pilot run of 3 periods (a pilot that found no steady state, or whose controller
+    lost its tolerance, still measures)."""
     import warnings
 
-    from .errors import NoSteadyStateWarning
+    from .errors import RUN_WARNINGS
     from .run import simulate
 
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", NoSteadyStateWarning)
+        for w in RUN_WARNINGS:
+            warnings.simplefilter("ignore", w)
         return simulate(scene, collisions_per_disk=cpd, max_periods=PERIODS, threads=threads,
                         progress=False)
 

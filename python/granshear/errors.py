@@ -15,3 +15,13 @@ class CheckpointError(ValueError):
 
 class NoSteadyStateWarning(UserWarning):
     """The run did not reach a steady state; its stresses are those of the last period."""
+
+
+class ToleranceWarning(UserWarning):
+    """The overlap method's step controller did not hold its tolerance: the measured period's
+    mean overlap (``Result.mean_overlap``) is well beyond it, and so is the stresses' error."""
+
+
+#: The warnings of a run that its Result (and a sweep's row) says as well: ``steady``,
+#: ``mean_overlap`` against ``tolerance``. The pilots and sweeps, which read those, ignore them.
+RUN_WARNINGS = (NoSteadyStateWarning, ToleranceWarning)

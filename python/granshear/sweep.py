@@ -19,7 +19,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from .checks import int_option, real_option
-from .errors import CheckpointError, NoSteadyStateWarning, ParameterError
+from .errors import RUN_WARNINGS, CheckpointError, ParameterError
 from .result import Stress
 from .run import check_protocol, check_threads, resume, simulate
 from .store import STATE_COLUMNS, Store, point_key, sweep_settings
@@ -155,10 +155,12 @@ def run_point(task: dict[str, Any]) -> dict[str, Any]:
     task = dict(task)
     keep = bool(task.pop("keep_state", False))
     try:
-        # Not reaching a steady state is in the row (steady, steady_reason), not an error,
-        # even where warnings are made errors (python -W error passes to spawned workers).
+        # Not reaching a steady state (or the tolerance) is in the row (steady, steady_reason,
+        # mean_overlap), not an error, even where warnings are made errors (python -W error
+        # passes to spawned workers).
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore", NoSteadyStateWarning)
+            for w in RUN_WARNINGS:
+                warnings.simplefilter("ignore", w)
             result, resumed = _run(task)
         row = result.to_dict()
     except Exception as err:  # a failed point is reported in its row

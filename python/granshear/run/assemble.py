@@ -14,7 +14,7 @@ from .. import _core
 from .._arrays import read_only
 from ..bands import Drift
 from ..contact import Rough
-from ..errors import NoSteadyStateWarning
+from ..errors import NoSteadyStateWarning, ToleranceWarning
 from ..measure import Measurement, RunView
 from ..result import (
     Diagnostics,
@@ -88,6 +88,26 @@ def overlap_counts(tot: _core.Batch, n: int, *, overlaps: bool) -> dict[str, flo
                 repeat_fraction=1.0 - tot.first_contacts / n_coll)
 
 
+#: A mean overlap beyond this many tolerances is the step controller losing hold of it.
+TOLERANCE_HELD = 1.5
+
+
+def held_tolerance(scene: Scene, counts: dict[str, float | None], diag: Diagnostics) -> None:
+    """Warns ``ToleranceWarning`` where the measured period's mean overlap (of the collisions
+    the controller averages over) is beyond ``TOLERANCE_HELD`` times the overlap method's
+    tolerance."""
+    if not isinstance(diag, OverlapDiagnostics):
+        return
+    mean = counts["mean_overlap_first" if scene.overlap_rule == "first" else "mean_overlap"]
+    if mean is None or not mean > TOLERANCE_HELD * scene.tolerance:
+        return
+    warnings.warn(
+        f"{scene}: the mean overlap was {mean:.3g} d, {mean / scene.tolerance:.1f} times the "
+        f"tolerance (dt at its floor in {diag.floor_bound} of {diag.retunes} retunes): the "
+        "stresses carry the overlap method's error beyond its knob; strategy='event' has none, "
+        "and a lower dt_floor lets the step follow", ToleranceWarning, stacklevel=5)
+
+
 def strategy_fields(diag: Diagnostics) -> dict[str, Any]:
     """``diagnostics``, and the overlap method's ``dt_history`` and ``controller`` (empty for
     the others)."""
@@ -130,6 +150,8 @@ def assemble(scene: Scene, sim: _core.Simulation, st: RunState,
         measurements.update(m.result(st.states[m.name], view))
     batches = st.periods[-1]
     tot = total(batches)
+    counts = overlap_counts(tot, n, overlaps=diag.overlaps)
+    held_tolerance(scene, counts, diag)
     temps = np.array([(b.kinetic[0] + b.kinetic[2]) / (2 * n * b.duration) for b in batches])
     kxx, kxy, kyy = tot.kinetic
     tr = kxx + kyy
@@ -147,7 +169,7 @@ def assemble(scene: Scene, sim: _core.Simulation, st: RunState,
         steps=int(sum(p.steps for p in periods)),
         collisions=int(sim.collisions),
         collisions_per_disk=2.0 * tot.collisions / n,
-        **overlap_counts(tot, n, overlaps=diag.overlaps),
+        **counts,
         steady=steady,
         steady_reason=reason,
         measured_period=len(periods),
