@@ -289,3 +289,19 @@ def test_scene_is_picklable_and_rebuilds_its_core_scene():
         s.n_disks, s.real_nu, s.tolerance, "overlap")
     soft = gs.Scene(nu=0.3, e=0.5, L=20.82, strategy="soft")
     assert soft.core_scene().strategy == "soft" and soft.resolved_contact_time() > 0
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda s: gs.simulate(s, progress="yes", collisions_per_disk=5), "progress"),
+    (lambda s: gs.simulate(s, trajectory_every=-5, collisions_per_disk=5), "trajectory_every"),
+    (lambda s: gs.sweep(nu=0.3, e=0.5, L=12, keep_state="yes"), "keep_state"),
+    (lambda s: gs.sweep(nu=0.3, e=0.5, L=12, progress="no"), "progress"),
+    (lambda s: gs.advise(s, soft="no"), "soft"),
+    (lambda s: gs.size_study(nu=0.3, e=0.5, L=[12], spectrum="no"), "spectrum"),
+    (lambda s: gs.resume("nowhere.gsc", progress=1), "progress"),
+])
+def test_a_switch_is_true_or_false_not_a_truthy_value(call, name):
+    """A string such as "no" would have been taken as true, and an option given without its
+    use (trajectory_every without a trajectory) ignored: both are refused, naming them."""
+    with pytest.raises(gs.ParameterError, match=rf"^{name} = "):
+        call(gs.Scene(nu=0.3, e=0.5, L=12.0, seed=1))

@@ -216,7 +216,7 @@ def test_disks_of_several_sizes_keep_their_diameters(tmp_path):
 @pytest.mark.parametrize("kwargs, match", [
     (dict(trajectory_every=0), "trajectory_every = 0 is out of range"),
     (dict(trajectory_every=float("inf")), "trajectory_every = inf is out of range"),
-    (dict(trajectory_every="1"), "trajectory_every = '1' is out of range"),
+    (dict(trajectory_every="1"), "trajectory_every = '1' must be a number"),
     (dict(trajectory="/no/such/folder/t.gsd"), "its folder /no/such/folder does not exist"),
     (dict(trajectory=3), "trajectory = 3: give the GSD file"),
     (dict(trajectory=None, measure=("stress", "trajectory")), "trajectory = None"),

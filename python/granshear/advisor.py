@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from .checks import check_numbers, int_option
+from .checks import bool_option, check_numbers, int_option
 from .errors import ParameterError
 from .run import MAX_COLLISIONS_PER_DISK, check_gamma, check_threads
 from .scene import Scene, as_scene
@@ -446,6 +446,7 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
     check_gamma(scene)
     target = check_target("target", target)
     seeds = int_option("seeds", seeds, 1, 16)
+    soft = bool_option("soft", soft)
     cpd = int_option("pilot_collisions_per_disk", pilot_collisions_per_disk, 20, 10**5)
     # Before any pilot: a pilot's ParameterError is taken as its strategy not running here.
     threads = check_threads(threads)

@@ -7,9 +7,11 @@ import math
 import numbers
 from typing import Any
 
+import numpy as np
+
 from .errors import ParameterError
 
-__all__ = ["int_option", "real_option", "check_numbers"]
+__all__ = ["int_option", "real_option", "bool_option", "check_numbers"]
 
 
 def int_option(name: str, value: Any, lo: int, hi: int | None = None, why: str = "") -> int:
@@ -39,6 +41,18 @@ def real_option(name: str, value: Any, lo: float, hi: float | None = None, *,
         shown = value if isinstance(value, numbers.Integral) else repr(x)
         raise ParameterError(f"{name} = {shown} is out of range: a finite number, {bounds}{why}")
     return x
+
+
+def bool_option(name: str, value: Any, *, none: str = "", why: str = "") -> bool | None:
+    """``value``, True or False (a Python or numpy bool), or None where ``none`` says what None
+    means; else a ParameterError naming ``name`` and ``why`` (a string such as "no" is not
+    taken as true)."""
+    if value is None and none:
+        return None
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise ParameterError(f"{name} = {value!r} must be True or False"
+                         + (f" (or None: {none})" if none else "") + why)
 
 
 def _num(x: float) -> str:

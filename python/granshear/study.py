@@ -36,6 +36,7 @@ from .bands import (
     MODES,
     band_share,
 )
+from .checks import bool_option
 from .errors import ParameterError
 from .run import BATCHES
 from .store import STATE_COLUMNS
@@ -285,6 +286,8 @@ def size_study(nu: Any, e: Any, *, L: Any = LADDER, seeds: Any = 2, seeds_large:
     if "measure" in simulate_kwargs:
         raise TypeError("size_study() chooses its measurements: use spectrum=True/False")
     _check_keywords(simulate_kwargs, "size_study()", besides=_SIZE_STUDY_OWN)
+    spectrum = bool_option("spectrum", spectrum)
+    snapshot = bool_option("snapshot", snapshot)
     sizes = sorted(_values("L", L))
     small_seeds = _seeds(seeds)
     big_seeds = _seeds(seeds_large, "seeds_large") if seeds_large is not None else small_seeds

@@ -18,10 +18,10 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from .checks import int_option, real_option
+from .checks import bool_option, int_option
 from .errors import RUN_WARNINGS, CheckpointError, ParameterError
 from .result import Stress
-from .run import check_protocol, check_threads, resume, simulate
+from .run import check_protocol, check_run_options, check_threads, resume, simulate
 from .store import STATE_COLUMNS, Store, point_key, sweep_settings
 
 __all__ = ["sweep", "run_point"]
@@ -291,7 +291,10 @@ def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
     _check_keywords(simulate_kwargs)
     _check_workers(max_workers)
     int_option("retries", retries, 0, 100)
-    real_option("checkpoint_every", checkpoint_every, 0.0, lo_open=True, why=" (seconds)")
+    check_run_options(None, checkpoint_every, progress)
+    if not callable(keep_state):
+        keep_state = bool_option("keep_state", keep_state,
+                                 why=" (or a function keep_state(nu, e, L, seed) -> bool)")
     common = {"threads": 1, **simulate_kwargs, "progress": False}
     tasks = [dict(common, nu=a, e=b, L=c, seed=s) for a, b, c, s in itertools.product(
         _values("nu", nu), _grid_e(e, simulate_kwargs.get("contact")), _values("L", L),

@@ -16,13 +16,13 @@ to it (it drops those written after it, so the file holds each frame once).
 from __future__ import annotations
 
 import math
-import numbers
 import os
 import time
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from ..checkpoint import check_writable
+from ..checks import real_option
 from ..errors import CheckpointError, ParameterError
 from .base import Measurement, RunView
 
@@ -32,6 +32,12 @@ __all__ = ["TrajectoryMeasure", "TrajectoryFile", "FLUSH_EVERY"]
 FLUSH_EVERY = 1.0
 #: The least strain between two frames.
 MIN_EVERY = 1e-12
+
+
+def check_every(every: Any) -> float:
+    """``trajectory_every``, checked (its lower bound keeps strain / every finite, whose floor
+    ``before_steps`` takes)."""
+    return real_option("trajectory_every", every, MIN_EVERY, why=" (in units of strain, gamma t)")
 
 
 @dataclass(frozen=True)
@@ -66,16 +72,7 @@ class TrajectoryMeasure(Measurement):
             raise ParameterError(f"trajectory = {self.path!r}: give the GSD file to write, "
                                  "simulate(..., trajectory='run.gsd')")
         check_writable("trajectory", self.path)
-        every = self.every
-        real = not isinstance(every, bool) and isinstance(every, numbers.Real)
-        try:
-            x = float(every) if real else math.nan
-        except OverflowError:  # an int beyond the floats
-            x = math.inf
-        # The lower bound keeps strain / every finite (before_steps takes its floor).
-        if not MIN_EVERY <= x < math.inf:  # NaN fails it too
-            raise ParameterError(f"trajectory_every = {every!r} is out of range: a finite "
-                                 f"number >= {MIN_EVERY}, in units of strain (gamma t)")
+        check_every(self.every)
         from ..trajectory import _gsd
 
         _gsd()  # the gsd package, before anything is computed

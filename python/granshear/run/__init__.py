@@ -26,9 +26,10 @@ from typing import Any
 
 from .. import _core
 from ..checkpoint import check_writable, read_checkpoint
-from ..checks import int_option, real_option
+from ..checks import bool_option, int_option, real_option
 from ..errors import CheckpointError, ParameterError
 from ..measure import TrajectoryMeasure, measure_from_json, measure_to_json, parse_measure
+from ..measure.trajectory import check_every
 from ..result import Result
 from ..scene import Scene, as_scene
 from .protocol import BATCHES, STEADY_RTOL
@@ -119,7 +120,7 @@ def simulate(
                                  checkpoint=checkpoint, checkpoint_every=checkpoint_every,
                                  trajectory=trajectory, trajectory_every=trajectory_every)
     cpd, max_periods = check_protocol(collisions_per_disk, max_periods)
-    threads, checkpoint_every, measured = _check_run(scene, threads, checkpoint,
+    threads, checkpoint_every, measured = _check_run(scene, threads, progress, checkpoint,
                                                      checkpoint_every, measure, trajectory,
                                                      trajectory_every)
     keywords: dict[str, Any] = {}
@@ -142,13 +143,15 @@ def check_gamma(scene: Scene) -> None:
                              "gamma > 0 (its stresses are scaled by gamma^2)")
 
 
-def _check_run(scene: Scene, threads: Any, checkpoint: Any, checkpoint_every: Any,
-               measure: Any, trajectory: Any, trajectory_every: Any
+def _check_run(scene: Scene, threads: Any, progress: Any, checkpoint: Any,
+               checkpoint_every: Any, measure: Any, trajectory: Any, trajectory_every: Any
                ) -> tuple[int | None, float, dict[str, Any]]:
     """simulate's checks of a run's options but its period length, before anything runs:
     ``threads``, ``checkpoint_every`` and the measurements (checked against the scene)."""
-    threads, checkpoint_every = check_run_options(threads, checkpoint_every)
+    threads, checkpoint_every = check_run_options(threads, checkpoint_every, progress)
     check_gamma(scene)
+    if trajectory is None:
+        check_every(trajectory_every)  # not ignored: a wrong one is a mistake either way
     if checkpoint is not None:
         check_writable("checkpoint", checkpoint)
     measured = parse_measure(measure)
@@ -176,7 +179,7 @@ def _simulate_advised(scene: Scene, accuracy: Any, collisions_per_disk: int | No
     # The run's other options before the pilots (minutes on a real scene); the measurements'
     # checks read the scene's L, which the advice keeps.
     check_protocol(None, kwargs["max_periods"])
-    _check_run(scene, threads, kwargs["checkpoint"], kwargs["checkpoint_every"],
+    _check_run(scene, threads, progress, kwargs["checkpoint"], kwargs["checkpoint_every"],
                kwargs["measure"], kwargs["trajectory"], kwargs["trajectory_every"])
     advice = advise(scene, target=target, threads=threads)
     result = simulate(advice.scene, collisions_per_disk=advice.collisions_per_disk,
@@ -202,10 +205,17 @@ def check_threads(threads: Any) -> int | None:
     return None if threads is None else int_option("threads", threads, 1, 1024)
 
 
-def check_run_options(threads: Any, checkpoint_every: Any) -> tuple[int | None, float]:
-    """``threads`` and ``checkpoint_every`` of a run, checked."""
+#: What ``progress=None`` means, wherever a progress bar is asked for.
+PROGRESS_NONE = "a bar when stderr is a terminal"
+
+
+def check_run_options(threads: Any, checkpoint_every: Any,
+                      progress: Any = None) -> tuple[int | None, float]:
+    """``threads``, ``checkpoint_every`` and ``progress`` of a run, checked."""
+    bool_option("progress", progress, none=PROGRESS_NONE)
     return check_threads(threads), real_option("checkpoint_every", checkpoint_every, 0.0,
                                                lo_open=True, why=" (seconds)")
+
 
 
 def resume(path: str | os.PathLike, *, threads: int | None = None,
@@ -215,7 +225,7 @@ def resume(path: str | os.PathLike, *, threads: int | None = None,
     The checkpoint goes on being updated at ``path``. Raises ``CheckpointError`` for a file that
     is truncated, corrupt, of another format or whose parts do not match.
     """
-    threads, checkpoint_every = check_run_options(threads, checkpoint_every)
+    threads, checkpoint_every = check_run_options(threads, checkpoint_every, progress)
     meta, core = read_checkpoint(path)
     try:
         scene = scene_from_fields(meta["scene"])
