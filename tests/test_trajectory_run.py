@@ -277,3 +277,11 @@ def test_the_images_around_the_cell_slide_by_the_offset():
     below = {tuple(c) for c in centres if c[1] < 0}
     assert (7.5 - 3.0, 9.5 - L) in below
     assert np.all(sizes == 1.0)
+
+
+def test_a_finished_run_read_back_without_its_trajectory_says_so(tmp_path):
+    r = gs.simulate(**RUN, trajectory=tmp_path / "t.gsd", checkpoint=tmp_path / "t.gsc")
+    assert r.trajectory.frames > 0
+    (tmp_path / "t.gsd").unlink()
+    with pytest.raises(gs.CheckpointError, match=r"t.gsd: the trajectory this run writes is gone"):
+        gs.resume(tmp_path / "t.gsc")

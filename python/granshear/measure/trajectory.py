@@ -107,22 +107,15 @@ class TrajectoryMeasure(Measurement):
         traj = self.__dict__.get("_file")
         if traj is None:  # the first frame of this process: a new file, or one to go on with
             path = os.fspath(self.path)
-            first, frames = state["frames"] == 0, state["frames"]
-            gone = not first and not os.path.exists(path)
-            traj = None if gone else _open(path, "w" if first else "a", "single")
-            held = 0 if traj is None else len(traj)
-            if held < frames:
-                if traj is not None:
+            frames = state["frames"]
+            if frames == 0:
+                traj = _open(path, "w", "single")
+            else:
+                traj = _whole(path, frames)
+                if len(traj) > frames:  # frames written after the checkpoint resumed from
                     traj.close()
-                raise CheckpointError(
-                    f"{path}: the trajectory this run writes "
-                    f"{'is gone' if gone else f'holds {held} frames'}, the run had written "
-                    f"{frames} at the checkpoint: put the whole file back to resume, or start "
-                    "the run again")
-            if held > frames:  # frames written after the checkpoint resumed from
-                traj.close()
-                truncate_gsd(path, frames)
-                traj = _open(path, "a", "single")
+                    truncate_gsd(path, frames)
+                    traj = _open(path, "a", "single")
             object.__setattr__(self, "_file", traj)  # not a field: the options stay as given
             object.__setattr__(self, "_flushed", time.monotonic())
         traj.append(_frame(frame_of(run.sim), run.scene.L, run.scene.gamma))
@@ -138,7 +131,25 @@ class TrajectoryMeasure(Measurement):
 
     def result(self, state: dict[str, Any], run: RunView) -> dict[str, Any]:
         traj = self.__dict__.pop("_file", None)
+        if traj is None and state["frames"]:  # a finished run read back: is its file there?
+            traj = _whole(os.fspath(self.path), state["frames"])
         if traj is not None:
             traj.close()
         return {self.name: TrajectoryFile(path=os.fspath(self.path), frames=state["frames"],
                                           every=float(self.every))}
+
+
+def _whole(path: str, frames: int) -> Any:
+    """The trajectory file at ``path`` opened to go on with, holding at least the ``frames``
+    the run had written at its checkpoint; else a CheckpointError."""
+    from ..trajectory import _open
+
+    traj = _open(path, "a", "single") if os.path.exists(path) else None
+    if traj is None or len(traj) < frames:
+        what = "is gone" if traj is None else f"holds {len(traj)} frames"
+        if traj is not None:
+            traj.close()
+        raise CheckpointError(
+            f"{path}: the trajectory this run writes {what}, the run had written {frames} at "
+            "the checkpoint: put the whole file back to resume, or start the run again")
+    return traj
