@@ -11,14 +11,17 @@ pub enum Error {
         expected: String,
     },
     #[error(
-        "nu = {nu} cannot be placed: {n_disks} disks of diameter 1 do not fit in a {box_length} x \
-         {box_length} cell (the initializer reaches nu = {max:.4} here; use a larger L or a smaller nu)"
+        "nu = {nu} cannot be placed: {n_disks} disks{} do not fit in a {box_length} x \
+         {box_length} cell (the initializer reaches nu = {max:.4} here; use a larger L or a smaller nu)",
+        of_diameter(*largest)
     )]
     Overpacked {
         nu: f64,
         n_disks: usize,
         box_length: f64,
         max: f64,
+        /// The largest diameter (1 for equal disks; the smallest is 1).
+        largest: f64,
     },
     /// A combination of effects that a strategy does not have, with the reason and the
     /// alternative.
@@ -34,6 +37,15 @@ pub enum Error {
 }
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// " of diameter 1" for equal disks, ", the largest of diameter D," for several sizes.
+fn of_diameter(largest: f64) -> String {
+    if largest == 1.0 {
+        " of diameter 1".into()
+    } else {
+        format!(", the largest of diameter {largest},")
+    }
+}
 
 /// A value as a message shows it: plain decimals, or an exponent where those would run long
 /// (1e-300, not three hundred zeros).

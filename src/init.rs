@@ -217,6 +217,7 @@ fn lattice(n: usize, l: f64, params: &Params, rng: &mut Pcg64Mcg) -> Result<(Vec
             n_disks: n,
             box_length: l,
             max: params.real_area_fraction() * (dmin / d_max).powi(2),
+            largest: d_max,
         });
     }
     Ok((x, y))

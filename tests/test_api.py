@@ -38,8 +38,10 @@ def test_bad_scene_names_the_parameter_and_range(kwargs, name):
 
 def test_overpacked_scene_is_a_parameter_error():
     # 17 disks (nu = 0.85) do not fit a 4 x 4 periodic cell in any lattice the initializer has.
-    with pytest.raises(gs.ParameterError, match="cannot be placed"):
+    with pytest.raises(gs.ParameterError, match="cannot be placed: 17 disks of diameter 1 "):
         gs.simulate(nu=0.85, e=0.5, L=4.0, collisions_per_disk=5)
+    with pytest.raises(gs.ParameterError, match="5 disks, the largest of diameter 10, do not"):
+        gs.simulate(nu=0.8, e=0.5, L=16.0, diameters=gs.Bidisperse(10), collisions_per_disk=5)
 
 
 @pytest.mark.parametrize("kwargs, name", [(dict(nu="0.3", e=0.5, L=20), "nu"),
