@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -83,14 +84,6 @@ def _row(strategy: str, knob: str, value: float | None, runs: list) -> dict[str,
         row[name] = float(v.mean())
         row[f"{name}_err"] = float(v.std(ddof=1) / math.sqrt(len(v))) if len(v) > 1 else math.nan
     return row
-
-
-def _iterable(value: Any) -> bool:
-    try:
-        iter(value)
-    except TypeError:
-        return False
-    return True
 
 
 def _strategy_label(correction: str | None) -> str:
@@ -187,7 +180,7 @@ def accuracy_cost(scene: Scene | None = None, *, tolerances=TOLERANCES,
     tolerances = check_numbers(
         "tolerances", tolerances,
         ": overlap tolerances, each in (0, 0.1] (a fraction of d); () for none")
-    if isinstance(corrections, (str, bytes)) or not _iterable(corrections):
+    if isinstance(corrections, (str, bytes)) or not isinstance(corrections, Iterable):
         raise ParameterError(f"corrections = {corrections!r} must be a sequence of overlap "
                              f"rules, each one of {CORRECTIONS} (None the classic rule): "
                              "('contact_time',) for the corrected one alone")
