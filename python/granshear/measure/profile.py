@@ -12,6 +12,7 @@ from .. import _core
 from .._arrays import read_only
 from ..bands import MODES, Drift, ProfileHistory, assess_drift, fourier_amplitudes
 from ..checks import int_option
+from ..errors import ParameterError
 from .base import Measurement, RunView
 
 #: The fewest strips: the band modes k = 1, 2, 3 (MODES) are resolved only by n > 2k strips.
@@ -73,7 +74,8 @@ class ProfileMeasure(Measurement):
     ----------
     strips : int, optional
         Strips across y: 7 <= strips <= 10^6, so that the band modes k = 1, 2, 3 are resolved
-        (a mode needs 2k < strips); default one strip per 2 d, at least 7.
+        (a mode needs 2k < strips), and at most the scene's disks (checked before the run);
+        default one strip per 2 d, at least 7.
     """
 
     strips: int | None = None
@@ -85,6 +87,14 @@ class ProfileMeasure(Measurement):
                    "strips)")
             object.__setattr__(self, "strips",
                                int_option("strips", self.strips, MIN_STRIPS, MAX_STRIPS, why))
+
+    def check(self, scene: Any) -> None:
+        most = max(MIN_STRIPS, scene.n_disks)
+        if self.strips is not None and self.strips > most:
+            raise ParameterError(
+                f"strips = {self.strips} is out of range for this scene: at most {most} (its "
+                f"{scene.n_disks} disks: a strip's mean needs disks, and every strip is kept "
+                "for every batch)")
 
     def resolved_strips(self, L: float) -> int:
         return self.strips if self.strips is not None else max(MIN_STRIPS, round(L / 2))
