@@ -28,12 +28,40 @@ import granshear as gs
         (dict(nu=float("nan"), e=0.5, L=20), "nu"),
         (dict(nu=0.3, e=float("inf"), L=20), "e"),
         (dict(nu=0.3, e=0.5, L=float("nan")), "L"),
+        # Ints beyond the floats: out of range, not an OverflowError.
+        (dict(nu=10**400, e=0.5, L=20), "nu"),
+        (dict(nu=0.3, e=-(10**400), L=20), "e"),
+        (dict(nu=0.3, e=0.5, L=10**400), "L"),
+        (dict(nu=0.3, e=0.5, L=20, gamma=10**400), "gamma"),
+        (dict(nu=0.3, e=0.5, L=20, tolerance=10**400), "tolerance"),
+        (dict(nu=0.3, e=0.5, L=20, dt_floor=10**400), "dt_floor"),
+        (dict(nu=0.3, e=0.5, L=20, strategy="soft", contact_time=10**400), "contact_time"),
+        (dict(nu=0.3, e=0.5, L=20, strategy="soft", steps_per_contact=10**400),
+         "steps_per_contact"),
+        (dict(nu=0.3, e=0.5, L=20, strategy="event", tc=10**400), "tc"),
+        (dict(nu=0.3, L=20, contact=gs.Rough(0.5, 10**400, 0.1)), "mu"),
+        (dict(nu=0.3, L=20, contact=gs.Smooth(0.5, v0=10**400)), "v0"),
+        (dict(nu=0.3, e=0.5, L=20, diameters=gs.Bidisperse(10**400)), "ratio"),
+        (dict(nu=0.3, e=0.5, L=20, diameters=gs.UniformSizes(10**400)), "max"),
     ],
 )
 def test_bad_scene_names_the_parameter_and_range(kwargs, name):
     with pytest.raises(gs.ParameterError, match=rf"^{name} = .* out of range: ") as info:
         gs.Scene(**kwargs)
     assert isinstance(info.value, ValueError)
+
+
+def test_an_int_beyond_the_floats_is_out_of_the_range_it_names():
+    with pytest.raises(gs.ParameterError, match=r"^L = inf is out of range: 4 <= L <= 1e5"):
+        gs.Scene(nu=0.3, e=0.5, L=10**400)
+    with pytest.raises(gs.ParameterError, match=r"^contact_time = inf is out of range: "):
+        gs.Scene(nu=0.3, e=0.5, L=20).with_strategy("soft", contact_time=10**400)
+
+
+def test_any_real_number_is_a_number_of_the_scene():
+    from fractions import Fraction
+
+    assert gs.Scene(nu=0.3, e=0.5, L=Fraction(41, 2)).L == 20.5
 
 
 def test_overpacked_scene_is_a_parameter_error():

@@ -149,6 +149,21 @@ def test_resume_checks_its_options_before_reading(tmp_path, kw, name):
         gs.resume(tmp_path / "none.gsc", **kw)
 
 
+@pytest.mark.parametrize("bad", [5, True, 2.5, b"run.gsc", ["run.gsc"]])
+def test_a_checkpoint_that_is_not_a_path_is_named_before_the_run(bad):
+    with pytest.raises(gs.ParameterError, match=r"^checkpoint = .* must be a path \(str or "
+                                                r"os.PathLike\) \(or None: no checkpoints\)"):
+        gs.simulate(nu=0.3, e=0.5, L=10.0, collisions_per_disk=5, checkpoint=bad,
+                    progress=False)
+
+
+@pytest.mark.parametrize("bad", [None, 3, b"run.gsc"])
+def test_resume_names_a_path_that_is_not_one(bad):
+    with pytest.raises(gs.ParameterError, match=r"^path = .* must be a path \(str or "
+                                                r"os.PathLike\): the checkpoint file"):
+        gs.resume(bad)
+
+
 def test_a_measurement_this_version_refuses_is_a_checkpoint_error(tmp_path):
     """A checkpoint saved with a measurement option that a later granshear refuses (here a
     profile of 4 strips, before 7 became the least) names the checkpoint and the option."""

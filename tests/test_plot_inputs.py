@@ -42,7 +42,42 @@ def test_pictures_refuse_bad_input(tmp_path):
             draw()
     r = gs.simulate(nu=0.3, e=0.5, L=16.0, seed=1, collisions_per_disk=30,
                     measure=("stress", "spectrum"), progress=False)
-    for zoom in (0, -1.0, NAN):
-        with pytest.raises(gs.ParameterError, match="zoom"):
+    for zoom in (0, -1.0, NAN, 10**400, True, "1"):
+        with pytest.raises(gs.ParameterError, match="^zoom = "):
             r.plot_spectrum(zoom=zoom)
+    with pytest.raises(gs.ParameterError, match="^path = 5 must be a path"):
+        r.plot_spectrum(path=5)
     assert r.plot_spectrum(zoom=0.5, path=tmp_path / "s.png") is not None
+
+
+@pytest.mark.parametrize("bad", [5, True, b"a.png", ["a.png"]])
+def test_pictures_name_a_path_that_is_not_one(bad):
+    pytest.importorskip("matplotlib")
+    from granshear.plot.microstructure import snapshot
+    from granshear.plot.size import profile_snapshot
+
+    for draw in (lambda: snapshot(P, 16.0, path=bad),
+                 lambda: profile_snapshot(P, P, 16.0, path=bad)):
+        with pytest.raises(gs.ParameterError, match=r"^path = .* must be a path \(str or "
+                                                    r"os.PathLike\) \(or None: not saved\)"):
+            draw()
+
+
+@pytest.mark.parametrize("kw, words", [
+    (dict(path=None), r"^path = None must be a path \(str or os.PathLike\)"),
+    (dict(path=3), r"^path = 3 must be a path"),
+    (dict(dpi=1), r"^dpi = 1 is out of range: a finite number, 10 <= dpi <= 1000"),
+    (dict(dpi=10**400), r"^dpi = 1+0+ is out of range"),
+    (dict(dpi=True), r"^dpi = True must be a number"),
+    (dict(fps=True), r"^fps = True must be a number"),
+    (dict(fps=0), r"^fps = 0 is out of range"),
+    (dict(margin=2), r"^margin = 2 is out of range"),
+])
+def test_animation_options_are_checked_before_drawing(tmp_path, kw, words):
+    pytest.importorskip("matplotlib")
+    from granshear.plot import animate
+
+    frames = [dict(positions=P, offset=0.0, time=0.0)]
+    args = {"path": tmp_path / "a.gif", "L": 16.0, **kw}
+    with pytest.raises(gs.ParameterError, match=words):
+        animate(frames, **args)

@@ -178,11 +178,18 @@ def test_what_is_not_a_store_is_refused(tmp_path):
     (dict(retries=-1), gs.ParameterError, "retries = -1 is out of range"),
     (dict(retries=True), gs.ParameterError, "retries = True"),
     (dict(checkpoint_every=0), gs.ParameterError, "checkpoint_every = 0 is out of range"),
-    (dict(store=3), TypeError, "store must be a directory path"),
+    (dict(store=3), gs.ParameterError, r"^store = 3 must be a path \(str or os.PathLike\)"),
+    (dict(store=b"runs"), gs.ParameterError, r"^store = b'runs' must be a path"),
 ])
 def test_bad_store_arguments(kwargs, exc, match):
     with pytest.raises(exc, match=match):
         gs.sweep(**dict(SMALL, **kwargs))
+
+
+@pytest.mark.parametrize("path", [None, 3, True])
+def test_read_store_refuses_what_is_not_a_path(path):
+    with pytest.raises(gs.ParameterError, match=rf"^store = {path} must be a path"):
+        read_store(path)
 
 
 def test_an_unreadable_checkpoint_starts_the_point_afresh(tmp_path):

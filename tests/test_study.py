@@ -106,6 +106,19 @@ def test_save_writes_tables_report_and_figures(tiny, tmp_path):
     assert gs.SizeStudy.combine_saved([tmp_path / "missing"]) is None
 
 
+def test_save_and_load_name_a_path_that_is_not_one(tiny, tmp_path):
+    with pytest.raises(gs.ParameterError, match=r"^directory = 5 must be a path \(str or "):
+        tiny.save(5)
+    with pytest.raises(gs.ParameterError, match=r"^path = 5 must be a path"):
+        tiny.plot_stresses(path=5)
+    with pytest.raises(gs.ParameterError, match=r"^directory = None must be a path"):
+        gs.SizeStudy.load(None)
+    with pytest.raises(gs.ParameterError, match=r"^directories\[1\] = 5 must be a path"):
+        gs.SizeStudy.combine_saved([tmp_path, 5])
+    with pytest.raises(gs.ParameterError, match=r"^directories = 'runs': give a list"):
+        gs.SizeStudy.combine_saved("runs")  # not the folders r, u, n and s
+
+
 def _runs(flags):
     """A synthetic runs table: {L: [(steady, band), ...]} for nu = 0.1, e = 0.2."""
     rows = [dict(nu_requested=0.1, e=0.2, L=L, seed=k + 1, error=None, steady=s, band=b,
@@ -146,8 +159,11 @@ def test_onset_holds_from_there_on_and_a_band_must_matter():
 def test_arguments_are_checked():
     with pytest.raises(TypeError, match="spectrum=True/False"):
         gs.size_study(nu=0.3, e=0.5, L=[10.41], measure=("stress",))
-    with pytest.raises(gs.ParameterError, match="large_from"):
-        gs.size_study(nu=0.3, e=0.5, L=[10.41], large_from=math.nan)
+    for bad in (math.nan, 10**400, True):
+        with pytest.raises(gs.ParameterError, match="^large_from = "):
+            gs.size_study(nu=0.3, e=0.5, L=[10.41], large_from=bad)
+    with pytest.raises(gs.ParameterError, match=r"^store = 3 must be a path"):
+        gs.size_study(nu=0.3, e=0.5, L=[10.41], store=3)
     with pytest.raises(gs.ParameterError, match=r"^seeds_large = 0 is out of range"):
         gs.size_study(nu=0.3, e=0.5, L=[10.41], seeds_large=0)
     with pytest.raises(gs.ParameterError,

@@ -83,6 +83,9 @@ def test_run_point_never_raises_for_a_run():
     (dict(seeds=[1, 2, 1]), gs.ParameterError, r"seeds = \[1, 2, 1\]: 1 is given more than once"),
     (dict(e=[0.5, 0.7, 0.5]), gs.ParameterError, "e = .*: 0.5 is given more than once"),
     (dict(seeds=np.int64(0)), gs.ParameterError, "seeds = 0 is out of range"),
+    (dict(seeds=10**400), gs.ParameterError, r"^seeds = 10+ is out of range: 1 <= seeds <= "),
+    (dict(nu=10**400), gs.ParameterError, r"^nu = inf: the grid's values must be finite"),
+    (dict(L=[20.82, -(10**400)]), gs.ParameterError, r"^L = -inf: the grid's values"),
     (dict(max_workers=0), gs.ParameterError, "max_workers = 0 is out of range"),
     (dict(max_workers=-2), gs.ParameterError, "max_workers = -2 is out of range"),
     (dict(e=None), gs.ParameterError, "e = None: give e"),
@@ -172,3 +175,10 @@ def test_a_failed_row_leaves_none_in_columns_of_objects():
     assert df["correction"].tolist() == [None, None]
     assert df["error"].tolist() == [None, "ParameterError: nu"]
     assert df["total_T11"].iloc[0] == 1.0 and math.isnan(df["total_T11"].iloc[1])
+
+
+def test_more_workers_than_points_start_one_per_point():
+    """Not one process more than there are points (a pool's queue counts in a C int)."""
+    df = sweep(nu=0.3, e=0.5, L=10.0, collisions_per_disk=5, max_periods=2, progress=False,
+               max_workers=10**400)
+    assert df["error"].tolist() == [None]

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from helpers import core_sim
 
-from granshear.trajectory import Trajectory, cell_to_box, read_gsd, write_gsd
+import granshear as gs
+from granshear.trajectory import Trajectory, cell_to_box, read_gsd, truncate_gsd, write_gsd
 
 hoomd = pytest.importorskip("gsd.hoomd")
 
@@ -158,3 +159,13 @@ def test_append_mode_and_errors(sim, tmp_path):
         write_gsd(tmp_path / "u.gsd", [dict(frames[0], offset=L)], L=L)
     with pytest.raises(ValueError, match="needs 'step'"):
         write_gsd(tmp_path / "u.gsd", [{k: v for k, v in frames[0].items() if k != "step"}], L=L)
+
+
+@pytest.mark.parametrize("bad", [None, 3, b"t.gsd"])
+def test_a_path_that_is_not_one_is_named(sim, bad):
+    frames = snapshots(sim, 1, 10)
+    for call in (lambda: write_gsd(bad, frames, L=L), lambda: read_gsd(bad),
+                 lambda: Trajectory(bad, L=L), lambda: truncate_gsd(bad, 1)):
+        with pytest.raises(gs.ParameterError, match=r"^path = .* must be a path \(str or "
+                                                    r"os.PathLike\)"):
+            call()

@@ -218,7 +218,11 @@ def test_disks_of_several_sizes_keep_their_diameters(tmp_path):
     (dict(trajectory_every=float("inf")), "trajectory_every = inf is out of range"),
     (dict(trajectory_every="1"), "trajectory_every = '1' must be a number"),
     (dict(trajectory="/no/such/folder/t.gsd"), "its folder /no/such/folder does not exist"),
-    (dict(trajectory=3), "trajectory = 3: give the GSD file"),
+    (dict(trajectory=3), r"^trajectory = 3 must be a path \(str or os.PathLike\) \(the GSD file"),
+    (dict(trajectory=b"t.gsd"), r"^trajectory = b't.gsd' must be a path"),
+    (dict(trajectory=""), r"^trajectory = '': an empty path \(the GSD file"),
+    (dict(trajectory=None, measure=("stress", gs.measure.TrajectoryMeasure(path=True))),
+     "^trajectory = True must be a path"),
     (dict(trajectory=None, measure=("stress", "trajectory")), "trajectory = None"),
 ])
 def test_bad_trajectory_arguments(tmp_path, kwargs, match):

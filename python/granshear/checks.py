@@ -1,17 +1,19 @@
-"""The checks of a user's numbers, one definition: a ParameterError naming the option as the
-user wrote it and its range, else the value as a plain Python number."""
+"""The checks of a user's numbers and paths, one definition: a ParameterError naming the option
+as the user wrote it and its range, else the value as a plain Python number (a str for a
+path)."""
 
 from __future__ import annotations
 
 import math
 import numbers
+import os
 from typing import Any
 
 import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["int_option", "real_option", "bool_option", "check_numbers"]
+__all__ = ["int_option", "real_option", "bool_option", "path_option", "check_numbers", "as_float"]
 
 
 def int_option(name: str, value: Any, lo: int, hi: int | None = None, why: str = "") -> int:
@@ -35,7 +37,7 @@ def real_option(name: str, value: Any, lo: float, hi: float | None = None, *,
         "" if hi is None else f" <= {_num(hi)}")
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ParameterError(f"{name} = {value!r} must be a number, {bounds}{why}")
-    x = _float(value)
+    x = as_float(value)
     if not (math.isfinite(x) and (lo < x if lo_open else lo <= x)
             and (hi is None or x <= hi)):
         shown = value if isinstance(value, numbers.Integral) else repr(x)
@@ -55,6 +57,18 @@ def bool_option(name: str, value: Any, *, none: str = "", why: str = "") -> bool
                          + (f" (or None: {none})" if none else "") + why)
 
 
+def path_option(name: str, value: Any, *, none: str = "", why: str = "") -> str | None:
+    """``value``, a path (a str, or an os.PathLike naming a str), as a str; or None where
+    ``none`` says what None means; else a ParameterError naming ``name`` and ``why``."""
+    if value is None and none:
+        return None
+    path = os.fspath(value) if isinstance(value, (str, os.PathLike)) else None
+    if not isinstance(path, str):
+        raise ParameterError(f"{name} = {value!r} must be a path (str or os.PathLike)"
+                             + (f" (or None: {none})" if none else "") + why)
+    return path
+
+
 def _num(x: float) -> str:
     """A bound as written: 1000000 rather than 1000000.0, 1e-06 as it is."""
     return str(int(x)) if float(x).is_integer() else repr(float(x))
@@ -71,10 +85,11 @@ def check_numbers(name: str, value: Any, why: str = "") -> tuple[float, ...]:
     if items is None or not all(isinstance(x, numbers.Real) and not isinstance(x, bool)
                                 for x in items):
         raise ParameterError(f"{name} = {value!r} must be a sequence of numbers{why}")
-    return tuple(map(_float, items))
+    return tuple(map(as_float, items))
 
 
-def _float(x: Any) -> float:
+def as_float(x: Any) -> float:
+    """``float(x)``, and +-inf for an int beyond the floats (which a range check then refuses)."""
     try:
         return float(x)
     except OverflowError:  # an int beyond the floats

@@ -5,12 +5,14 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import math
+import numbers
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from . import _core
+from .checks import as_float
 from .contact import Bidisperse, Rough, Smooth, UniformSizes
 from .errors import ParameterError
 
@@ -355,6 +357,6 @@ def _typed(key: str, value: Any) -> Any:
                 or not 0 <= value < 2**64):
             raise ParameterError(f"seed = {value!r} must be an integer, 0 <= seed < 2^64")
         return int(value)
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ParameterError(f"{name} = {value!r} must be a real number ({key})")
-    return float(value)
+    return as_float(value)  # an int beyond the floats is +-inf, which the core refuses by range

@@ -40,6 +40,7 @@ from typing import Any
 
 from ._core import __version__
 from .checkpoint import atomic_write, check_writable
+from .checks import path_option
 from .errors import ParameterError
 
 __all__ = ["Store", "read_store", "point_key", "sweep_settings", "FORMAT", "FORMAT_VERSION",
@@ -110,8 +111,8 @@ class Store:
     """
 
     def __init__(self, path: str | os.PathLike, settings: dict[str, Any] | None = None) -> None:
+        self.path = Path(path_option("store", path))
         _pyarrow()
-        self.path = Path(path)
         self.points = self.path / "points"
         self.checkpoints = self.path / "checkpoints"
         manifest = self.path / "manifest.json"

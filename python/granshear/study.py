@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,7 +37,7 @@ from .bands import (
     MODES,
     band_share,
 )
-from .checks import bool_option
+from .checks import as_float, bool_option, path_option
 from .errors import ParameterError
 from .run import BATCHES
 from .store import STATE_COLUMNS
@@ -131,7 +132,7 @@ class SizeStudy:
         """The study that :meth:`save` wrote into ``directory`` (its ``study.pkl``)."""
         import pickle
 
-        with open(Path(directory) / "study.pkl", "rb") as f:
+        with open(Path(path_option("directory", directory)) / "study.pkl", "rb") as f:
             study = pickle.load(f)
         if not isinstance(study, cls):
             raise TypeError(f"{directory}/study.pkl holds a {type(study).__name__}")
@@ -141,7 +142,10 @@ class SizeStudy:
     def combine_saved(cls, directories) -> SizeStudy | None:
         """:meth:`combine` of the studies saved in those of ``directories`` that hold one
         (parts of a study run at different times); None if none does."""
-        parts = [cls.load(d) for d in directories if (Path(d) / "study.pkl").exists()]
+        if isinstance(directories, (str, os.PathLike)):  # not its characters, one by one
+            raise ParameterError(f"directories = {directories!r}: give a list of folders")
+        paths = [Path(path_option(f"directories[{i}]", d)) for i, d in enumerate(directories)]
+        parts = [cls.load(d) for d in paths if (d / "study.pkl").exists()]
         return cls.combine(*parts) if parts else None
 
     def report(self) -> str:
@@ -194,7 +198,7 @@ class SizeStudy:
         into ``directory``; returns the paths written."""
         import pickle
 
-        out = Path(directory)
+        out = Path(path_option("directory", directory))
         out.mkdir(parents=True, exist_ok=True)
         with open(out / "study.pkl", "wb") as f:
             pickle.dump(self, f)
@@ -291,7 +295,8 @@ def size_study(nu: Any, e: Any, *, L: Any = LADDER, seeds: Any = 2, seeds_large:
     sizes = sorted(_values("L", L))
     small_seeds = _seeds(seeds)
     big_seeds = _seeds(seeds_large, "seeds_large") if seeds_large is not None else small_seeds
-    if not (isinstance(large_from, numbers.Real) and math.isfinite(large_from)):
+    if (isinstance(large_from, bool) or not isinstance(large_from, numbers.Real)
+            or not math.isfinite(as_float(large_from))):
         raise ParameterError(f"large_from = {large_from!r} must be a finite length in d")
     groups = [(sizes_, s) for sizes_, s in (
         ([x for x in sizes if x < large_from], small_seeds),

@@ -18,7 +18,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from .checks import bool_option, int_option
+from .checks import as_float, bool_option, int_option
 from .errors import RUN_WARNINGS, CheckpointError, ParameterError
 from .result import Stress
 from .run import check_protocol, check_run_options, check_threads, resume, simulate
@@ -37,17 +37,22 @@ def _values(name: str, value: Any) -> list[float]:
     for v in items:
         if isinstance(v, bool) or not isinstance(v, numbers.Real):
             raise TypeError(f"{name} must be a number or a list of numbers, got {v!r}")
-        if not math.isfinite(v):
-            raise ParameterError(f"{name} = {v}: the grid's values must be finite numbers")
+        x = as_float(v)  # an int beyond the floats is inf
+        if not math.isfinite(x):
+            raise ParameterError(f"{name} = {x}: the grid's values must be finite numbers")
     values = [float(v) for v in items]
     _once(name, value, values)
     return values
 
 
+#: The most seeds per point of a grid (each a run).
+MAX_SEEDS = 10**6
+
+
 def _seeds(seeds: Any, name: str = "seeds") -> list[int]:
     """``n`` (seeds 1..n) or a list of seeds, Python or numpy integers."""
     if isinstance(seeds, numbers.Integral) and not isinstance(seeds, bool):
-        return list(range(1, int_option(name, seeds, 1, why=" (seeds 1..n)") + 1))
+        return list(range(1, int_option(name, seeds, 1, MAX_SEEDS, why=" (seeds 1..n)") + 1))
     if not isinstance(seeds, Iterable) or isinstance(seeds, str):
         raise TypeError(f"{name} must be an int or a list of ints, got {seeds!r}")
     items = list(seeds)
@@ -360,11 +365,7 @@ def _key(task: dict[str, Any]) -> str:
 
 
 def _open_store(store: Any, simulate_kwargs: dict[str, Any]) -> Any:
-    if store is None:
-        return None
-    if not isinstance(store, (str, os.PathLike)):
-        raise TypeError(f"store must be a directory path, got {type(store).__name__}")
-    return Store(store, sweep_settings(simulate_kwargs))
+    return None if store is None else Store(store, sweep_settings(simulate_kwargs))
 
 
 def _without_state(row: dict[str, Any]) -> dict[str, Any]:
@@ -398,7 +399,8 @@ def _run_local(tasks: dict[int, dict[str, Any]], max_workers: int | None,
                done: Callable[[int, dict[str, Any]], None], retries: int) -> None:
     pending = dict(tasks)
     restarts = dict.fromkeys(pending, 0)
-    workers = max_workers or os.cpu_count() or 1
+    # No more processes than points; the pool sizes its queue by this, a C int.
+    workers = min(max_workers or os.cpu_count() or 1, len(tasks))
     # Spawned, not forked: the parent may hold running threads (rayon, tqdm).
     ctx = multiprocessing.get_context("spawn")
     while pending:

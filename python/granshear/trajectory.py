@@ -34,6 +34,8 @@ from typing import Any
 
 import numpy as np
 
+from .checks import path_option
+
 __all__ = ["write_gsd", "read_gsd", "Trajectory", "frame_of", "cell_to_box", "box_to_cell",
            "truncate_gsd"]
 
@@ -108,7 +110,7 @@ def _open(path: str | os.PathLike, mode: str, precision: str):
         raise ValueError(f"precision = {precision!r} is not one of 'single', 'double'")
     # Only a recent gsd takes `precision`; single is every version's default.
     extra = {"precision": precision} if precision == "double" else {}
-    return _gsd().open(os.fspath(path), _MODES[mode], **extra)
+    return _gsd().open(path_option("path", path), _MODES[mode], **extra)
 
 
 def _frame(frame: Any, L: float, shear_rate: float):
@@ -213,7 +215,7 @@ def read_gsd(path: str | os.PathLike) -> list[dict[str, Any]]:
         (J, 2), both float64, ``diameters`` (J,), ``box`` (the six GSD box numbers).
     """
     out = []
-    with _gsd().open(os.fspath(path), "r") as traj:
+    with _gsd().open(path_option("path", path), "r") as traj:
         for f in traj:
             box = np.asarray(f.configuration.box, dtype=np.float64)
             L = float(box[0])
@@ -299,7 +301,7 @@ def truncate_gsd(path: str | os.PathLike, frames: int) -> None:
     it): a run resumed from a checkpoint drops the frames written after that checkpoint."""
     import tempfile
 
-    path = os.fspath(path)
+    path = path_option("path", path)
     hoomd = _gsd()
     fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".", suffix=".tmp",
                                dir=os.path.dirname(path) or ".")

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from ..checkpoint import check_writable
-from ..checks import real_option
+from ..checks import path_option, real_option
 from ..errors import CheckpointError, ParameterError
 from .base import Measurement, RunView
 
@@ -32,6 +32,8 @@ __all__ = ["TrajectoryMeasure", "TrajectoryFile", "FLUSH_EVERY"]
 FLUSH_EVERY = 1.0
 #: The least strain between two frames.
 MIN_EVERY = 1e-12
+#: What ``trajectory`` is, for its errors.
+GSD_HINT = " (the GSD file to write, simulate(..., trajectory='run.gsd'))"
 
 
 def check_every(every: Any) -> float:
@@ -68,9 +70,8 @@ class TrajectoryMeasure(Measurement):
     watches_steps: ClassVar[bool] = True
 
     def check(self, scene) -> None:
-        if not isinstance(self.path, (str, os.PathLike)) or not os.fspath(self.path):
-            raise ParameterError(f"trajectory = {self.path!r}: give the GSD file to write, "
-                                 "simulate(..., trajectory='run.gsd')")
+        if not path_option("trajectory", self.path, why=GSD_HINT):
+            raise ParameterError(f"trajectory = {self.path!r}: an empty path{GSD_HINT}")
         check_writable("trajectory", self.path)
         check_every(self.every)
         from ..trajectory import _gsd

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from ..checks import path_option
+
 
 def accuracy_front(cost, *, ax=None, path=None):
     """Largest |relative deviation| of T11, T22, -T21 against wall time per run, log-log, one
     line per strategy, each point labelled with its knob. Returns the Figure."""
+    path_option("path", path, none="not saved")
     from matplotlib.figure import Figure
 
     if ax is None:

@@ -83,7 +83,7 @@ def animate(frames: Iterable[Any], path: str | os.PathLike, *, L: float | None =
     margin : float
         Width of the band of images shown around the cell, as a fraction of L, 0 <= margin <= 1.
     dpi : float
-        Resolution of the frames.
+        Resolution of the frames, 10 <= dpi <= 1000.
     title : str, optional
         Shown above the strain.
     progress : bool, optional
@@ -100,14 +100,15 @@ def animate(frames: Iterable[Any], path: str | os.PathLike, *, L: float | None =
     from matplotlib.figure import Figure
     from matplotlib.patches import Rectangle
 
+    from ..checks import path_option, real_option
     from ..errors import ParameterError
 
-    path = check_animation("path =", path)
+    path = check_animation("path =", path_option("path", path))
     writer = WRITERS[path.suffix.lower()]
-    if not (isinstance(fps, (int, float)) and fps > 0):
-        raise ParameterError(f"fps = {fps!r} is out of range: > 0")
-    if not (isinstance(margin, (int, float)) and 0.0 <= margin <= 1.0):
-        raise ParameterError(f"margin = {margin!r} is out of range: 0 <= margin <= 1")
+    fps = real_option("fps", fps, 0.0, lo_open=True)
+    margin = real_option("margin", margin, 0.0, 1.0)
+    # matplotlib's fonts fail at 1 or 2 dpi; a frame at 1000 dpi takes seconds to draw.
+    dpi = real_option("dpi", dpi, 10.0, 1000.0)
     if L is None:
         L = getattr(frames, "L", None)
     if shear_rate is None:

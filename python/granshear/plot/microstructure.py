@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 
+from ..checks import path_option, real_option
 from ..errors import ParameterError
 
 __all__ = ["snapshot", "spectrum", "sliding_images"]
@@ -96,6 +97,7 @@ def snapshot(
     -------
     matplotlib.figure.Figure
     """
+    path_option("path", path, none="not saved")
     import matplotlib.pyplot as plt
     from matplotlib.collections import EllipseCollection
     from matplotlib.patches import Rectangle
@@ -195,6 +197,7 @@ def spectrum(spec, *, zoom: float | None = None, path=None):
     -------
     matplotlib.figure.Figure
     """
+    path_option("path", path, none="not saved")
     import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm
 
@@ -205,8 +208,8 @@ def spectrum(spec, *, zoom: float | None = None, path=None):
     if zoom is None:
         lambda_d = metrics["lambda_d"]
         zoom = 3.0 / lambda_d if math.isfinite(lambda_d) else f_limit
-    elif not (isinstance(zoom, (int, float)) and math.isfinite(zoom) and zoom > 0.0):
-        raise ParameterError(f"zoom = {zoom!r} must be a finite half-width > 0 (in 1/d)")
+    else:
+        zoom = real_option("zoom", zoom, 0.0, lo_open=True, why=" (a half-width, in 1/d)")
     zoom = min(float(zoom), f_limit)
 
     fig, (ax_full, ax_zoom) = plt.subplots(1, 2, figsize=(11.5, 5.0), layout="constrained")

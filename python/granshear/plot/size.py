@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import _core
 from ..bands import BAND_THRESHOLD
-from ..checks import int_option, real_option
+from ..checks import int_option, path_option, real_option
 from ..errors import ParameterError
 from ..measure import ProfileMeasure
 
@@ -79,6 +79,7 @@ def _finish(fig, axes, path, sizes=()):
 def stresses_vs_size(table, *, path=None):
     """Total T11 and T22, total -T21, and the kinetic T11 against the imposed (solid) and the
     measured (dashed, open) profile, against L/d (log x), one line per (nu, e)."""
+    path_option("path", path, none="not saved")
     fig, axes = _figure(3)
     a, b, c = axes[0]
     _series(a, table, "total_T11", label_suffix=": T11")
@@ -100,6 +101,7 @@ def stresses_vs_size(table, *, path=None):
 def microstructure_vs_size(table, *, path=None):
     """The dominant wavelength lambda/d and the peak height <F^2>max of the concentration
     spectrum against L/d (log-log), one line per (nu, e)."""
+    path_option("path", path, none="not saved")
     fig, axes = _figure(2)
     a, b = axes[0]
     _series(a, table, "spectrum_lambda_d")
@@ -116,6 +118,7 @@ def bands_vs_size(table, *, path=None):
     """Left: the band ratio (largest mode amplitude over its random level) against L/d, with
     the band threshold. Right: the velocity band amplitude in gamma d (solid) and its random
     level (dotted)."""
+    path_option("path", path, none="not saved")
     fig, axes = _figure(2)
     a, b = axes[0]
     _series(a, table, "band_ratio")
@@ -133,6 +136,7 @@ def bands_vs_size(table, *, path=None):
 def band_history(history, *, path=None):
     """Per (nu, e): the band ratio (top) and the kinetic T11 against the imposed profile
     (bottom) against the period, one line per L/d (mean over seeds)."""
+    path_option("path", path, none="not saved")
     from matplotlib import colormaps
 
     combos = sorted({(r.nu_requested, r.e) for r in history.itertuples()}) or [(math.nan,) * 2]
@@ -185,6 +189,7 @@ def profile_snapshot(positions, velocities, L: float, *, gamma: float = 1.0, str
         Strips of the profile panel (default: the profile measurement's, one per 2 d and at
         least 7).
     """
+    path_option("path", path, none="not saved")
     from matplotlib.colors import TwoSlopeNorm
 
     L = real_option("L", L, 0.0, lo_open=True, why=" (the side of the cell, in d)")

@@ -26,10 +26,10 @@ from typing import Any
 
 from .. import _core
 from ..checkpoint import check_writable, read_checkpoint
-from ..checks import bool_option, int_option, real_option
+from ..checks import bool_option, int_option, path_option, real_option
 from ..errors import CheckpointError, ParameterError
 from ..measure import TrajectoryMeasure, measure_from_json, measure_to_json, parse_measure
-from ..measure.trajectory import check_every
+from ..measure.trajectory import GSD_HINT, check_every
 from ..result import Result
 from ..scene import Scene, as_scene
 from .protocol import BATCHES, STEADY_RTOL
@@ -152,14 +152,14 @@ def _check_run(scene: Scene, threads: Any, progress: Any, checkpoint: Any,
     check_gamma(scene)
     if trajectory is None:
         check_every(trajectory_every)  # not ignored: a wrong one is a mistake either way
-    if checkpoint is not None:
+    if path_option("checkpoint", checkpoint, none="no checkpoints") is not None:
         check_writable("checkpoint", checkpoint)
     measured = parse_measure(measure)
     if trajectory is not None:
+        path = path_option("trajectory", trajectory, why=GSD_HINT)
         # Absolute, so that a run resumed from another folder goes on writing the same file.
-        path = (os.path.abspath(trajectory) if isinstance(trajectory, (str, os.PathLike))
-                and os.fspath(trajectory) else trajectory)
-        measured["trajectory"] = TrajectoryMeasure(path=path, every=trajectory_every)
+        measured["trajectory"] = TrajectoryMeasure(path=os.path.abspath(path) if path else path,
+                                                   every=trajectory_every)
     for m in measured.values():
         m.check(scene)
     return threads, checkpoint_every, measured
@@ -225,6 +225,7 @@ def resume(path: str | os.PathLike, *, threads: int | None = None,
     The checkpoint goes on being updated at ``path``. Raises ``CheckpointError`` for a file that
     is truncated, corrupt, of another format or whose parts do not match.
     """
+    path_option("path", path, why=": the checkpoint file to resume")
     threads, checkpoint_every = check_run_options(threads, checkpoint_every, progress)
     meta, core = read_checkpoint(path)
     try:
