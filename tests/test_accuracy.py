@@ -43,6 +43,29 @@ def test_bad_ladders_are_named_before_any_run(no_run, kw, said):
         gs.accuracy_cost(**{**BASE, **kw})
 
 
+@pytest.mark.parametrize("kw, said", [
+    (dict(seeds=10**400), r"^seeds = 1+0+ is out of range: 1 <= seeds <= 1000000"),
+    (dict(collisions_per_disk="500"), r"^collisions_per_disk = '500' must be an integer"),
+    (dict(collisions_per_disk=0), r"^collisions_per_disk = 0 is out of range"),
+    (dict(max_periods=10**400), r"^max_periods = 1+0+ is out of range"),
+    (dict(threads=True), r"^threads = True must be an integer"),
+    (dict(threads=0), r"^threads = 0 is out of range"),
+])
+def test_bad_run_options_are_named_before_any_run(no_run, kw, said):
+    with pytest.raises(gs.ParameterError, match=said):
+        gs.accuracy_cost(**{**BASE, **kw})
+
+
+@pytest.mark.parametrize("points, said", [
+    ("3", r"^points = '3' must be an integer, 2 <= points"),
+    (True, r"^points = True must be an integer"),
+    (1, r"^points = 1 is out of range: 2 <= points"),
+])
+def test_extrapolate_names_a_bad_number_of_points(points, said):
+    with pytest.raises(gs.ParameterError, match=said):
+        acc.extrapolate([1, 2, 3], [1, 2, 3], [1, 1, 1], points=points)
+
+
 def test_rough_disks_without_an_overlap_ladder_have_no_ladder(no_run):
     with pytest.raises(gs.ParameterError, match="contact_fractions = \\(\\): no ladder to run"):
         gs.accuracy_cost(nu=0.3, L=10.41, contact=gs.Rough(0.5, 0.3, 0.1), corrections=())

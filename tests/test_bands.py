@@ -37,6 +37,57 @@ def test_uniform_profile_has_no_band_and_unresolved_modes_are_nan():
         fourier_amplitudes(np.ones((3, 3)))
 
 
+@pytest.mark.parametrize("args, words", [
+    ((np.ones(8), 10**400), r"^modes = 1+0+ must be a sequence of numbers"),
+    ((np.ones(8), [1, 10**400]), r"^modes = \[1, 1+0+\] is out of range: whole numbers k >= 1"),
+    ((np.ones(8), [1.5]), r"^modes = \[1.5\] is out of range"),
+    ((np.ones(8), [0]), r"^modes = \[0\] is out of range"),
+    ((np.ones(8), [True]), r"^modes = \[True\] must be a sequence of numbers"),
+    ((np.ones(8), "1"), r"^modes = '1' must be a sequence of numbers"),
+    ((np.ones(8), [float("nan")]), r"^modes = \[nan\] is out of range"),
+    (([10**400, 1, 2, 3],), r"^values must be a non-empty 1-D array of strip values, finite"),
+    (("abc",), r"^values = 'abc' must be a sequence of numbers"),
+    (([[1, 2], [3]],), r"^values = .* must be a sequence of numbers"),
+    (([],), r"^values must be a non-empty 1-D array"),
+])
+def test_fourier_amplitudes_name_a_bad_argument(args, words):
+    from granshear.bands import fourier_modes
+
+    for f in (fourier_amplitudes, fourier_modes):
+        with pytest.raises(gs.ParameterError, match=words):
+            f(*args)
+
+
+def test_an_empty_strip_is_nan_not_an_error():
+    a = fourier_amplitudes(np.array([1.0, np.nan, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]))
+    assert np.isnan(a).all()
+    np.testing.assert_allclose(fourier_amplitudes(np.ones(8), [2.0]), [0.0], atol=1e-15)
+
+
+@pytest.mark.parametrize("call, words", [
+    (lambda: trend([1, 2, 3, 4], [1, 2, 3, 5], rtol="a"), r"^rtol = 'a' must be a number"),
+    (lambda: trend([1, 2, 3, 4], [1, 2, 3, 5], rtol=10**400), r"^rtol = 1+0+ is out of range"),
+    (lambda: trend([1, 2, 3, 4], [1, 2, 3, 5], nsigma=float("nan")), r"^nsigma = nan is out"),
+    (lambda: trend([1, 2, 3, 4], [1, 2, 3, 5], floor=True), r"^floor = True must be a number"),
+    (lambda: trend([1, 2, 3, 4], [1, 2, 3, 5], floor=-1.0), r"^floor = -1.0 is out of range"),
+    (lambda: trend([1, 2, 3, 4], [1, 2, 3]), r"^t and values must have the same length"),
+    (lambda: trend("abcd", [1, 2, 3, 4]), r"^t = 'abcd' must be a sequence of numbers"),
+    (lambda: assess_drift([1, 2, 3, 3], [1, 2, 3, 4], {"a": [1, 2, 3, 4]}, periods="3"),
+     r"^periods = '3' must be an integer, 1 <= periods"),
+    (lambda: assess_drift([1, 2, 3, 3], [1, 2, 3, 4], {"a": [1, 2, 3, 4]}, periods=0),
+     r"^periods = 0 is out of range"),
+    (lambda: assess_drift([1, 2, 3, 3], [1, 2, 3, 4], {"a": [1, 2, 3, 4]}, rtol="a"),
+     r"^rtol = 'a' must be a number"),
+])
+def test_trend_and_drift_name_a_bad_option(call, words):
+    with pytest.raises(gs.ParameterError, match=words):
+        call()
+
+
+def test_a_time_beyond_the_floats_is_left_out_like_a_nan():
+    assert trend([1, 2, 3, 10**400], [1, 2, 3, 5]).change == pytest.approx(2.0)
+
+
 def _strip_sums(y, c, L, n, duration=1.0):
     """The core's strip sums (count, C_x, C_y, C_xC_x, C_xC_y, C_yC_y) times dt of disks held
     at heights y with peculiar velocities c for a time ``duration``."""

@@ -164,6 +164,16 @@ def test_resume_names_a_path_that_is_not_one(bad):
         gs.resume(bad)
 
 
+@pytest.mark.parametrize("bad", [None, 3, b"run.gsc"])
+def test_read_and_write_checkpoint_name_a_path_that_is_not_one(bad):
+    from granshear.checkpoint import read_checkpoint, write_checkpoint
+
+    for call in (lambda: read_checkpoint(bad), lambda: write_checkpoint(bad, {}, b"")):
+        with pytest.raises(gs.ParameterError, match=r"^path = .* must be a path \(str or "
+                                                    r"os.PathLike\)"):
+            call()
+
+
 def test_a_measurement_this_version_refuses_is_a_checkpoint_error(tmp_path):
     """A checkpoint saved with a measurement option that a later granshear refuses (here a
     profile of 4 strips, before 7 became the least) names the checkpoint and the option."""

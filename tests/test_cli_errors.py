@@ -6,6 +6,7 @@ import importlib
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 import granshear as gs
@@ -61,6 +62,11 @@ def test_python_m_granshear_validate_is_table1(capsys):
         validate.validate(L_over_d=42)
     with pytest.raises(gs.ParameterError, match="seeds = 0"):
         validate.validate(seeds=0)
+    # A numpy integer is an integer: its range is what is wrong.
+    with pytest.raises(gs.ParameterError, match=r"^seeds = 0 is out of range: 1 <= seeds"):
+        validate.validate(seeds=np.int64(0))
+    with pytest.raises(gs.ParameterError, match=r"^seeds = '2' must be an integer"):
+        validate.validate(seeds="2")
 
 
 @pytest.mark.parametrize("option, path, words", [

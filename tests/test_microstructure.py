@@ -124,6 +124,17 @@ def test_measuring_the_spectrum_does_not_change_the_flow():
     assert np.array_equal(a.positions, b.positions)
 
 
+@pytest.mark.parametrize("n, words", [("64", r"^n = '64' must be an integer, 1 <= n"),
+                                      (64.0, r"^n = 64.0 must be an integer"),
+                                      (True, r"^n = True must be an integer"),
+                                      (0, r"^n = 0 is out of range: 1 <= n")])
+def test_fft_friendly_names_a_bad_count(n, words):
+    from granshear.measure import fft_friendly
+
+    with pytest.raises(gs.ParameterError, match=words):
+        fft_friendly(n)
+
+
 def test_default_grids_are_fft_friendly_and_nearest():
     from granshear.measure import fft_friendly
 

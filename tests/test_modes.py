@@ -87,6 +87,16 @@ def test_bad_parameters_are_named():
     dilute = layering_mode(nu=0.1, e=0.2, L=333.0)  # a long wave: large u' for k u'
     with pytest.raises(gs.ParameterError, match="must be below"):
         seed(dilute, z, z, amplitude=0.5)
+    for bad, words in (("0.05", r"^amplitude = '0.05' must be a number, 0 < amplitude <= 0.5"),
+                       (True, r"^amplitude = True must be a number"),
+                       (10**400, r"^amplitude = 1+0+ is out of range"),
+                       (float("nan"), r"^amplitude = nan is out of range")):
+        with pytest.raises(gs.ParameterError, match=words):
+            seed(mode, z, z, amplitude=bad)
+    with pytest.raises(gs.ParameterError, match=r"^gamma = True is not a number"):
+        seed(mode, z, z, gamma=True)
+    with pytest.raises(gs.ParameterError, match=r"^mode = 5 must be a LayeringMode"):
+        seed(5, z, z)
     with pytest.raises(gs.ParameterError, match="shape"):
         seed(mode, z, np.zeros((3, 2)))
     for bad in (0, True, np.True_):

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+import granshear as gs
 from granshear._core import concentration_field, concentration_spectrum
 from granshear.spectrum import (
     DEFAULT_CELL_WIDTH,
@@ -312,6 +313,22 @@ def test_bad_arguments_raise_value_error_naming_them(call, name):
     positions = np.random.default_rng(1).uniform(0.0, L64, (50, 2))
     with pytest.raises(ValueError, match=name):
         call(positions)
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        ((np.zeros((8, 8)), 0.0, "1", 16.0), r"^n_snapshots = '1' must be an integer, 1 <= "),
+        ((np.zeros((8, 8)), 0.0, True, 16.0), r"^n_snapshots = True must be an integer"),
+        ((np.zeros((8, 8)), 0.0, 1.0, 16.0), r"^n_snapshots = 1.0 must be an integer"),
+        ((np.zeros((8, 8)), 0.0, 1, 10**400), r"^box_length = 1+0+ is out of range"),
+        ((np.zeros((8, 8)), 0.0, 1, "16"), r"^box_length = '16' must be a number"),
+        ((np.zeros((8, 4)), 0.0, 1, 16.0), r"^power_sum must be a square"),
+    ],
+)
+def test_spectrum_from_sums_names_a_bad_argument(args, words):
+    with pytest.raises(gs.ParameterError, match=words):
+        spectrum_from_sums(*args)
 
 
 def test_plot_snapshot_and_spectrum(tmp_path):

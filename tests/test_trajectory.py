@@ -161,6 +161,45 @@ def test_append_mode_and_errors(sim, tmp_path):
         write_gsd(tmp_path / "u.gsd", [{k: v for k, v in frames[0].items() if k != "step"}], L=L)
 
 
+@pytest.mark.parametrize("kw, words", [
+    (dict(L=10**400), r"^L = 1+0+ is out of range: a finite number, 0 < L \(give the side"),
+    (dict(L="12"), r"^L = '12' must be a number"),
+    (dict(L=True), r"^L = True must be a number"),
+    (dict(L=None), r"^L = None must be a number, 0 < L \(give the side of the cell"),
+    (dict(L=float("nan")), r"^L = nan is out of range"),
+    (dict(L=L, shear_rate=10**400), r"^shear_rate = 1+0+ is out of range"),
+    (dict(L=L, shear_rate="1"), r"^shear_rate = '1' must be a number"),
+    (dict(L=L, shear_rate=-1.0), r"^shear_rate = -1.0 is out of range"),
+    (dict(L=L, mode=["w"]), r"^mode = \['w'\] is not one of"),
+    (dict(L=L, precision=32), r"^precision = 32 is not one of"),
+])
+def test_write_gsd_names_a_bad_number(sim, tmp_path, kw, words):
+    frames = snapshots(sim, 1, 10)
+    with pytest.raises(gs.ParameterError, match=words):
+        write_gsd(tmp_path / "t.gsd", frames, **kw)
+    assert not (tmp_path / "t.gsd").exists()
+
+
+def test_trajectory_and_truncate_name_a_bad_number(sim, tmp_path):
+    for kw, words in ((dict(L=10**400), r"^L = 1+0+ is out of range"),
+                      (dict(L="12"), r"^L = '12' must be a number"),
+                      (dict(L=L, shear_rate=True), r"^shear_rate = True must be a number")):
+        with pytest.raises(gs.ParameterError, match=words):
+            Trajectory(tmp_path / "t.gsd", **kw)
+    with Trajectory(tmp_path / "t.gsd", L=L) as traj:
+        for kw, words in ((dict(steps="10", every=1), r"^steps = '10' must be an integer"),
+                          (dict(steps=-1, every=1), r"^steps = -1 is out of range: 0 <= steps"),
+                          (dict(steps=10, every=0), r"^every = 0 is out of range: 1 <= every"),
+                          (dict(steps=10, every=2.5), r"^every = 2.5 must be an integer")):
+            with pytest.raises(gs.ParameterError, match=words):
+                traj.run(sim, **kw)
+        assert traj.frames == 0
+    for frames, words in (("1", r"^frames = '1' must be an integer"),
+                          (-1, r"^frames = -1 is out of range: 0 <= frames")):
+        with pytest.raises(gs.ParameterError, match=words):
+            truncate_gsd(tmp_path / "t.gsd", frames)
+
+
 @pytest.mark.parametrize("bad", [None, 3, b"t.gsd"])
 def test_a_path_that_is_not_one_is_named(sim, bad):
     frames = snapshots(sim, 1, 10)

@@ -18,10 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from .checks import check_numbers, int_option
+from .checks import MAX_SEEDS, check_numbers, int_option
 from .contact import Rough
 from .errors import ParameterError
-from .run import check_gamma, simulate
+from .run import check_gamma, check_protocol, check_threads, simulate
 from .scene import Scene, as_scene
 
 __all__ = ["AccuracyCost", "accuracy_cost", "extrapolate", "TOLERANCES", "CONTACT_FRACTIONS",
@@ -96,6 +96,7 @@ def extrapolate(knob: Any, value: Any, err: Any, *, points: int = 3) -> tuple[fl
     one's much larger), weighted by 1/err^2 where every error is known; its error from the
     fit's covariance, scaled up by the scatter about the line where that exceeds the errors.
     NaN if fewer than two points are finite (an error of NaN for two points without errors)."""
+    points = int_option("points", points, 2, why=" (a line needs two)")
     x, y, e = (np.asarray(a, dtype=float) for a in (knob, value, err))
     keep = np.isfinite(x) & np.isfinite(y)
     x, y, e = x[keep], y[keep], e[keep]
@@ -154,7 +155,8 @@ def accuracy_cost(scene: Scene | None = None, *, tolerances=TOLERANCES,
         default ``CONTACT_FRACTIONS``, or none where soft disks do not apply (rough disks);
         empty for no soft ladder. At least one ladder (overlap or soft) must be left.
     seeds : int
-        Seeds per point, at least 1 (mean and standard error across seeds, which needs 2).
+        Seeds per point, 1 to ``MAX_SEEDS`` (mean and standard error across seeds, which needs
+        2).
     threads : int
         Threads per run (1 keeps wall times comparable between strategies).
     reference : {"event", "overlap"}
@@ -174,7 +176,9 @@ def accuracy_cost(scene: Scene | None = None, *, tolerances=TOLERANCES,
 
     scene = as_scene(scene, scene_kwargs, accuracy_cost)
     check_gamma(scene)
-    int_option("seeds", seeds, 1, why=" (errors need 2)")
+    int_option("seeds", seeds, 1, MAX_SEEDS, why=" (errors need 2)")
+    check_protocol(collisions_per_disk, max_periods)
+    check_threads(threads)
     if reference not in ("event", "overlap"):
         raise ParameterError(f"reference = {reference!r} is not one of 'event', 'overlap'")
     tolerances = check_numbers(

@@ -42,6 +42,8 @@ from typing import Any
 import numpy as np
 
 from ._arrays import read_only
+from .checks import check_numbers, int_option, real_option
+from .errors import ParameterError
 
 __all__ = ["MODES", "BAND_THRESHOLD", "BAND_SHARE", "band_share", "DRIFT_PERIODS", "DRIFT_RTOL",
            "DRIFT_NSIGMA", "fourier_amplitudes", "fourier_modes", "Trend", "trend", "Drift",
@@ -71,11 +73,15 @@ def band_share(mean_flow_T11: Any, kinetic_T11_imposed: Any, band_nu: Any, nu: A
 
 def _phase_sums(values: Any, modes: Any) -> tuple[np.ndarray, np.ndarray, int]:
     """``sum_j x_j exp(-2 pi i k (j + 1/2) / n)`` for each k of ``modes``, the k, and n."""
-    x = np.asarray(values, dtype=np.float64)
-    if x.ndim != 1 or len(x) == 0:
-        raise ValueError(f"values must be a non-empty 1-D array, got shape {x.shape}")
+    x = np.array(check_numbers("values", values, ", a non-empty 1-D array of strip values"))
+    if len(x) == 0 or np.isinf(x).any():
+        raise ParameterError("values must be a non-empty 1-D array of strip values, finite or "
+                             f"NaN (an empty strip), got {values!r}")
+    k = np.array(check_numbers("modes", modes, " (the Fourier modes k = 1, 2, ...)"))
+    if not all(m >= 1 and m.is_integer() for m in k.tolist()):
+        raise ParameterError(f"modes = {modes!r} is out of range: whole numbers k >= 1 (the "
+                             "Fourier modes)")
     n = len(x)
-    k = np.asarray(modes, dtype=np.float64)
     phase = np.exp(-2j * np.pi * np.outer(k, np.arange(n) + 0.5) / n)
     return phase @ x, k, n
 
@@ -123,8 +129,13 @@ def trend(t: Any, values: Any, *, rtol: float = DRIFT_RTOL, nsigma: float = DRIF
     sqrt((1 + r) / (1 - r)), r the lag-1 autocorrelation of the residuals in time order with
     its small-sample bias (about (1 + 4 r) / n for n points with their mean taken out) added
     back, clipped to [0, 0.9]. Without it, slow swings of a steady flow read as trends."""
-    t = np.asarray(t, dtype=np.float64)
-    v = np.asarray(values, dtype=np.float64)
+    rtol = real_option("rtol", rtol, 0.0)
+    nsigma = real_option("nsigma", nsigma, 0.0)
+    floor = real_option("floor", floor, 0.0)
+    t = np.array(check_numbers("t", t))
+    v = np.array(check_numbers("values", values))
+    if len(t) != len(v):
+        raise ParameterError(f"t and values must have the same length, got {len(t)} and {len(v)}")
     ok = np.isfinite(t) & np.isfinite(v)
     t, v = t[ok], v[ok]
     mean = float(v.mean()) if len(v) else math.nan
@@ -172,6 +183,9 @@ def assess_drift(batch_period: Any, batch_time: Any, series: dict[str, Any],
                  rtol: float = DRIFT_RTOL, nsigma: float = DRIFT_NSIGMA) -> Drift:
     """The drift test of per-batch ``series`` (name -> (B,) values) over the last ``periods``
     periods of ``batch_period`` (B,), the first period excepted, against ``batch_time`` (B,)."""
+    periods = int_option("periods", periods, 1)
+    rtol = real_option("rtol", rtol, 0.0)
+    nsigma = real_option("nsigma", nsigma, 0.0)
     floors = floors or {}
     bp = np.asarray(batch_period, dtype=int)
     if len(bp) == 0 or bp.max() < 2:

@@ -18,6 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from .checks import path_option
 from .errors import CheckpointError, ParameterError
 
 __all__ = ["FORMAT_VERSION", "write_checkpoint", "read_checkpoint", "check_writable"]
@@ -29,7 +30,7 @@ _LEN = struct.Struct("<Q")
 
 def write_checkpoint(path: str | os.PathLike, meta: dict[str, Any], core: bytes) -> None:
     """Atomically write ``meta`` (JSON-serialisable) and the core state to ``path``."""
-    path = Path(path)
+    path = Path(path_option("path", path))
     meta = dict(meta, format_version=FORMAT_VERSION)
     blob = json.dumps(meta).encode()
     body = MAGIC + _LEN.pack(len(blob)) + blob + _LEN.pack(len(core)) + core
@@ -99,6 +100,7 @@ def atomic_write(path: str | os.PathLike, write: Callable[[str], Any]) -> None:
 
 def read_checkpoint(path: str | os.PathLike) -> tuple[dict[str, Any], bytes]:
     """Read and verify a checkpoint; returns (meta, core bytes)."""
+    path = path_option("path", path)
     try:
         data = Path(path).read_bytes()
     except FileNotFoundError:

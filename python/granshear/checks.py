@@ -13,7 +13,11 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["int_option", "real_option", "bool_option", "path_option", "check_numbers", "as_float"]
+__all__ = ["int_option", "real_option", "bool_option", "path_option", "check_numbers", "as_float",
+           "MAX_SEEDS"]
+
+#: The most seeds a point of a sweep or a ladder takes (each a run).
+MAX_SEEDS = 10**6
 
 
 def int_option(name: str, value: Any, lo: int, hi: int | None = None, why: str = "") -> int:

@@ -25,6 +25,7 @@ import numpy as np
 
 from ._arrays import read_only
 from .bands import fourier_modes
+from .checks import real_option
 from .errors import ParameterError
 from .measure.profile import strip_means
 from .stability import _count, linearise
@@ -127,15 +128,17 @@ def seed(mode: LayeringMode, positions: np.ndarray, velocities: np.ndarray, *,
     symmetric ``D`` of ``D K0 + K0 D = K'(y)`` (the ``K'`` part, ``K0`` the theory's base state),
     and gets ``(u', v')(y)`` added; the total peculiar momentum stays what it was. An amplitude
     that would change the density or temperature by 90% of their values anywhere is refused."""
-    if not (0.0 < amplitude <= MAX_AMPLITUDE):
-        raise ParameterError(f"amplitude must be in (0, {MAX_AMPLITUDE}] (got {amplitude!r})")
+    if not isinstance(mode, LayeringMode):
+        raise ParameterError(f"mode = {mode!r} must be a LayeringMode (from layering_mode)")
+    amplitude = real_option("amplitude", amplitude, 0.0, MAX_AMPLITUDE, lo_open=True,
+                            why=" (a shear-rate modulation)")
+    gamma = _check_gamma(gamma)
     pos = np.array(positions, dtype=float)
     vel = np.array(velocities, dtype=float)
     if pos.ndim != 2 or pos.shape[1] != 2 or vel.shape != pos.shape:
         raise ParameterError("positions and velocities must be arrays of shape (n_disks, 2)")
     if not (np.isfinite(pos).all() and np.isfinite(vel).all()):
         raise ParameterError("positions and velocities must be finite")
-    gamma = _check_gamma(gamma)
     L, k = mode.L, mode.wavenumber
     x = mode.vector * (amplitude / k)
     # The seeded state must stay a state: the density and every second moment positive (and

@@ -18,10 +18,12 @@ low frequency is closer to 1 on a finer grid.
 from __future__ import annotations
 
 import math
-import operator
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from .checks import bool_option, int_option, real_option
+from .errors import ParameterError
 
 __all__ = [
     "DEFAULT_CELL_WIDTH",
@@ -113,15 +115,12 @@ def spectrum_from_sums(
     Spectrum
         The averages <F^2> = power_sum / n_snapshots (centred) and <sigma^2>, with metrics.
     """
+    n_snapshots = int_option("n_snapshots", n_snapshots, 1)
+    box_length = real_option("box_length", box_length, 0.0, lo_open=True, why=" (L, in d)")
     power_sum = np.asarray(power_sum, dtype=np.float64)
     if power_sum.ndim != 2 or power_sum.shape[0] != power_sum.shape[1]:
-        raise ValueError(f"power_sum must be a square (N, N) array, got shape {power_sum.shape}")
-    n_snapshots = operator.index(n_snapshots)
-    if n_snapshots < 1:
-        raise ValueError(f"n_snapshots = {n_snapshots} must be at least 1")
-    box_length = float(box_length)
-    if not (math.isfinite(box_length) and box_length > 0.0):
-        raise ValueError(f"box_length = {box_length} must be a finite length > 0 (in d)")
+        raise ParameterError(f"power_sum must be a square (N, N) array, got shape "
+                             f"{power_sum.shape}")
     n = power_sum.shape[0]
     a = box_length / n
     power = np.fft.fftshift(power_sum / n_snapshots)
@@ -168,10 +167,10 @@ def power_spectrum(
     cell_width : float, optional
         Target cell width a in d when ``grid`` is None; default 0.92/sqrt(2).
     filter_half_width : int, optional
-        M, the half-width of the filter stencil in cells (M < N/2); default 5.
+        M, the half-width of the filter stencil in cells (0 <= M < N/2); default 5.
     ic : float, optional
-        Filter parameter (> 0): g is built from sinc(k/(2 ic)), a low-pass filter with cutoff
-        1/(4 ic a) in 1/d; default 1.
+        Filter parameter (1e-6 <= ic <= 1e6): g is built from sinc(k/(2 ic)), a low-pass
+        filter with cutoff 1/(4 ic a) in 1/d; default 1.
     exact : bool, optional
         Spread each disk's true overlap area with the cells through the filter instead of
         putting its whole area in the cell of its centre (slower); default False.
@@ -191,35 +190,31 @@ def power_spectrum(
     (64, (64, 64))
     """
     from ._core import SPECTRUM_GRID_RANGE, concentration_spectrum
-    from .errors import ParameterError
+    from .measure.spectrum import IC_RANGE
 
+    box_length = real_option("L", L, 0.0, lo_open=True, why=" (the side of the cell, in d)")
+    derived = ""
+    if grid is None:
+        cell_width = real_option("cell_width", cell_width, 0.0, lo_open=True, why=" (in d)")
+        # An inf ratio (a tiny cell_width) is refused as a grid of 2^63 cells.
+        grid = round(min(box_length / cell_width, 2.0**63))
+        derived = f" (L / cell_width = {box_length:g} / {cell_width:g}: give grid or cell_width)"
+    grid = int_option("grid", grid, *SPECTRUM_GRID_RANGE, why=" cells per side" + derived)
+    filter_half_width = int_option("filter_half_width", filter_half_width, 0, (grid - 1) // 2,
+                                   f" cells (less than half the grid, N = {grid})")
+    ic = real_option("ic", ic, *IC_RANGE)
+    exact = bool_option("exact", exact)
     positions = np.ascontiguousarray(positions, dtype=np.float64)
     if positions.ndim not in (2, 3) or positions.shape[-1] != 2 or positions.shape[-2] == 0:
         raise ParameterError(f"positions: shape (J, 2) or (S, J, 2) with J >= 1 disks, got "
                              f"{positions.shape}")
     if not np.isfinite(positions).all():
         raise ParameterError("positions: every coordinate must be finite")
-    box_length = float(L)
-    if not (math.isfinite(box_length) and box_length > 0.0):
-        raise ParameterError(f"L = {L} must be a finite length > 0 (the side of the cell, in d)")
-    derived = ""
-    if grid is None:
-        cell_width = float(cell_width)
-        if not (math.isfinite(cell_width) and cell_width > 0.0):
-            raise ParameterError(f"cell_width = {cell_width} must be a finite length > 0 (in d)")
-        grid = round(box_length / cell_width)
-        derived = f" (L / cell_width = {box_length:g} / {cell_width:g}: give grid or cell_width)"
-    grid = _count("grid", grid)
-    lo, hi = SPECTRUM_GRID_RANGE
-    if not lo <= grid <= hi:
-        raise ParameterError(f"grid = {grid} is out of range: {lo} <= grid <= {hi} cells per "
-                             f"side{derived}")
-    filter_half_width = _count("filter_half_width", filter_half_width)
     power_sum, sigma2_sum, n_snapshots = concentration_spectrum(
-        positions, box_length, grid, filter_half_width, float(ic), bool(exact)
+        positions, box_length, grid, filter_half_width, ic, exact
     )
     if n_snapshots == 0:
-        raise ValueError("positions holds no snapshot")
+        raise ParameterError("positions holds no snapshot")
     return spectrum_from_sums(power_sum, sigma2_sum, n_snapshots, box_length)
 
 
@@ -325,17 +320,6 @@ _METRIC_KEYS = (
     "lambda_d_refined",
     "alpha_deg_refined",
 )
-
-
-def _count(name: str, value: int) -> int:
-    """An integer argument >= 0 (its range is checked by the extension)."""
-    try:
-        value = operator.index(value)
-    except TypeError:
-        raise ValueError(f"{name} = {value!r} must be an integer") from None
-    if value < 0:
-        raise ValueError(f"{name} = {value} must be a non-negative integer")
-    return value
 
 
 def _mirror(n: int) -> np.ndarray:

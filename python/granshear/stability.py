@@ -18,17 +18,22 @@ Rates are per unit strain; lengths are in d. The state vector of a Fourier ampli
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
 from ._arrays import float_or_read_only, read_only
+from .checks import int_option, real_option
 from .theory import (
     _DTHETA,
+    _G0_RULE,
     _K1,
     _K2,
     _KK,
+    _NU_RULE,
+    _T_RULE,
     G0_FUNCTIONS,
     ParameterError,
     TheoryResult,
@@ -86,9 +91,9 @@ def conductivity_enskog_elastic(T, *, nu, g0):
     numpy.ndarray
         ``kappa / (rho d^2 gamma)``.
     """
-    T = np.asarray(T, dtype=float)
-    nu = np.asarray(nu, dtype=float)
-    g0 = np.asarray(g0, dtype=float)
+    T = _checked("T", T, low=0.0, high=np.inf, low_inclusive=True, rule=_T_RULE)
+    nu = _checked("nu", nu, low=0.0, high=1.0, low_inclusive=True, rule=_NU_RULE)
+    g0 = _checked("g0", g0, low=0.0, high=np.inf, low_inclusive=False, rule=_G0_RULE)
     return 0.5 * np.sqrt(np.pi * T) * (1.0 / g0 + 3.0 * nu + (2.25 + 4.0 / np.pi) * nu**2 * g0)
 
 
@@ -424,7 +429,14 @@ def mean_free_path(nu, g0):
     ``lambda = <|C|> / omega`` with the Maxwellian ``<|C|> = sqrt(pi T / 2)`` and the
     collision frequency ``omega = 2 g0 n d sqrt(pi T)`` per disk (``n = 4 nu / (pi d^2)``).
     """
-    return np.pi / (8.0 * np.sqrt(2.0) * np.asarray(nu, dtype=float) * np.asarray(g0, dtype=float))
+    nu = _checked("nu", nu, low=0.0, high=1.0, low_inclusive=False, rule="0 < nu < 1")
+    g0 = _checked("g0", g0, low=0.0, high=np.inf, low_inclusive=False, rule=_G0_RULE)
+    return np.pi / (8.0 * np.sqrt(2.0) * nu * g0)
+
+
+def _check_linearised(lin):
+    if not isinstance(lin, LinearisedShear):
+        raise ParameterError(f"lin = {lin!r} must be a LinearisedShear (from linearise)")
 
 
 def _expm(M):
@@ -496,6 +508,11 @@ def shearing_wave_growth(lin, kx, ky0, *, strain=1.0, steps=64):
     -------
     float
     """
+    _check_linearised(lin)
+    kx = real_option("kx", kx, -math.inf, why=" (in 1/d)")
+    ky0 = real_option("ky0", ky0, -math.inf, why=" (in 1/d)")
+    strain = real_option("strain", strain, 0.0, lo_open=True, why=" (gamma t)")
+    steps = int_option("steps", steps, 1, STEPS_MAX)
     return _log_growth(lin, *_propagator(lin, kx, ky0, strain, steps)) / strain
 
 
@@ -523,11 +540,20 @@ def shearing_wave_history(lin, kx, *, k_max, steps=64):
         ``ln(s_max)`` of the optimal perturbation (as in :func:`shearing_wave_growth`) and the
         strain ``W``; ``(nan, 0)`` if ``kx >= k_max``.
     """
+    _check_linearised(lin)
+    kx = real_option("kx", kx, 0.0, lo_open=True, why=" (in 1/d)")
+    k_max = real_option("k_max", k_max, 0.0, lo_open=True, why=" (in 1/d)")
+    steps = int_option("steps", steps, 1, STEPS_MAX)
     if kx >= k_max:
         return float("nan"), 0.0
-    ky0 = np.sqrt(k_max**2 - kx**2)
+    ky0 = math.sqrt((k_max - kx) * (k_max + kx))
     W = 2.0 * ky0 / kx
-    P, log_scale = _propagator(lin, kx, ky0, W, max(4, int(np.ceil(steps * W))))
+    if not steps * W <= STEPS_MAX:
+        raise ParameterError(f"kx = {kx!r} is out of range: the passage through |k| <= k_max = "
+                             f"{k_max!r} takes a strain of {W:.4g}, at {steps} steps each more "
+                             f"than STEPS_MAX = {STEPS_MAX} steps (take a larger kx or fewer "
+                             "steps)")
+    P, log_scale = _propagator(lin, kx, ky0, W, max(4, math.ceil(steps * W)))
     return _log_growth(lin, P, log_scale), float(W)
 
 
@@ -537,6 +563,11 @@ def shearing_wave_history(lin, kx, *, k_max, steps=64):
 
 #: Wave numbers ``k lambda`` above this are outside the hydrodynamic range of the closure.
 K_LAMBDA_MAX = 0.5
+#: The largest counts :func:`stability` takes: layering modes ``n_max``, shearing waves
+#: ``shearing_n`` and ``shearing_m``, and integration steps (per unit strain).
+N_MAX = 100_000
+SHEARING_MAX = 1000
+STEPS_MAX = 100_000
 
 
 @dataclass(frozen=True)
@@ -740,12 +771,16 @@ class StabilityResult:
         return float(rates.max()) if rates.size else -np.inf
 
 
-def _count(name, value, low):
+def _count(name, value, low, high=None):
+    """An integer ``low <= value <= high`` (an integral float too; no upper bound if ``high``
+    is None), else a ParameterError."""
+    rule = f"integer >= {low}" + ("" if high is None else f", <= {high}")
     if isinstance(value, bool | np.bool_):  # an int to Python, but never a count
-        raise ParameterError(f"{name} = {value!r} is out of range: integer >= {low}, not a bool")
-    x = _checked(name, value, low=low, high=np.inf, low_inclusive=True, rule=f"integer >= {low}")
+        raise ParameterError(f"{name} = {value!r} is out of range: {rule}, not a bool")
+    x = _checked(name, value, low=low, high=np.inf if high is None else high + 1,
+                 low_inclusive=True, rule=rule)
     if x.ndim != 0 or x != int(x):
-        raise ParameterError(f"{name} = {value!r} is out of range: integer >= {low}")
+        raise ParameterError(f"{name} = {value!r} is out of range: {rule}")
     return int(x)
 
 
@@ -777,12 +812,13 @@ def stability(
         ``"second-moment"`` (the default, consistent with :func:`granshear.theory.full`) or
         ``"navier-stokes"`` (Enskog hydrodynamics), as in :func:`linearise`.
     n_max : int, optional
-        Largest layering ``n``; by default every mode with ``k lambda <= K_LAMBDA_MAX`` (at
-        least 1).
+        Largest layering ``n``, ``1 <= n_max <= N_MAX``; by default every mode with
+        ``k lambda <= K_LAMBDA_MAX`` (at least 1).
     shearing_n, shearing_m : int, optional
-        Shearing waves ``n = 1..shearing_n`` and ``m = -shearing_m..shearing_m``.
+        Shearing waves ``n = 1..shearing_n`` and ``m = -shearing_m..shearing_m``, each
+        ``0 <= ... <= SHEARING_MAX``.
     steps : int, optional
-        Steps per unit strain of the shearing-wave integration (``>= 4``).
+        Steps per unit strain of the shearing-wave integration (``4 <= steps <= STEPS_MAX``).
 
     Returns
     -------
@@ -794,15 +830,21 @@ def stability(
         If a parameter is out of range; the message names it and the range.
     """
     L = float(_checked("L", L, low=1.0, high=np.inf, low_inclusive=True, rule="1 <= L/d < inf"))
-    shearing_n = _count("shearing_n", shearing_n, 0)
-    shearing_m = _count("shearing_m", shearing_m, 0)
-    steps = _count("steps", steps, 4)
+    shearing_n = _count("shearing_n", shearing_n, 0, SHEARING_MAX)
+    shearing_m = _count("shearing_m", shearing_m, 0, SHEARING_MAX)
+    steps = _count("steps", steps, 4, STEPS_MAX)
+    if n_max is not None:
+        n_max = _count("n_max", n_max, 1, N_MAX)
     lin = linearise(nu=nu, e=e, g0=g0, closure=closure)
     lam = float(mean_free_path(lin.nu, lin.g0))
     k1 = 2.0 * np.pi / L
     if n_max is None:
-        n_max = max(1, int(K_LAMBDA_MAX / (k1 * lam)))
-    n_max = _count("n_max", n_max, 1)
+        modes = K_LAMBDA_MAX / (k1 * lam)
+        if not modes < N_MAX + 1:
+            raise ParameterError(f"n_max: the default for L = {L} is every hydrodynamic layering "
+                                 f"mode, {modes:.4g} of them, above {N_MAX}: give n_max, "
+                                 f"1 <= n_max <= {N_MAX}")
+        n_max = max(1, int(modes))
     n = np.arange(1, n_max + 1)
     layering = _layering_rate(lin, k1 * n)
     sn = np.arange(1, shearing_n + 1)

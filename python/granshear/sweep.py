@@ -18,7 +18,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from .checks import as_float, bool_option, int_option
+from .checks import MAX_SEEDS, as_float, bool_option, int_option
 from .errors import RUN_WARNINGS, CheckpointError, ParameterError
 from .result import Stress
 from .run import check_protocol, check_run_options, check_threads, resume, simulate
@@ -43,10 +43,6 @@ def _values(name: str, value: Any) -> list[float]:
     values = [float(v) for v in items]
     _once(name, value, values)
     return values
-
-
-#: The most seeds per point of a grid (each a run).
-MAX_SEEDS = 10**6
 
 
 def _seeds(seeds: Any, name: str = "seeds") -> list[int]:

@@ -70,6 +70,12 @@ __all__ = [
 # ---------------------------------------------------------------------------------------------
 
 
+# The rules of the helpers' arguments (the theories' own ranges are narrower: see _parameters).
+_NU_RULE = "0 <= nu < 1 (an area fraction)"
+_T_RULE = "0 <= T < inf (a granular temperature)"
+_G0_RULE = "0 < g0 < inf (a value of g0 at contact)"
+
+
 def g0_henderson(nu):
     """Henderson's radial distribution function at contact of hard disks.
 
@@ -86,7 +92,7 @@ def g0_henderson(nu):
     numpy.ndarray
         ``g0(nu)``, same shape as ``nu``.
     """
-    nu = np.asarray(nu, dtype=float)
+    nu = _checked("nu", nu, low=0.0, high=1.0, low_inclusive=True, rule=_NU_RULE)
     return (1.0 - 7.0 * nu / 16.0) / (1.0 - nu) ** 2
 
 
@@ -106,7 +112,7 @@ def g0_verlet_levesque(nu):
     numpy.ndarray
         ``g0(nu)``, same shape as ``nu``.
     """
-    nu = np.asarray(nu, dtype=float)
+    nu = _checked("nu", nu, low=0.0, high=1.0, low_inclusive=True, rule=_NU_RULE)
     return g0_henderson(nu) - nu**3 / (128.0 * (1.0 - nu) ** 4)
 
 
@@ -123,7 +129,7 @@ def g0_boltzmann(nu):
     numpy.ndarray
         Ones, same shape as ``nu``.
     """
-    return np.ones_like(np.asarray(nu, dtype=float))
+    return np.ones_like(_checked("nu", nu, low=0.0, high=1.0, low_inclusive=True, rule=_NU_RULE))
 
 
 G0_FUNCTIONS: dict[str, Callable] = {
@@ -154,8 +160,9 @@ def viscosity_dilute_elastic(T, *, g0=1.0):
         ``mu * gamma`` compares directly with :attr:`TheoryResult.shear_stress`. (With
         ``m = d = gamma = 1`` the viscosity itself is ``rho`` times this, ``rho = 4 / pi``.)
     """
-    T = np.asarray(T, dtype=float)
-    return np.sqrt(np.pi * T) / (8.0 * np.asarray(g0, dtype=float))
+    T = _checked("T", T, low=0.0, high=np.inf, low_inclusive=True, rule=_T_RULE)
+    g0 = _checked("g0", g0, low=0.0, high=np.inf, low_inclusive=False, rule=_G0_RULE)
+    return np.sqrt(np.pi * T) / (8.0 * g0)
 
 
 def viscosity_enskog_elastic(T, *, nu, g0):
@@ -181,8 +188,9 @@ def viscosity_enskog_elastic(T, *, nu, g0):
     numpy.ndarray
         ``mu / (rho d^2 gamma)``, in the units of :func:`viscosity_dilute_elastic`.
     """
-    nu = np.asarray(nu, dtype=float)
-    g0 = np.asarray(g0, dtype=float)
+    T = _checked("T", T, low=0.0, high=np.inf, low_inclusive=True, rule=_T_RULE)
+    nu = _checked("nu", nu, low=0.0, high=1.0, low_inclusive=True, rule=_NU_RULE)
+    g0 = _checked("g0", g0, low=0.0, high=np.inf, low_inclusive=False, rule=_G0_RULE)
     mu0 = viscosity_dilute_elastic(T)
     return mu0 * ((1.0 + nu * g0) ** 2 / g0 + 8.0 / np.pi * nu**2 * g0)
 
@@ -282,11 +290,18 @@ def _result(limit, nu, e, g0, K, stress, dissipation, kinetic=None, collisional=
 
 
 def _checked(name, value, *, low, high, low_inclusive, rule):
-    """``value`` as a float array, or ParameterError naming ``name`` and the allowed ``rule``."""
+    """``value`` as a float array, or ParameterError naming ``name`` and the allowed ``rule``.
+    Bools, strings and complex numbers are not numbers here (numpy would read True as 1 and
+    "0.5" as 0.5); an int beyond the floats is out of range."""
     try:
-        x = np.asarray(value, dtype=float)
-    except (TypeError, ValueError, OverflowError):  # OverflowError: an int beyond any float
-        raise ParameterError(f"{name} = {value!r} is not a number: {rule}") from None
+        kind = np.asarray(value).dtype.kind
+        x = np.asarray(value, dtype=float) if kind in "iufO" else None
+    except OverflowError:  # an int beyond the floats, among other numbers
+        raise ParameterError(f"{name} = {value!r} is out of range: {rule}") from None
+    except (TypeError, ValueError):
+        x = None
+    if x is None:
+        raise ParameterError(f"{name} = {value!r} is not a number: {rule}")
     too_low = x < low if low_inclusive else x <= low
     bad = ~np.isfinite(x) | too_low | (x >= high)
     if bad.any():
@@ -300,7 +315,11 @@ def _parameters(nu, e, g0):
         "e", e, low=0.0, high=1.0, low_inclusive=True, rule="0 <= e < 1 (no steady state at e = 1)"
     )
     nu = _checked("nu", nu, low=0.0, high=0.9, low_inclusive=False, rule="0 < nu < 0.9")
-    nu, e = np.broadcast_arrays(nu, e)
+    try:
+        nu, e = np.broadcast_arrays(nu, e)
+    except ValueError:
+        raise ParameterError(f"nu and e must broadcast against each other, got shapes "
+                             f"{nu.shape} and {e.shape}") from None
     if isinstance(g0, str):
         if g0 not in G0_FUNCTIONS:
             raise ParameterError(
@@ -309,7 +328,10 @@ def _parameters(nu, e, g0):
         g0 = G0_FUNCTIONS[g0]
     if not callable(g0):
         raise ParameterError(f"g0 = {g0!r} must be a name from G0_FUNCTIONS or a callable g0(nu)")
-    g = np.broadcast_to(np.asarray(g0(nu), dtype=float), nu.shape)
+    try:
+        g = np.broadcast_to(np.asarray(g0(nu), dtype=float), nu.shape)
+    except (TypeError, ValueError, OverflowError):
+        g = np.full(nu.shape, np.nan)
     if not np.all(np.isfinite(g) & (g > 0)):
         raise ParameterError("g0(nu) must be finite and positive for every nu")
     return nu, e, g

@@ -34,7 +34,8 @@ from typing import Any
 
 import numpy as np
 
-from .checks import path_option
+from .checks import int_option, path_option, real_option
+from .errors import ParameterError
 
 __all__ = ["write_gsd", "read_gsd", "Trajectory", "frame_of", "cell_to_box", "box_to_cell",
            "truncate_gsd"]
@@ -104,13 +105,21 @@ def box_to_cell(points: np.ndarray, velocities: np.ndarray, L: float,
 
 
 def _open(path: str | os.PathLike, mode: str, precision: str):
-    if mode not in _MODES:
-        raise ValueError(f"mode = {mode!r} is not one of {sorted(_MODES)}")
+    if not isinstance(mode, str) or mode not in _MODES:
+        raise ParameterError(f"mode = {mode!r} is not one of {sorted(_MODES)}")
     if precision not in ("single", "double"):
-        raise ValueError(f"precision = {precision!r} is not one of 'single', 'double'")
+        raise ParameterError(f"precision = {precision!r} is not one of 'single', 'double'")
     # Only a recent gsd takes `precision`; single is every version's default.
     extra = {"precision": precision} if precision == "double" else {}
     return _gsd().open(path_option("path", path), _MODES[mode], **extra)
+
+
+def _side(L: Any) -> float:
+    return real_option("L", L, 0.0, lo_open=True, why=" (give the side of the cell, in d)")
+
+
+def _shear_rate(shear_rate: Any) -> float:
+    return real_option("shear_rate", shear_rate, 0.0, why=" (gamma)")
 
 
 def _frame(frame: Any, L: float, shear_rate: float):
@@ -192,14 +201,14 @@ def write_gsd(path: str | os.PathLike, frames: Iterable[Any], *, L: float | None
     """
     if L is None:
         L = getattr(frames, "L", None)
-    if L is None or not np.isfinite(L) or L <= 0:
-        raise ValueError(f"L = {L!r}: give the side of the cell, L > 0 (in d)")
+    L = _side(L)
     if shear_rate is None:
         shear_rate = getattr(frames, "shear_rate", 1.0)
+    shear_rate = _shear_rate(shear_rate)
     count = 0
     with _open(path, mode, precision) as traj:
         for frame in frames:
-            traj.append(_frame(frame, float(L), float(shear_rate)))
+            traj.append(_frame(frame, L, shear_rate))
             count += 1
     return count
 
@@ -260,8 +269,8 @@ class Trajectory:
 
     def __init__(self, path: str | os.PathLike, *, L: float,
                  shear_rate: float = 1.0, mode: str = "w", precision: str = "single") -> None:
-        self.L = float(L)
-        self.shear_rate = float(shear_rate)
+        self.L = _side(L)
+        self.shear_rate = _shear_rate(shear_rate)
         self.frames = 0
         self._file = _open(path, mode, precision)
 
@@ -273,8 +282,8 @@ class Trajectory:
     def run(self, sim: Any, steps: int, *, every: int) -> int:
         """Take `steps` steps, writing a frame now and after every `every` steps; returns the
         number of frames written by this call."""
-        if every < 1 or steps < 0:
-            raise ValueError(f"need steps >= 0 and every >= 1, got {steps} and {every}")
+        steps = int_option("steps", steps, 0)
+        every = int_option("every", every, 1)
         before = self.frames
         self.append(sim)
         done = 0
@@ -302,6 +311,7 @@ def truncate_gsd(path: str | os.PathLike, frames: int) -> None:
     import tempfile
 
     path = path_option("path", path)
+    frames = int_option("frames", frames, 0)
     hoomd = _gsd()
     fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".", suffix=".tmp",
                                dir=os.path.dirname(path) or ".")

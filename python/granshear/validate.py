@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from .checks import int_option
 from .errors import ParameterError
 from .run import simulate
 from .scene import CLASSIC_L, Scene
@@ -54,8 +55,7 @@ def validate(*, L_over_d: int = 21, seeds: int = 4, collisions_per_disk: int = 5
     if L_over_d not in paper_sizes():
         raise ParameterError(f"L_over_d = {L_over_d!r}: the paper's table has rows at L/d = "
                              f"{', '.join(map(str, paper_sizes()))} only")
-    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
-        raise ParameterError(f"seeds = {seeds!r} is out of range: an integer >= 1")
+    seeds = int_option("seeds", seeds, 1)
     out = []
     for row in paper_rows():
         if row["L_over_d"] != L_over_d:

@@ -103,6 +103,7 @@ class SpectrumMeasure(Measurement):
 
 def fft_friendly(n: int) -> int:
     """The number nearest to ``n`` (the larger on a tie) with no prime factor above 5."""
+    n = int_option("n", n, 1)
 
     def smooth(m: int) -> bool:
         for p in (2, 3, 5):

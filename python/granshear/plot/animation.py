@@ -6,7 +6,6 @@ with Pillow (which matplotlib needs anyway); an ``.mp4`` needs ffmpeg on the PAT
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 from collections.abc import Iterable
@@ -100,7 +99,7 @@ def animate(frames: Iterable[Any], path: str | os.PathLike, *, L: float | None =
     from matplotlib.figure import Figure
     from matplotlib.patches import Rectangle
 
-    from ..checks import path_option, real_option
+    from ..checks import bool_option, path_option, real_option
     from ..errors import ParameterError
 
     path = check_animation("path =", path_option("path", path))
@@ -109,19 +108,19 @@ def animate(frames: Iterable[Any], path: str | os.PathLike, *, L: float | None =
     margin = real_option("margin", margin, 0.0, 1.0)
     # matplotlib's fonts fail at 1 or 2 dpi; a frame at 1000 dpi takes seconds to draw.
     dpi = real_option("dpi", dpi, 10.0, 1000.0)
+    progress = bool_option("progress", progress, none="only when stderr is a terminal")
     if L is None:
         L = getattr(frames, "L", None)
     if shear_rate is None:
         shear_rate = getattr(frames, "shear_rate", None)
     frames = list(frames)
     if not frames:
-        raise ValueError("no frames to animate")
+        raise ParameterError("frames: no frames to animate")
     if L is None:
         L = _get(frames[0], "L")
-    if L is None or not (math.isfinite(L) and L > 0):
-        raise ParameterError(f"L = {L!r}: give the side of the cell, L > 0 (in d)")
-    side = float(L)
-    gamma = 1.0 if shear_rate is None else float(shear_rate)
+    side = real_option("L", L, 0.0, lo_open=True, why=" (give the side of the cell, in d)")
+    gamma = 1.0 if shear_rate is None else real_option("shear_rate", shear_rate, 0.0,
+                                                       why=" (gamma)")
     lo, hi = -margin * side, (1.0 + margin) * side
 
     fig = Figure(figsize=(5.0, 5.4))

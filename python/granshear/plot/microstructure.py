@@ -10,8 +10,9 @@ import math
 
 import numpy as np
 
-from ..checks import path_option, real_option
+from ..checks import check_numbers, path_option, real_option
 from ..errors import ParameterError
+from ..spectrum import Spectrum
 
 __all__ = ["snapshot", "spectrum", "sliding_images"]
 
@@ -27,13 +28,17 @@ def sliding_images(positions, L: float, offset: float, diameters, lo: float, hi:
     centres (n, 2), diameters (n,), ``own`` (n,) bool: True for the disks in the cell itself,
     and ``disk`` (n,): the index of the disk each image is of.
     """
-    side = float(L)
+    side = real_option("L", L, 0.0, lo_open=True, why=" (the side of the cell, in d)")
+    offset = real_option("offset", offset, -math.inf, why=" (the Lees-Edwards offset D, in d)")
+    lo = real_option("lo", lo, -math.inf, why=" (the window's lower edge, in d)")
+    hi = real_option("hi", hi, -math.inf, why=" (the window's upper edge, in d)")
     positions = np.asarray(positions, dtype=np.float64) % side
     sizes = np.ones(len(positions)) if diameters is None else np.asarray(diameters, float)
     if sizes.shape != (len(positions),):
-        raise ValueError(f"diameters must have shape ({len(positions)},), got {sizes.shape}")
+        raise ParameterError(f"diameters must have shape ({len(positions)},), got "
+                             f"{sizes.shape}")
     reach = 0.5 * (sizes.max() if len(sizes) else 1.0)
-    offset = float(offset) % side
+    offset %= side
     centres, radii, own, disk = [], [], [], []
     index = np.arange(len(positions))
     for m in range(math.floor((lo - reach) / side) - 1, math.ceil((hi + reach) / side) + 1):
@@ -98,6 +103,13 @@ def snapshot(
     matplotlib.figure.Figure
     """
     path_option("path", path, none="not saved")
+    side = real_option("L", L, 0.0, lo_open=True, why=" (the side of the cell, in d)")
+    offset = real_option("offset", offset, -math.inf, why=" (the Lees-Edwards offset D, in d)")
+    if value_range is not None:
+        value_range = check_numbers("value_range", value_range, " (lo, hi) of the colour scale")
+        if len(value_range) != 2 or not all(map(math.isfinite, value_range)):
+            raise ParameterError(f"value_range = {value_range} must be two finite numbers "
+                                 "(lo, hi)")
     import matplotlib.pyplot as plt
     from matplotlib.collections import EllipseCollection
     from matplotlib.patches import Rectangle
@@ -107,19 +119,14 @@ def snapshot(
         raise ParameterError(f"positions must have shape (J, 2), got {positions.shape}")
     if not np.isfinite(positions).all():
         raise ParameterError("positions: every coordinate must be finite")
-    side = float(L)
-    if not (math.isfinite(side) and side > 0.0):
-        raise ParameterError(f"L = {L} must be a finite length > 0 (in d)")
-    if not math.isfinite(offset):
-        raise ParameterError(f"offset = {offset} must be a finite number (the Lees-Edwards "
-                             "offset D, in d)")
     images, sizes, _, disk = sliding_images(positions, side, offset, diameters, 0.0, side)
     if values is not None:
         values = np.asarray(values, dtype=np.float64)
         if values.shape != (len(positions),):
-            raise ValueError(f"values must have shape ({len(positions)},), got {values.shape}")
+            raise ParameterError(f"values must have shape ({len(positions)},), got "
+                                 f"{values.shape}")
         if not np.isfinite(values).all():
-            raise ValueError("values must be finite numbers, one per disk")
+            raise ParameterError("values must be finite numbers, one per disk")
 
     if ax is None:
         fig, ax = plt.subplots(figsize=(6.0, 6.6))
@@ -197,6 +204,11 @@ def spectrum(spec, *, zoom: float | None = None, path=None):
     -------
     matplotlib.figure.Figure
     """
+    if not isinstance(spec, Spectrum):
+        raise ParameterError(f"spec = {spec!r} must be a granshear.spectrum.Spectrum "
+                             "(power_spectrum, or a run's Result.spectrum)")
+    if zoom is not None:
+        zoom = real_option("zoom", zoom, 0.0, lo_open=True, why=" (a half-width, in 1/d)")
     path_option("path", path, none="not saved")
     import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm
@@ -208,8 +220,6 @@ def spectrum(spec, *, zoom: float | None = None, path=None):
     if zoom is None:
         lambda_d = metrics["lambda_d"]
         zoom = 3.0 / lambda_d if math.isfinite(lambda_d) else f_limit
-    else:
-        zoom = real_option("zoom", zoom, 0.0, lo_open=True, why=" (a half-width, in 1/d)")
     zoom = min(float(zoom), f_limit)
 
     fig, (ax_full, ax_zoom) = plt.subplots(1, 2, figsize=(11.5, 5.0), layout="constrained")

@@ -25,6 +25,8 @@ from itertools import cycle
 import numpy as np
 
 from .. import theory as kinetic_theory
+from ..checks import bool_option, real_option
+from ..errors import ParameterError
 
 __all__ = ["anisotropy_vs_e", "excursion_vs_L", "stresses_vs_e"]
 
@@ -51,9 +53,14 @@ def _limit(kind):
         "kinetic": ("dilute", kinetic_theory.dilute),
         "collisional": ("dense", kinetic_theory.dense),
     }
-    if kind not in limits:
-        raise ValueError(f"kind = {kind!r} is unknown: use 'kinetic' or 'collisional'")
+    if not isinstance(kind, str) or kind not in limits:
+        raise ParameterError(f"kind = {kind!r} is unknown: use 'kinetic' or 'collisional'")
     return limits[kind]
+
+
+def _fraction(nu, why=""):
+    """A requested area fraction, 0 < nu < 1."""
+    return real_option("nu", nu, 0.0, 1.0, lo_open=True, why=" (an area fraction)" + why)
 
 
 def _table(data, columns):
@@ -146,7 +153,11 @@ def stresses_vs_e(data, *, nu, kind, L=None, theory=True, ax=None):
     -------
     matplotlib.figure.Figure
     """
+    nu = _fraction(nu)
     limit_name, limit = _limit(kind)
+    if L is not None:
+        L = real_option("L", L, 0.0, lo_open=True, why=" (the cell side L/d; None: every L)")
+    theory = bool_option("theory", theory)
     columns = {name: (f"{kind}_{suffix}", sign) for name, suffix, sign, _, _ in _STRESS}
     df = _select(_table(data, [c for c, _ in columns.values()]), nu=nu, L=L)
     avg = _seed_average(df, columns)
@@ -204,6 +215,9 @@ def anisotropy_vs_e(data, *, nu=None, theory=True, ax=None):
     -------
     matplotlib.figure.Figure
     """
+    if nu is not None:
+        nu = _fraction(nu, " (None: every nu)")
+    theory = bool_option("theory", theory)
     columns = {name: (f"anisotropy_{name}", 1.0) for name, _, _ in _ANISOTROPY}
     df = _select(_table(data, [c for c, _ in columns.values()]), nu=nu)
     avg = _seed_average(df, columns)
@@ -254,6 +268,7 @@ def excursion_vs_L(data, *, nu, kind, ax=None):
     -------
     matplotlib.figure.Figure
     """
+    nu = _fraction(nu)
     limit_name, limit = _limit(kind)
     columns = {name: (f"{kind}_{suffix}", sign) for name, suffix, sign, _, _ in _STRESS}
     df = _select(_table(data, [c for c, _ in columns.values()]), nu=nu)
