@@ -44,10 +44,10 @@ def test_bad_ladders_are_named_before_any_run(no_run, kw, said):
 
 
 @pytest.mark.parametrize("kw, said", [
-    (dict(seeds=10**400), r"^seeds = 1+0+ is out of range: 1 <= seeds <= 1000000"),
+    (dict(seeds=10**400), r"^seeds = 1\S+ is out of range: 1 <= seeds <= 1000000"),
     (dict(collisions_per_disk="500"), r"^collisions_per_disk = '500' must be an integer"),
     (dict(collisions_per_disk=0), r"^collisions_per_disk = 0 is out of range"),
-    (dict(max_periods=10**400), r"^max_periods = 1+0+ is out of range"),
+    (dict(max_periods=10**400), r"^max_periods = 1\S+ is out of range"),
     (dict(threads=True), r"^threads = True must be an integer"),
     (dict(threads=0), r"^threads = 0 is out of range"),
 ])

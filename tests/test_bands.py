@@ -38,8 +38,8 @@ def test_uniform_profile_has_no_band_and_unresolved_modes_are_nan():
 
 
 @pytest.mark.parametrize("args, words", [
-    ((np.ones(8), 10**400), r"^modes = 1+0+ must be a sequence of numbers"),
-    ((np.ones(8), [1, 10**400]), r"^modes = \[1, 1+0+\] is out of range: whole numbers k >= 1"),
+    ((np.ones(8), 10**400), r"^modes = 1\S+ must be a sequence of numbers"),
+    ((np.ones(8), [1, 10**400]), r"^modes = \[1, 1\S+\] is out of range: whole numbers k >= 1"),
     ((np.ones(8), [1.5]), r"^modes = \[1.5\] is out of range"),
     ((np.ones(8), [0]), r"^modes = \[0\] is out of range"),
     ((np.ones(8), [True]), r"^modes = \[True\] must be a sequence of numbers"),
@@ -66,7 +66,7 @@ def test_an_empty_strip_is_nan_not_an_error():
 
 @pytest.mark.parametrize("call, words", [
     (lambda: trend([1, 2, 3, 4], [1, 2, 3, 5], rtol="a"), r"^rtol = 'a' must be a number"),
-    (lambda: trend([1, 2, 3, 4], [1, 2, 3, 5], rtol=10**400), r"^rtol = 1+0+ is out of range"),
+    (lambda: trend([1, 2, 3, 4], [1, 2, 3, 5], rtol=10**400), r"^rtol = 1\S+ is out of range"),
     (lambda: trend([1, 2, 3, 4], [1, 2, 3, 5], nsigma=float("nan")), r"^nsigma = nan is out"),
     (lambda: trend([1, 2, 3, 4], [1, 2, 3, 5], floor=True), r"^floor = True must be a number"),
     (lambda: trend([1, 2, 3, 4], [1, 2, 3, 5], floor=-1.0), r"^floor = -1.0 is out of range"),

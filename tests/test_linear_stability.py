@@ -283,10 +283,10 @@ def test_stability_refuses_parameters_outside_the_range(kwargs, match):
     [
         ({"L": True}, r"^L = True is not a number: 1 <= L/d < inf"),
         ({"L": "100"}, r"^L = '100' is not a number"),
-        ({"L": 10**400}, r"^L = 1+0+ is out of range: 1 <= L/d < inf"),
+        ({"L": 10**400}, r"^L = 1\S+ is out of range: 1 <= L/d < inf"),
         ({"e": False}, r"^e = False is not a number"),
         ({"steps": 1e300}, r"^steps = 1e\+300 is out of range: integer >= 4, <= 100000"),
-        ({"steps": 10**400}, r"^steps = 1+0+ is out of range: integer >= 4, <= 100000"),
+        ({"steps": 10**400}, r"^steps = 1\S+ is out of range: integer >= 4, <= 100000"),
         ({"n_max": 10**30}, r"^n_max = 1e\+30 is out of range: integer >= 1, <= 100000"),
         ({"shearing_m": 10**30}, r"^shearing_m = 1e\+30 is out of range: integer >= 0, <= 1000"),
         ({"shearing_n": "2"}, r"^shearing_n = '2' is not a number"),
@@ -310,7 +310,7 @@ def test_linearise_and_its_helpers_name_a_bad_argument():
                                    **kw})
     for call, match in (
             (lambda: stability.conductivity_enskog_elastic(1.0, nu=10**400, g0=1.0),
-             r"^nu = 1+0+ is out of range: 0 <= nu < 1"),
+             r"^nu = 1\S+ is out of range: 0 <= nu < 1"),
             (lambda: stability.conductivity_enskog_elastic("1", nu=0.3, g0=1.0), r"^T = '1' is"),
             (lambda: stability.mean_free_path("a", 1.0), r"^nu = 'a' is not a number"),
             (lambda: stability.mean_free_path(0.3, -1.0), r"^g0 = -1.0 is out of range")):
@@ -324,18 +324,18 @@ def test_linearise_and_its_helpers_name_a_bad_argument():
         (lambda lin: stability.shearing_wave_growth(lin, 0.1, 0.1, strain=0),
          r"^strain = 0 is out of range: a finite number, 0 < strain"),
         (lambda lin: stability.shearing_wave_growth(lin, 0.1, 0.1, steps=10**400),
-         r"^steps = 1+0+ is out of range: 1 <= steps <= 100000"),
+         r"^steps = 1\S+ is out of range: 1 <= steps <= 100000"),
         (lambda lin: stability.shearing_wave_growth(lin, 0.1, 0.1, steps="a"),
          r"^steps = 'a' must be an integer"),
         (lambda lin: stability.shearing_wave_growth(lin, 0.1, 0.1, steps=-1),
          r"^steps = -1 is out of range"),
-        (lambda lin: stability.shearing_wave_growth(lin, 10**400, 0.1), r"^kx = 1+0+ is out of"),
+        (lambda lin: stability.shearing_wave_growth(lin, 10**400, 0.1), r"^kx = 1\S+ is out of"),
         (lambda lin: stability.shearing_wave_growth(lin, "a", 0.1), r"^kx = 'a' must be a number"),
         (lambda lin: stability.shearing_wave_growth(lin, 0.1, math.nan), r"^ky0 = nan is out"),
         (lambda lin: stability.shearing_wave_growth(5, 0.1, 0.1), r"^lin = 5 must be a "
                                                                    r"LinearisedShear"),
         (lambda lin: stability.shearing_wave_history(lin, 0.1, k_max=10**400),
-         r"^k_max = 1+0+ is out of range"),
+         r"^k_max = 1\S+ is out of range"),
         (lambda lin: stability.shearing_wave_history(lin, 0.1, k_max="a"),
          r"^k_max = 'a' must be a number"),
         (lambda lin: stability.shearing_wave_history(lin, 0.0, k_max=1.0),
@@ -345,7 +345,7 @@ def test_linearise_and_its_helpers_name_a_bad_argument():
         (lambda lin: stability.shearing_wave_history(lin, 1e-9, k_max=1.0),
          r"^kx = 1e-09 is out of range: the passage through \|k\| <= k_max"),
         (lambda lin: stability.shearing_wave_history(lin, 0.1, k_max=0.2, steps=10**400),
-         r"^steps = 1+0+ is out of range"),
+         r"^steps = 1\S+ is out of range"),
     ],
 )
 def test_shearing_waves_name_a_bad_argument(call, match):

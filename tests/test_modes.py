@@ -89,7 +89,7 @@ def test_bad_parameters_are_named():
         seed(dilute, z, z, amplitude=0.5)
     for bad, words in (("0.05", r"^amplitude = '0.05' must be a number, 0 < amplitude <= 0.5"),
                        (True, r"^amplitude = True must be a number"),
-                       (10**400, r"^amplitude = 1+0+ is out of range"),
+                       (10**400, r"^amplitude = 1\S+ is out of range"),
                        (float("nan"), r"^amplitude = nan is out of range")):
         with pytest.raises(gs.ParameterError, match=words):
             seed(mode, z, z, amplitude=bad)

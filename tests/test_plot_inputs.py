@@ -25,20 +25,20 @@ def test_power_spectrum_refuses_bad_input(args, kw, words):
 
 
 @pytest.mark.parametrize("kw, words", [
-    (dict(L=10**400), r"^L = 1+0+ is out of range: a finite number, 0 < L"),
+    (dict(L=10**400), r"^L = 1\S+ is out of range: a finite number, 0 < L"),
     (dict(L="16"), r"^L = '16' must be a number"),
     (dict(L=True), r"^L = True must be a number"),
-    (dict(cell_width=10**400), r"^cell_width = 1+0+ is out of range"),
+    (dict(cell_width=10**400), r"^cell_width = 1\S+ is out of range"),
     (dict(cell_width=1e-300), r"^grid = 9223372036854775808 is out of range: 8 <= grid <= "
                               r"4096 cells per side \(L / cell_width"),
     (dict(grid="64"), r"^grid = '64' must be an integer, 8 <= grid <= 4096"),
     (dict(grid=64.0), r"^grid = 64.0 must be an integer"),
     (dict(grid=True), r"^grid = True must be an integer"),
     (dict(filter_half_width="5"), r"^filter_half_width = '5' must be an integer"),
-    (dict(filter_half_width=10**30), r"^filter_half_width = 1+0+ is out of range: 0 <= "
+    (dict(filter_half_width=10**30), r"^filter_half_width = 1\S+ is out of range: 0 <= "
                                      r"filter_half_width <= 12 cells \(less than half the grid"),
     (dict(filter_half_width=-1), r"^filter_half_width = -1 is out of range"),
-    (dict(ic=10**400), r"^ic = 1+0+ is out of range: a finite number, 1e-06 <= ic <= 1000000"),
+    (dict(ic=10**400), r"^ic = 1\S+ is out of range: a finite number, 1e-06 <= ic <= 1000000"),
     (dict(ic="1"), r"^ic = '1' must be a number"),
     (dict(ic=1e-308), r"^ic = 1e-308 is out of range"),  # its filter is NaN
     (dict(exact="no"), r"^exact = 'no' must be True or False"),
@@ -50,11 +50,11 @@ def test_power_spectrum_names_a_bad_number(kw, words):
 
 
 @pytest.mark.parametrize("kw, words", [
-    (dict(L=10**400), r"^L = 1+0+ is out of range: a finite number, 0 < L"),
+    (dict(L=10**400), r"^L = 1\S+ is out of range: a finite number, 0 < L"),
     (dict(L="16"), r"^L = '16' must be a number"),
     (dict(L=True), r"^L = True must be a number"),
-    (dict(offset=10**400), r"^offset = 1+0+ is out of range: a finite number"),
-    (dict(offset=-(10**400)), r"^offset = -1+0+ is out of range"),
+    (dict(offset=10**400), r"^offset = 1\S+ is out of range: a finite number"),
+    (dict(offset=-(10**400)), r"^offset = -1\S+ is out of range"),
     (dict(offset="5"), r"^offset = '5' must be a number"),
     (dict(offset=True), r"^offset = True must be a number"),
     (dict(values=np.ones(59)), r"^values must have shape \(60,\)"),
@@ -74,10 +74,10 @@ def test_snapshot_names_a_bad_number(kw, words):
 
 @pytest.mark.parametrize("args, words", [
     ((P, 0.0, 0.0, None, 0.0, 16.0), r"^L = 0.0 is out of range"),
-    ((P, 10**400, 0.0, None, 0.0, 16.0), r"^L = 1+0+ is out of range"),
+    ((P, 10**400, 0.0, None, 0.0, 16.0), r"^L = 1\S+ is out of range"),
     ((P, 16.0, "1", None, 0.0, 16.0), r"^offset = '1' must be a number"),
     ((P, 16.0, 0.0, None, "0", 16.0), r"^lo = '0' must be a number"),
-    ((P, 16.0, 0.0, None, -(10**400), 16.0), r"^lo = -1+0+ is out of range"),
+    ((P, 16.0, 0.0, None, -(10**400), 16.0), r"^lo = -1\S+ is out of range"),
     ((P, 16.0, 0.0, None, 0.0, NAN), r"^hi = nan is out of range"),
 ])
 def test_sliding_images_names_a_bad_number(args, words):
@@ -139,16 +139,16 @@ def test_pictures_name_a_path_that_is_not_one(bad):
     (dict(path=None), r"^path = None must be a path \(str or os.PathLike\)"),
     (dict(path=3), r"^path = 3 must be a path"),
     (dict(dpi=1), r"^dpi = 1 is out of range: a finite number, 10 <= dpi <= 1000"),
-    (dict(dpi=10**400), r"^dpi = 1+0+ is out of range"),
+    (dict(dpi=10**400), r"^dpi = 1\S+ is out of range"),
     (dict(dpi=True), r"^dpi = True must be a number"),
     (dict(fps=True), r"^fps = True must be a number"),
     (dict(fps=0), r"^fps = 0 is out of range"),
     (dict(margin=2), r"^margin = 2 is out of range"),
-    (dict(L=10**400), r"^L = 1+0+ is out of range: a finite number, 0 < L \(give the side"),
+    (dict(L=10**400), r"^L = 1\S+ is out of range: a finite number, 0 < L \(give the side"),
     (dict(L="16"), r"^L = '16' must be a number"),
     (dict(L=True), r"^L = True must be a number"),
     (dict(shear_rate="1"), r"^shear_rate = '1' must be a number"),
-    (dict(shear_rate=10**400), r"^shear_rate = 1+0+ is out of range"),
+    (dict(shear_rate=10**400), r"^shear_rate = 1\S+ is out of range"),
     (dict(shear_rate=-1.0), r"^shear_rate = -1.0 is out of range"),
     (dict(progress="no"), r"^progress = 'no' must be True or False \(or None"),
 ])

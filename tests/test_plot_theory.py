@@ -169,7 +169,7 @@ def test_bad_arguments(data):
 
 @pytest.mark.parametrize("draw, words", [
     (lambda d: plot_theory.stresses_vs_e(d, nu="0.1", kind="kinetic"), r"^nu = '0.1' must be a"),
-    (lambda d: plot_theory.stresses_vs_e(d, nu=10**400, kind="kinetic"), r"^nu = 1+0+ is out"),
+    (lambda d: plot_theory.stresses_vs_e(d, nu=10**400, kind="kinetic"), r"^nu = 1\S+ is out"),
     (lambda d: plot_theory.stresses_vs_e(d, nu=True, kind="kinetic"), r"^nu = True must be a"),
     (lambda d: plot_theory.stresses_vs_e(d, nu=float("nan"), kind="kinetic"), r"^nu = nan is"),
     (lambda d: plot_theory.stresses_vs_e(d, nu=0.1, kind=["kinetic"]), r"^kind = \['kinetic'\]"),
@@ -177,13 +177,13 @@ def test_bad_arguments(data):
     (lambda d: plot_theory.stresses_vs_e(d, nu=0.1, kind="kinetic", L="20.82"),
      r"^L = '20.82' must be a number"),
     (lambda d: plot_theory.stresses_vs_e(d, nu=0.1, kind="kinetic", L=10**400),
-     r"^L = 1+0+ is out of range"),
+     r"^L = 1\S+ is out of range"),
     (lambda d: plot_theory.stresses_vs_e(d, nu=0.1, kind="kinetic", theory="no"),
      r"^theory = 'no' must be True or False"),
-    (lambda d: plot_theory.anisotropy_vs_e(d, nu=10**400), r"^nu = 1+0+ is out of range"),
+    (lambda d: plot_theory.anisotropy_vs_e(d, nu=10**400), r"^nu = 1\S+ is out of range"),
     (lambda d: plot_theory.anisotropy_vs_e(d, nu="a"), r"^nu = 'a' must be a number"),
     (lambda d: plot_theory.anisotropy_vs_e(d, theory="no"), r"^theory = 'no' must be True"),
-    (lambda d: plot_theory.excursion_vs_L(d, nu=10**400, kind="kinetic"), r"^nu = 1+0+ is"),
+    (lambda d: plot_theory.excursion_vs_L(d, nu=10**400, kind="kinetic"), r"^nu = 1\S+ is"),
     (lambda d: plot_theory.excursion_vs_L(d, nu=-1, kind="kinetic"), r"^nu = -1 is out of"),
     (lambda d: plot_theory.excursion_vs_L(d, nu=0.1, kind=5), r"^kind = 5 is unknown"),
 ])

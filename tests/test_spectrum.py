@@ -321,7 +321,7 @@ def test_bad_arguments_raise_value_error_naming_them(call, name):
         ((np.zeros((8, 8)), 0.0, "1", 16.0), r"^n_snapshots = '1' must be an integer, 1 <= "),
         ((np.zeros((8, 8)), 0.0, True, 16.0), r"^n_snapshots = True must be an integer"),
         ((np.zeros((8, 8)), 0.0, 1.0, 16.0), r"^n_snapshots = 1.0 must be an integer"),
-        ((np.zeros((8, 8)), 0.0, 1, 10**400), r"^box_length = 1+0+ is out of range"),
+        ((np.zeros((8, 8)), 0.0, 1, 10**400), r"^box_length = 1\S+ is out of range"),
         ((np.zeros((8, 8)), 0.0, 1, "16"), r"^box_length = '16' must be a number"),
         ((np.zeros((8, 4)), 0.0, 1, 16.0), r"^power_sum must be a square"),
     ],

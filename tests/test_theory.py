@@ -382,8 +382,8 @@ def test_bad_g0_and_non_numbers():
     (dict(e=[True, False]), r"^e = \[True, False\] is not a number"),
     (dict(e="0.5"), r"^e = '0.5' is not a number"),
     (dict(nu=True), r"^nu = True is not a number: 0 < nu < 0.9"),
-    (dict(nu=10**400), r"^nu = 1+0+ is out of range: 0 < nu < 0.9"),
-    (dict(nu=[0.3, 10**400]), r"^nu = \[0.3, 1+0+\] is out of range"),
+    (dict(nu=10**400), r"^nu = 1\S+ is out of range: 0 < nu < 0.9"),
+    (dict(nu=[0.3, 10**400]), r"^nu = \[0.3, 1\S+\] is out of range"),
     (dict(nu=[0.3, 0.4], e=[0.2, 0.5, 0.9]), r"^nu and e must broadcast against each other, "
                                              r"got shapes \(2,\) and \(3,\)"),
     (dict(g0=lambda nu: "x"), r"^g0\(nu\) must be finite and positive"),
@@ -395,11 +395,11 @@ def test_a_bool_a_string_or_a_huge_int_is_not_a_number_here(limit, kw, said):
 
 @pytest.mark.parametrize("call, said", [
     (lambda: theory.g0_henderson("0.5"), r"^nu = '0.5' is not a number: 0 <= nu < 1"),
-    (lambda: theory.g0_henderson(10**400), r"^nu = 1+0+ is out of range: 0 <= nu < 1"),
+    (lambda: theory.g0_henderson(10**400), r"^nu = 1\S+ is out of range: 0 <= nu < 1"),
     (lambda: theory.g0_henderson(1.0), r"^nu = 1.0 is out of range"),
     (lambda: theory.g0_verlet_levesque(-0.1), r"^nu = -0.1 is out of range"),
     (lambda: theory.g0_boltzmann(True), r"^nu = True is not a number"),
-    (lambda: theory.viscosity_dilute_elastic(10**400), r"^T = 1+0+ is out of range: 0 <= T"),
+    (lambda: theory.viscosity_dilute_elastic(10**400), r"^T = 1\S+ is out of range: 0 <= T"),
     (lambda: theory.viscosity_dilute_elastic(-1.0), r"^T = -1.0 is out of range"),
     (lambda: theory.viscosity_dilute_elastic(1.0, g0=0.0), r"^g0 = 0.0 is out of range: 0 < g0"),
     (lambda: theory.viscosity_enskog_elastic(1.0, nu="a", g0=1.0), r"^nu = 'a' is not a number"),

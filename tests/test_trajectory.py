@@ -162,12 +162,12 @@ def test_append_mode_and_errors(sim, tmp_path):
 
 
 @pytest.mark.parametrize("kw, words", [
-    (dict(L=10**400), r"^L = 1+0+ is out of range: a finite number, 0 < L \(give the side"),
+    (dict(L=10**400), r"^L = 1\S+ is out of range: a finite number, 0 < L \(give the side"),
     (dict(L="12"), r"^L = '12' must be a number"),
     (dict(L=True), r"^L = True must be a number"),
     (dict(L=None), r"^L = None must be a number, 0 < L \(give the side of the cell"),
     (dict(L=float("nan")), r"^L = nan is out of range"),
-    (dict(L=L, shear_rate=10**400), r"^shear_rate = 1+0+ is out of range"),
+    (dict(L=L, shear_rate=10**400), r"^shear_rate = 1\S+ is out of range"),
     (dict(L=L, shear_rate="1"), r"^shear_rate = '1' must be a number"),
     (dict(L=L, shear_rate=-1.0), r"^shear_rate = -1.0 is out of range"),
     (dict(L=L, mode=["w"]), r"^mode = \['w'\] is not one of"),
@@ -181,7 +181,7 @@ def test_write_gsd_names_a_bad_number(sim, tmp_path, kw, words):
 
 
 def test_trajectory_and_truncate_name_a_bad_number(sim, tmp_path):
-    for kw, words in ((dict(L=10**400), r"^L = 1+0+ is out of range"),
+    for kw, words in ((dict(L=10**400), r"^L = 1\S+ is out of range"),
                       (dict(L="12"), r"^L = '12' must be a number"),
                       (dict(L=L, shear_rate=True), r"^shear_rate = True must be a number")):
         with pytest.raises(gs.ParameterError, match=words):

@@ -14,7 +14,7 @@ import numpy as np
 from .errors import ParameterError
 
 __all__ = ["int_option", "real_option", "bool_option", "path_option", "check_numbers", "as_float",
-           "MAX_SEEDS"]
+           "shown", "MAX_SEEDS"]
 
 #: The most seeds a point of a sweep or a ladder takes (each a run).
 MAX_SEEDS = 10**6
@@ -28,7 +28,7 @@ def int_option(name: str, value: Any, lo: int, hi: int | None = None, why: str =
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise ParameterError(f"{name} = {value!r} must be an integer, {bounds}{why}")
     if not (lo <= value and (hi is None or value <= hi)):
-        raise ParameterError(f"{name} = {value} is out of range: {bounds}{why}")
+        raise ParameterError(f"{name} = {shown(value)} is out of range: {bounds}{why}")
     return int(value)
 
 
@@ -44,8 +44,8 @@ def real_option(name: str, value: Any, lo: float, hi: float | None = None, *,
     x = as_float(value)
     if not (math.isfinite(x) and (lo < x if lo_open else lo <= x)
             and (hi is None or x <= hi)):
-        shown = value if isinstance(value, numbers.Integral) else repr(x)
-        raise ParameterError(f"{name} = {shown} is out of range: a finite number, {bounds}{why}")
+        given = shown(value) if isinstance(value, numbers.Integral) else repr(x)
+        raise ParameterError(f"{name} = {given} is out of range: a finite number, {bounds}{why}")
     return x
 
 
@@ -71,6 +71,17 @@ def path_option(name: str, value: Any, *, none: str = "", why: str = "") -> str 
         raise ParameterError(f"{name} = {value!r} must be a path (str or os.PathLike)"
                              + (f" (or None: {none})" if none else "") + why)
     return path
+
+
+def shown(value: Any) -> str:
+    """``value`` for a message: an integer of more than 20 digits in scientific notation (it
+    may be beyond the floats), anything else as its repr."""
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool):
+        digits = str(abs(int(value)))
+        if len(digits) > 20:
+            sign = "-" if value < 0 else ""
+            return f"{sign}{digits[0]}.{digits[1:4]}e+{len(digits) - 1}"
+    return repr(value)
 
 
 def _num(x: float) -> str:
