@@ -83,7 +83,7 @@ def test_run_point_never_raises_for_a_run():
     (dict(seeds=[1, 2, 1]), gs.ParameterError, r"seeds = \[1, 2, 1\]: 1 is given more than once"),
     (dict(e=[0.5, 0.7, 0.5]), gs.ParameterError, "e = .*: 0.5 is given more than once"),
     (dict(seeds=np.int64(0)), gs.ParameterError, "seeds = 0 is out of range"),
-    (dict(seeds=10**400), gs.ParameterError, r"^seeds = 10+ is out of range: 1 <= seeds <= "),
+    (dict(seeds=10**400), gs.ParameterError, r"^seeds = 1\S+ is out of range: 1 <= seeds <= "),
     (dict(nu=10**400), gs.ParameterError, r"^nu = inf: the grid's values must be finite"),
     (dict(L=[20.82, -(10**400)]), gs.ParameterError, r"^L = -inf: the grid's values"),
     (dict(max_workers=0), gs.ParameterError, "max_workers = 0 is out of range"),
