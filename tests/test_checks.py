@@ -1,5 +1,6 @@
 """The shared checks of a user's numbers: how a value is shown in their messages."""
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -13,7 +14,9 @@ def test_an_integer_is_shown_whole_up_to_20_digits_else_in_scientific_notation(n
     text = shown(n)
     digits = str(abs(n))
     if len(digits) <= 20:
-        assert text == repr(n)
+        assert text == str(n)
+        if abs(n) < 2**63:
+            assert shown(np.int64(n)) == text  # its digits, not np.int64(...)
     else:
         mantissa, exponent = text.lstrip("-").split("e+")
         assert int(exponent) == len(digits) - 1

@@ -74,13 +74,14 @@ def path_option(name: str, value: Any, *, none: str = "", why: str = "") -> str 
 
 
 def shown(value: Any) -> str:
-    """``value`` for a message: an integer of more than 20 digits in scientific notation (it
-    may be beyond the floats), anything else as its repr."""
+    """``value`` for a message: an integer (Python or numpy) as its digits, in scientific
+    notation beyond 20 of them (it may be beyond the floats); anything else as its repr."""
     if isinstance(value, numbers.Integral) and not isinstance(value, bool):
         digits = str(abs(int(value)))
         if len(digits) > 20:
             sign = "-" if value < 0 else ""
             return f"{sign}{digits[0]}.{digits[1:4]}e+{len(digits) - 1}"
+        return str(int(value))  # 17, not np.int64(17)
     return repr(value)
 
 
