@@ -19,7 +19,6 @@ runs of every size are not uniform.
 from __future__ import annotations
 
 import math
-import numbers
 import os
 import re
 from dataclasses import dataclass, field
@@ -37,7 +36,7 @@ from .bands import (
     MODES,
     band_share,
 )
-from .checks import as_float, bool_option, path_option
+from .checks import bool_option, path_option, real_option
 from .errors import ParameterError
 from .run import BATCHES
 from .store import STATE_COLUMNS
@@ -295,9 +294,7 @@ def size_study(nu: Any, e: Any, *, L: Any = LADDER, seeds: Any = 2, seeds_large:
     sizes = sorted(_values("L", L))
     small_seeds = _seeds(seeds)
     big_seeds = _seeds(seeds_large, "seeds_large") if seeds_large is not None else small_seeds
-    if (isinstance(large_from, bool) or not isinstance(large_from, numbers.Real)
-            or not math.isfinite(as_float(large_from))):
-        raise ParameterError(f"large_from = {large_from!r} must be a finite length in d")
+    large_from = real_option("large_from", large_from, -math.inf, why=" (a length in d)")
     groups = [(sizes_, s) for sizes_, s in (
         ([x for x in sizes if x < large_from], small_seeds),
         ([x for x in sizes if x >= large_from], big_seeds)) if sizes_]
