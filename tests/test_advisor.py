@@ -203,7 +203,11 @@ def test_every_advice_is_finite_or_a_named_error(nu, e, L, target):
                                                  * 1.0001)
 
 
-def test_a_dense_inelastic_scene_is_warned_about_its_event_anchor():
+def test_a_dense_inelastic_scene_is_warned_about_its_event_anchor(monkeypatch):
+    piloted = []
+    real_pilot = advisor._pilot
+    monkeypatch.setattr(advisor, "_pilot",
+                        lambda scene, *a: piloted.append(scene) or real_pilot(scene, *a))
     kw = dict(target=0.08, seeds=1, pilot_collisions_per_disk=30, threads=1)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gs.NoSteadyStateWarning)
@@ -212,7 +216,13 @@ def test_a_dense_inelastic_scene_is_warned_about_its_event_anchor():
                          **kw)
     assert len(plain.warnings) == 1 and "strategy='event', tc=1e-8" in plain.warnings[0]
     assert "warning: dense and strongly inelastic" in plain.explain()
-    assert fine.warnings == () and fine.scene.tc == 1e-8
+    assert fine.warnings == ()
+    # The anchor of each advice: the default TC time for the plain scene, the scene's own for
+    # the fine one (which strategy then wins depends on the pilots' wall times, not tested).
+    anchors = [s.tc for s in piloted if s.strategy == "event"]
+    assert anchors == [None, 1e-8]
+    if fine.scene.strategy == "event":
+        assert fine.scene.tc == 1e-8
 
 
 @pytest.mark.parametrize("extra", [dict(contact=gs.Rough(0.5, mu=0.3, beta0=0.2)),
