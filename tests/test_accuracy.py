@@ -1,6 +1,7 @@
 """accuracy_cost's ladders: each refused by name before any run when it is not a sequence of
 what it holds, an empty one meaning no such ladder, and at least one ladder left."""
 
+import math
 import re
 import warnings
 
@@ -78,3 +79,45 @@ def test_an_empty_ladder_is_left_out():
                                 seeds=1, collisions_per_disk=20, max_periods=2)
     assert list(cost.table["strategy"]) == ["soft", "event"]
     assert list(cost.extrapolated["strategy"]) == ["soft"]
+
+
+@pytest.mark.parametrize("knob, value, err, said", [
+    ([1, 2, 3], [1, 2], [1, 1, 1], r"^knob, value and err must have one length \(one number per "
+                                   r"point of the ladder\), got 3, 2 and 3$"),
+    ([1, 2, 3], [1, 2, 3], [], r"^knob, value and err must have one length .* got 3, 3 and 0$"),
+    ("abc", [1, 2, 3], [1, 1, 1], r"^knob = 'abc' must be a sequence of numbers: one number per "
+                                  r"point of the ladder, NaN where unknown$"),
+    (0.01, [1], [1], r"^knob = 0.01 must be a sequence of numbers"),
+    ([1, 2, 3], [True, 2, 3], [1, 1, 1], r"^value = \[True, 2, 3\] must be a sequence of numbers"),
+    ([1, 2, 3], [1, 2, 3], [[1, 1, 1]], r"^err = \[\[1, 1, 1\]\] must be a sequence of numbers"),
+    ([1, 2, 3], [1, 2, 3], [1, None, 1], r"^err = \[1, None, 1\] must be a sequence of numbers"),
+    ([1, 2, 3], [1, 2, 3j], [1, 1, 1], r"^value = \[1, 2, 3j\] must be a sequence of numbers"),
+])
+def test_extrapolate_names_a_bad_ladder(knob, value, err, said):
+    with pytest.raises(gs.ParameterError, match=said):
+        acc.extrapolate(knob, value, err)
+
+
+@pytest.mark.parametrize("knob, value, err, expected", [
+    ([1.0, 1.0, 1.0], [1.0, 2.0, 3.0], [1.0, 1.0, 1.0], None),  # one knob: no line
+    ([2.0, 2.0, math.nan], [1.0, 2.0, 3.0], [1.0, 1.0, 1.0], None),
+    ([1e-300, 2e-300, 3e-300], [1.0, 2.0, 3.0], [1.0, 1.0, 1.0], (0.0, 1.5275252316519468)),
+    ([1e300, 2e300, 3e300], [1.0, 2.0, 3.0], [1.0, 1.0, 1.0], (0.0, 1.5275252316519468)),
+    ([1.0, 2.0, 3.0], [1.0, 2.0, 4.0], [1e-200] * 3, (-2 / 3, 0.6236095644623235)),
+    ([1.0, 2.0, 3.0], [1.0, 2.0, 3.0], [1e300] * 3, (0.0, 1.5275252316519468e300)),
+])
+def test_extrapolate_has_no_numpy_error_at_the_extremes(knob, value, err, expected):
+    # NaN where no line can be drawn (a LinAlgError before); knobs and errors near the ends of
+    # the floats fit as in the middle of them (overflows and a singular matrix before).
+    got = acc.extrapolate(knob, value, err)
+    if expected is None:
+        assert all(math.isnan(v) for v in got)
+    else:
+        assert got == pytest.approx(expected, abs=1e-12, rel=1e-9)
+
+
+def test_extrapolate_takes_nan_and_a_pandas_column():
+    pd = pytest.importorskip("pandas")
+    knob = pd.Series([0.04, 0.02, 0.01, math.nan])
+    value, err = [1.04, 1.02, 1.01, 5.0], [math.nan] * 4
+    assert acc.extrapolate(knob, value, err) == pytest.approx((1.0, 0.0), abs=1e-9)

@@ -184,11 +184,18 @@ def test_a_default_contact_time_out_of_range_says_it_is_the_default():
 
 
 def test_a_misspelt_keyword_is_named_with_what_it_may_have_meant():
-    with pytest.raises(TypeError, match=r"^colisions_per_disk: not a keyword of simulate\(\) "
-                                        r"\(did you mean collisions_per_disk\?\)"):
+    # A KeywordError: a ParameterError, and a TypeError as Python's own for such a keyword.
+    with pytest.raises(gs.KeywordError, match=r"^colisions_per_disk: not a keyword of simulate"
+                                              r"\(\) \(did you mean collisions_per_disk\?\)"):
         gs.simulate(nu=0.3, e=0.5, L=14, colisions_per_disk=20)
     with pytest.raises(TypeError, match=r"tolerence: .* \(did you mean tolerance\?\)"):
         gs.accuracy_cost(nu=0.3, e=0.5, L=14, tolerence=0.01)
+    with pytest.raises(gs.ParameterError, match=r"tolerence: .* \(did you mean tolerance\?\)"):
+        gs.sweep(nu=0.3, e=0.5, L=14, tolerence=0.01)
+    with pytest.raises(gs.KeywordError, match="not both"):
+        gs.simulate(gs.Scene(nu=0.3, e=0.5, L=14), nu=0.3)
+    with pytest.raises(gs.ParameterError, match="^scene must be a granshear.Scene, got int"):
+        gs.simulate(3)
     with pytest.raises(gs.ParameterError, match=r"^seed = .* 0 <= seed < 2\^64"):
         gs.Scene(nu=0.3, e=0.5, L=14, seed=2**64)
 

@@ -84,6 +84,42 @@ def test_trend_and_drift_name_a_bad_option(call, words):
         call()
 
 
+BP, BT, S = [1, 2, 2, 3, 3], [0.5, 1.5, 1.7, 2.5, 2.7], {"a": [1.0, 2.0, 2.1, 3.0, 3.2]}
+
+
+@pytest.mark.parametrize("args, words", [
+    (([1, 2, 3.5, 3, 3], BT, S), r"^batch_period = \[1, 2, 3.5, 3, 3\] is out of range: whole "
+                                     r"numbers >= 1 \(the period of each batch\)$"),
+    (([0, 2, 2, 3, 3], BT, S), r"^batch_period = \[0, 2, 2, 3, 3\] is out of range"),
+    (([1, 2, 2, 3, True], BT, S), r"^batch_period = \[1, 2, 2, 3, True\] must be a sequence "
+                                      r"of numbers \(the period 1, 2, ... of each batch\)$"),
+    (("12233", BT, S), r"^batch_period = '12233' must be a sequence of numbers"),
+    ((BP, BT[:4], S), r"^batch_period, batch_time and every series must have one length \(one "
+                          r"value per batch\): 5 periods, 4 times, series of \[5\]$"),
+    ((BP, BT, {"a": [1.0, 2.0]}), r"^batch_period, batch_time and every series must have one "
+                                      r"length .* series of \[2\]$"),
+    ((BP, [0.5, 1.5, "x", 2.5, 2.7], S), r"^batch_time = \[0.5, 1.5, 'x', 2.5, 2.7\] must be a "
+                                             r"sequence of numbers \(the time of each batch\)$"),
+    ((BP, BT, {"a": [1.0, 2.0, 2.1, 3.0, False]}), r"^series\['a'\] = \[1.0, 2.0, 2.1, 3.0, "
+                                                       r"False\] must be a sequence of numbers"),
+    ((BP, BT, {"a": "abcde"}), r"^series\['a'\] = 'abcde' must be a sequence of numbers"),
+    ((BP, BT, [[1.0, 2.0, 2.1, 3.0, 3.2]]), r"^series and floors must be dicts of name -> "
+                                                r"values .* got list and NoneType$"),
+    ((BP, BT, S, {"a": -1.0}), r"^floors\['a'\] = -1.0 is out of range: a finite number, "
+                                   r"0 <= floors\['a'\] \(a change that counts\)$"),
+    ((BP, BT, S, {"a": "0"}), r"^floors\['a'\] = '0' must be a number"),
+    ((BP, BT, S, [0.1]), r"^series and floors must be dicts .* got dict and list$"),
+])
+def test_assess_drift_names_a_bad_series(args, words):
+    with pytest.raises(gs.ParameterError, match=words):
+        assess_drift(*args)
+
+
+def test_assess_drift_takes_nan_where_a_value_is_unknown():
+    drift = assess_drift(BP, [0.5, 1.5, 1.7, 2.5, math.nan], {"a": [1.0, 2.0, math.nan, 3.0, 3.2]})
+    assert drift.window == (2, 3) and not drift.drifting
+
+
 def test_a_time_beyond_the_floats_is_left_out_like_a_nan():
     assert trend([1, 2, 3, 10**400], [1, 2, 3, 5]).change == pytest.approx(2.0)
 

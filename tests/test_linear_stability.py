@@ -181,9 +181,9 @@ def test_elastic_disks_at_rest_have_neutral_modes_and_no_growth(nu, closure):
 
 
 def test_at_rest_needs_elastic_disks_and_a_temperature():
-    with pytest.raises(gs.ParameterError, match="e = 1 at rest"):
+    with pytest.raises(gs.ParameterError, match=r"^e = 0.9 is out of range: .*\(e = 1 at rest"):
         stability.linearise(nu=0.3, e=0.9, at_rest_temperature=1.0)
-    with pytest.raises(gs.ParameterError, match="at_rest_temperature"):
+    with pytest.raises(gs.ParameterError, match="^at_rest_temperature = 0.0 is out of range"):
         stability.linearise(nu=0.3, e=1.0, at_rest_temperature=0.0)
 
 
@@ -254,19 +254,23 @@ def test_stability_result_shapes_and_read_only_arrays():
 # --- Parameters -----------------------------------------------------------------------------
 
 
+NOT_NUMBERS = r" must be an array of real numbers \(each a finite number, .*\), got "
+
+
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"nu": 0.95}, r"nu = 0\.95 is out of range: 0\.001 <= nu < 0\.9"),
-        ({"nu": 1e-4}, r"nu = 0\.0001 is out of range: 0\.001 <= nu < 0\.9"),
-        ({"e": 1.0}, r"e = 1\.0 is out of range: 0 <= e < 1"),
-        ({"e": -0.1}, r"e = -0\.1 is out of range"),
-        ({"L": 0.5}, r"L = 0\.5 is out of range: 1 <= L/d < inf"),
-        ({"L": float("nan")}, r"L = nan is out of range"),
-        ({"L": "big"}, r"L = 'big' is not a number"),
-        ({"n_max": 0}, r"n_max = 0\.0 is out of range: integer >= 1"),
-        ({"steps": 2}, r"steps = 2\.0 is out of range: integer >= 4"),
-        ({"shearing_n": 1.5}, r"shearing_n = 1\.5 is out of range: integer >= 0"),
+        ({"nu": 0.95}, r"^nu = 0\.95 is out of range: .*\(0\.001 <= nu < 0\.9\)$"),
+        ({"nu": 1e-4}, r"^nu = 0\.0001 is out of range: .*\(0\.001 <= nu < 0\.9\)$"),
+        ({"e": 1.0}, r"^e = 1\.0 is out of range: .*\(0 <= e < 1, no steady state"),
+        ({"e": -0.1}, r"^e = -0\.1 is out of range"),
+        ({"L": 0.5}, r"^L = 0\.5 is out of range: a finite number, 1 <= L \(the cell side L/d\)$"),
+        ({"L": float("nan")}, r"^L = nan is out of range"),
+        ({"L": "big"}, r"^L = 'big' must be a number, 1 <= L"),
+        ({"L": [100.0, 200.0]}, r"^L = \[100.0, 200.0\] must be a number"),
+        ({"n_max": 0}, r"^n_max = 0 is out of range: 1 <= n_max <= 100000$"),
+        ({"steps": 2}, r"^steps = 2 is out of range: 4 <= steps <= 100000 per unit strain$"),
+        ({"shearing_n": 1.5}, r"^shearing_n = 1.5 must be an integer, 0 <= shearing_n <= 1000$"),
         ({"g0": "torquato"}, r"g0 = 'torquato' is unknown"),
         ({"nu": [0.1, 0.2]}, r"nu and e must be scalars"),
         ({"closure": "burnett"}, r"closure = 'burnett' is unknown"),
@@ -281,15 +285,19 @@ def test_stability_refuses_parameters_outside_the_range(kwargs, match):
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"L": True}, r"^L = True is not a number: 1 <= L/d < inf"),
-        ({"L": "100"}, r"^L = '100' is not a number"),
-        ({"L": 10**400}, r"^L = 1\S+ is out of range: 1 <= L/d < inf"),
-        ({"e": False}, r"^e = False is not a number"),
-        ({"steps": 1e300}, r"^steps = 1e\+300 is out of range: integer >= 4, <= 100000"),
-        ({"steps": 10**400}, r"^steps = 1\S+ is out of range: integer >= 4, <= 100000"),
-        ({"n_max": 10**30}, r"^n_max = 1e\+30 is out of range: integer >= 1, <= 100000"),
-        ({"shearing_m": 10**30}, r"^shearing_m = 1e\+30 is out of range: integer >= 0, <= 1000"),
-        ({"shearing_n": "2"}, r"^shearing_n = '2' is not a number"),
+        ({"L": True}, r"^L = True must be a number, 1 <= L \(the cell side L/d\)$"),
+        ({"L": "100"}, r"^L = '100' must be a number"),
+        ({"L": 10**400}, r"^L = 1\.000e\+400 is out of range: a finite number, 1 <= L"),
+        ({"e": False}, rf"^e{NOT_NUMBERS}False "),
+        ({"nu": [True, 0.3]}, rf"^nu{NOT_NUMBERS}\[True, 0.3\] \(0.001 <= nu < 0.9\)$"),
+        ({"steps": 64.0}, r"^steps = 64.0 must be an integer, 4 <= steps <= 100000"),
+        ({"steps": 1e300}, r"^steps = 1e\+300 must be an integer, 4 <= steps <= 100000"),
+        ({"steps": 10**400}, r"^steps = 1\S+ is out of range: 4 <= steps <= 100000"),
+        ({"steps": np.True_}, r"^steps = np.True_ must be an integer"),
+        ({"n_max": 10**30}, r"^n_max = 1.000e\+30 is out of range: 1 <= n_max <= 100000$"),
+        ({"shearing_m": 10**30}, r"^shearing_m = 1\S+ is out of range: 0 <= shearing_m <= 1000"),
+        ({"shearing_n": "2"}, r"^shearing_n = '2' must be an integer"),
+        ({"shearing_n": True}, r"^shearing_n = True must be an integer"),
         ({"nu": 0.85, "L": 1e9}, r"^n_max: the default for L = 1000000000.0 is every "
                                  r"hydrodynamic layering mode"),
     ],
@@ -300,29 +308,79 @@ def test_stability_refuses_a_bool_a_string_and_a_count_beyond_its_bound(kwargs, 
         gs.theory.stability(**args)
 
 
-def test_linearise_and_its_helpers_name_a_bad_argument():
-    for kw, match in (({"nu": True}, r"^nu = True is not a number"),
-                      ({"nu": "0.3"}, r"^nu = '0.3' is not a number"),
-                      ({"nu": 0.3, "e": True, "at_rest_temperature": 1.0}, r"^e = True is not"),
-                      ({"at_rest_temperature": True}, r"^at_rest_temperature = True is not a")):
-        with pytest.raises(gs.ParameterError, match=match):
-            stability.linearise(**{"nu": 0.3, "e": 1.0 if "at_rest_temperature" in kw else 0.5,
-                                   **kw})
-    for call, match in (
-            (lambda: stability.conductivity_enskog_elastic(1.0, nu=10**400, g0=1.0),
-             r"^nu = 1\S+ is out of range: 0 <= nu < 1"),
-            (lambda: stability.conductivity_enskog_elastic("1", nu=0.3, g0=1.0), r"^T = '1' is"),
-            (lambda: stability.mean_free_path("a", 1.0), r"^nu = 'a' is not a number"),
-            (lambda: stability.mean_free_path(0.3, -1.0), r"^g0 = -1.0 is out of range")):
-        with pytest.raises(gs.ParameterError, match=match):
-            call()
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"nu": True}, rf"^nu{NOT_NUMBERS}True \(0.001 <= nu < 0.9\)$"),
+        ({"nu": "0.3"}, rf"^nu{NOT_NUMBERS}'0.3' "),
+        ({"e": True, "at_rest_temperature": 1.0}, r"^e = True must be a number, 1 <= e <= 1 "
+                                                  r"\(e = 1 at rest"),
+        ({"e": 0.9, "at_rest_temperature": 1.0}, r"^e = 0.9 is out of range: a finite number, "
+                                                 r"1 <= e <= 1 \(e = 1 at rest: only elastic"),
+        ({"e": 1.0, "at_rest_temperature": True}, r"^at_rest_temperature = True must be a number"),
+        ({"e": 1.0, "at_rest_temperature": 0.0}, r"^at_rest_temperature = 0.0 is out of range: "
+                                                 r"a finite number, 1e-100 <= at_rest_tempera"),
+        ({"e": 1.0, "at_rest_temperature": 1e300}, r"^at_rest_temperature = 1e\+300 is out of "
+                                                   r"range: a finite number, 1e-100 <= "
+                                                   r"at_rest_temperature <= 1\S+ \(K = T I"),
+        ({"e": 1.0, "at_rest_temperature": [1.0]}, r"^at_rest_temperature = \[1.0\] must be a"),
+    ],
+)
+@pytest.mark.parametrize("closure", stability.CLOSURES)
+def test_linearise_names_a_bad_argument(kwargs, match, closure):
+    with pytest.raises(gs.ParameterError, match=match):
+        stability.linearise(**{"nu": 0.3, "e": 0.5, "closure": closure, **kwargs})
 
 
 @pytest.mark.parametrize(
     ("call", "match"),
     [
+        (lambda: stability.conductivity_enskog_elastic(1.0, nu=10**400, g0=1.0),
+         r"^nu = inf is out of range: .*\(0 <= nu < 1, an area fraction\)$"),
+        (lambda: stability.conductivity_enskog_elastic("1", nu=0.3, g0=1.0),
+         rf"^T{NOT_NUMBERS}'1'"),
+        (lambda: stability.conductivity_enskog_elastic([1.0, np.nan], nu=0.3, g0=1.0),
+         r"^T\[1\] = nan is out of range: each a finite number, 0 <= x \(0 <= T < inf"),
+        (lambda: stability.conductivity_enskog_elastic(1.0, nu=[0.3, True], g0=1.0),
+         rf"^nu{NOT_NUMBERS}\[0.3, True\] "),
+        (lambda: stability.mean_free_path("a", 1.0), rf"^nu{NOT_NUMBERS}'a' \(0 < nu < 1\)$"),
+        (lambda: stability.mean_free_path(0.3, -1.0), r"^g0 = -1.0 is out of range"),
+        (lambda: stability.mean_free_path([[0.3], [0.0]], 1.0), r"^nu\[1, 0\] = 0.0 is out of"),
+    ],
+)
+def test_the_helpers_name_a_bad_argument(call, match):
+    with pytest.raises(gs.ParameterError, match=match):
+        call()
+
+
+def test_the_helpers_keep_a_number_a_number_and_an_array_its_shape():
+    assert np.ndim(stability.mean_free_path(0.3, 2.0)) == 0
+    assert stability.mean_free_path([0.1, 0.3], 2.0).shape == (2,)
+    assert stability.conductivity_enskog_elastic([[1.0, 2.0]], nu=0.3, g0=2.0).shape == (1, 2)
+
+
+# |k| lambda <= 15 at nu = 0.3, e = 0.5: lambda = 0.522, so |k| <= 28.73 (1/d).
+K_LIM = r"\(in 1/d(?: at kx = \S+)?: \|k\| lambda <= 15 with lambda = 0\.5221 d, the mean free " \
+        r"path: beyond, the linearised theory means nothing and its rates, ~ k\^2, overflow\)$"
+
+
+@pytest.mark.parametrize(
+    ("call", "match"),
+    [
+        (lambda lin: stability.shearing_wave_growth(lin, 0.0, 0.1, strain=0),
+         r"^strain = 0 is out of range: a finite number, 1e-06 <= strain <= 1000000 \(gamma t\)$"),
         (lambda lin: stability.shearing_wave_growth(lin, 0.1, 0.1, strain=0),
-         r"^strain = 0 is out of range: a finite number, 0 < strain"),
+         r"^strain = 0 is out of range: a finite number, 1e-06 <= strain <= 288.3"),
+        (lambda lin: stability.shearing_wave_growth(lin, 0.0, 0.1, strain=1e-300),
+         r"^strain = 1e-300 is out of range: a finite number, 1e-06 <= strain"),
+        (lambda lin: stability.shearing_wave_growth(lin, 0.0, 0.1, strain=1e300),
+         r"^strain = 1e\+300 is out of range: a finite number, 1e-06 <= strain <= 1000000 "),
+        (lambda lin: stability.shearing_wave_growth(lin, 0.1, 0.1, strain=1e5),
+         r"^strain = 100000.0 is out of range: a finite number, 1e-06 <= strain <= 288.3\S+ "
+         r"\(gamma t: beyond it ky = ky0 - strain kx leaves the range \|ky\| <= 28.7319 at "
+         r"kx = 0.1, \|k\| lambda <= 15 "),
+        (lambda lin: stability.shearing_wave_growth(lin, -0.1, 0.1, strain=1e5),
+         r"^strain = 100000.0 is out of range: a finite number, 1e-06 <= strain <= 286.3"),
         (lambda lin: stability.shearing_wave_growth(lin, 0.1, 0.1, steps=10**400),
          r"^steps = 1\S+ is out of range: 1 <= steps <= 100000"),
         (lambda lin: stability.shearing_wave_growth(lin, 0.1, 0.1, steps="a"),
@@ -330,12 +388,25 @@ def test_linearise_and_its_helpers_name_a_bad_argument():
         (lambda lin: stability.shearing_wave_growth(lin, 0.1, 0.1, steps=-1),
          r"^steps = -1 is out of range"),
         (lambda lin: stability.shearing_wave_growth(lin, 10**400, 0.1), r"^kx = 1\S+ is out of"),
+        (lambda lin: stability.shearing_wave_growth(lin, 1e200, 0.1),
+         r"^kx = 1e\+200 is out of range: a finite number, -28.73\d* <= kx <= 28.73\d* " + K_LIM),
+        (lambda lin: stability.shearing_wave_growth(lin, -1e10, 0.0), r"^kx = -10000000000.0 is "
+                                                                      r"out of range: " + ".*"
+                                                                      + K_LIM),
+        (lambda lin: stability.shearing_wave_growth(lin, 0.1, 1e200),
+         r"^ky0 = 1e\+200 is out of range: a finite number, -28.73\d* <= ky0 <= 28.73\d* "
+         + K_LIM),
+        (lambda lin: stability.shearing_wave_growth(lin, 20.0, 21.0),
+         r"^ky0 = 21.0 is out of range: a finite number, -20.6\d* <= ky0 <= 20.6\d* \(in 1/d at "
+         r"kx = 20.0: "),
         (lambda lin: stability.shearing_wave_growth(lin, "a", 0.1), r"^kx = 'a' must be a number"),
         (lambda lin: stability.shearing_wave_growth(lin, 0.1, math.nan), r"^ky0 = nan is out"),
         (lambda lin: stability.shearing_wave_growth(5, 0.1, 0.1), r"^lin = 5 must be a "
                                                                    r"LinearisedShear"),
         (lambda lin: stability.shearing_wave_history(lin, 0.1, k_max=10**400),
          r"^k_max = 1\S+ is out of range"),
+        (lambda lin: stability.shearing_wave_history(lin, 0.1, k_max=1e200),
+         r"^k_max = 1e\+200 is out of range: a finite number, 0 < k_max <= 28.73\d* " + K_LIM),
         (lambda lin: stability.shearing_wave_history(lin, 0.1, k_max="a"),
          r"^k_max = 'a' must be a number"),
         (lambda lin: stability.shearing_wave_history(lin, 0.0, k_max=1.0),
@@ -346,6 +417,12 @@ def test_linearise_and_its_helpers_name_a_bad_argument():
          r"^kx = 1e-09 is out of range: the passage through \|k\| <= k_max"),
         (lambda lin: stability.shearing_wave_history(lin, 0.1, k_max=0.2, steps=10**400),
          r"^steps = 1\S+ is out of range"),
+        (lambda lin: lin.matrix(1e200, 0.0), r"^kx = 1e\+200 is out of range: .*" + K_LIM),
+        (lambda lin: lin.rates(1e200, 0.0), r"^kx = 1e\+200 is out of range: .*" + K_LIM),
+        (lambda lin: lin.rates(0.0, -1e155), r"^ky = -1e\+155 is out of range: .*" + K_LIM),
+        (lambda lin: lin.rates(20.0, 21.0), r"^ky = 21.0 is out of range: .*" + K_LIM),
+        (lambda lin: lin.rates([0.1, 0.2], 0.0), r"^kx = \[0.1, 0.2\] must be a number"),
+        (lambda lin: lin.matrix(0.1, "0"), r"^ky = '0' must be a number"),
     ],
 )
 def test_shearing_waves_name_a_bad_argument(call, match):
@@ -354,10 +431,46 @@ def test_shearing_waves_name_a_bad_argument(call, match):
         call(lin)
 
 
+@pytest.mark.parametrize(("nu", "e", "T"), [(0.001, 0.0, None), (0.001, 0.9999999999999999, None),
+                                          (0.5, 0.9999999999, None), (0.8999999, 0.0, None),
+                                          (0.3, 1.0, 1e100)])
+@pytest.mark.parametrize("closure", stability.CLOSURES)
+def test_shearing_waves_at_the_edges_of_the_ranges_are_finite(nu, e, T, closure):
+    # Hot base states and the largest wave numbers, strains and steps: a finite growth (the
+    # propagator is rescaled at each squaring and step), never numpy's LinAlgError.
+    lin = stability.linearise(nu=nu, e=e, closure=closure, at_rest_temperature=T)
+    lam = float(stability.mean_free_path(lin.nu, lin.g0))
+    k = stability.K_LAMBDA_LIMIT / lam
+    lo, hi = stability.STRAIN_RANGE
+    for kx, ky0, kw in ((0.6 * k, 0.79 * k, {}), (0.0, k, {}), (0.0, -k, dict(strain=hi)),
+                        (0.0, k / 2, dict(strain=hi, steps=1)), (k / 2, k / 2, {}),
+                        (1e-300, 0.7 * k, {}), (5e-324, 5e-324, dict(strain=lo)),
+                        (0.01 * k, 0.7 * k, dict(strain=140.0, steps=1000)),
+                        (0.01 * k, 0.7 * k, dict(strain=140.0, steps=1))):
+        g = stability.shearing_wave_growth(lin, kx, ky0, **kw)
+        assert math.isfinite(g), (kx, ky0, kw, g)
+    assert np.all(np.isfinite(lin.rates(k, 0.0)))
+    growth, W = stability.shearing_wave_history(lin, 0.5 * k, k_max=k)
+    assert math.isfinite(growth) and W > 0
+
+
+def test_a_wave_at_the_strain_s_end_of_the_range_is_followed():
+    lin = stability.linearise(nu=0.3, e=0.5)
+    k = stability.K_LAMBDA_LIMIT / float(stability.mean_free_path(lin.nu, lin.g0))
+    assert math.isfinite(stability.shearing_wave_growth(lin, 0.01 * k, 0.7 * k, strain=140.0,
+                                                        steps=stability.STEPS_MAX))
+    # From ky0 = 0.9 k to -0.9 k over a strain of 1.8 k / kx: the whole way, and no further.
+    kx = 0.001 * k
+    edge = (0.9 * k + math.sqrt(k * k - kx * kx)) / kx
+    assert math.isfinite(stability.shearing_wave_growth(lin, kx, 0.9 * k, strain=0.999 * edge))
+    with pytest.raises(gs.ParameterError, match=r"^strain = \S+ is out of range"):
+        stability.shearing_wave_growth(lin, kx, 0.9 * k, strain=1.001 * edge)
+
+
 def test_critical_size_refuses_parameters_outside_the_range():
-    with pytest.raises(gs.ParameterError, match="nu = 0.0 is out of range"):
+    with pytest.raises(gs.ParameterError, match=r"^nu = 0.0 is out of range"):
         gs.theory.critical_size(nu=0.0, e=0.5)
-    with pytest.raises(gs.ParameterError, match="e = 1.0 is out of range"):
+    with pytest.raises(gs.ParameterError, match=r"^e = 1.0 is out of range"):
         gs.theory.critical_size(nu=0.3, e=1.0)
 
 

@@ -135,8 +135,8 @@ def test_the_default_profile_resolves_the_band_modes_in_a_small_cell():
 def test_a_profile_of_more_strips_than_disks_is_refused_before_the_run():
     """10^6 strips of a 55-disk cell took 88 s and 1.4 GB, every strip kept for every batch."""
     scene = gs.Scene(nu=0.3, e=0.5, L=12.0, seed=1)
-    with pytest.raises(gs.ParameterError, match=r"^strips = 1000000 is out of range for this "
-                                                r"scene: at most 55 \(its 55 disks"):
+    with pytest.raises(gs.ParameterError, match=r"^strips = 1000000 is out of range: 7 <= "
+                                                r"strips <= 55 for this scene \(its 55 disks"):
         ProfileMeasure(strips=10**6).check(scene)
     ProfileMeasure(strips=55).check(scene)
     ProfileMeasure(strips=7).check(gs.Scene(nu=0.1, e=0.5, L=4.0, seed=1))  # 2 disks: 7 still

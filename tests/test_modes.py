@@ -93,11 +93,13 @@ def test_bad_parameters_are_named():
                        (float("nan"), r"^amplitude = nan is out of range")):
         with pytest.raises(gs.ParameterError, match=words):
             seed(mode, z, z, amplitude=bad)
-    with pytest.raises(gs.ParameterError, match=r"^gamma = True is not a number"):
+    with pytest.raises(gs.ParameterError, match=r"^gamma = True must be a number, 1e-100 <= "
+                                                r"gamma <= 1\S+ \(a shear rate whose square"):
         seed(mode, z, z, gamma=True)
     with pytest.raises(gs.ParameterError, match=r"^mode = 5 must be a LayeringMode"):
         seed(5, z, z)
-    with pytest.raises(gs.ParameterError, match="shape"):
+    with pytest.raises(gs.ParameterError, match=r"^velocities must have shape \(4, 2\), got "
+                                                r"\(3, 2\)"):
         seed(mode, z, np.zeros((3, 2)))
     for bad in (0, True, np.True_):
         with pytest.raises(gs.ParameterError, match=r"\bn = "):
@@ -121,6 +123,74 @@ def test_bad_parameters_are_named():
             strip_fields(np.ones((16, 6)), 60.0, 1.0, gamma=bad)
     with pytest.raises(gs.ParameterError):
         layering_mode(nu=0.95, e=0.9, L=60.0)
+
+
+NOT_NUMBERS = r" must be an array of real numbers \(each a finite number.*\), got "
+MODE = layering_mode(nu=0.5, e=0.9, L=60.0)
+Z = np.full((4, 2), 30.0)
+
+
+@pytest.mark.parametrize("positions, velocities, said", [
+    (np.array([[30.0, np.nan]]), np.zeros((1, 2)), r"^positions\[0, 1\] = nan is out of range: "
+     r"each a finite number, 0 <= x, x <= 60 \(disk centres \(x, y\) in the mode's cell"),
+    ([[30.0, 30.0], [30.0, 61.0]], np.zeros((2, 2)), r"^positions\[1, 1\] = 61.0 is out of range"),
+    ([[-0.5, 30.0]], np.zeros((1, 2)), r"^positions\[0, 0\] = -0.5 is out of range"),
+    ([[True, 30.0]], np.zeros((1, 2)), rf"^positions{NOT_NUMBERS}\[\[True, 30.0\]\] "),
+    ("abc", np.zeros((1, 2)), rf"^positions{NOT_NUMBERS}'abc' "),
+    ([[30.0, 30.0], [30.0]], np.zeros((2, 2)), rf"^positions{NOT_NUMBERS}"),
+    (np.zeros(2), np.zeros(2), r"^positions must have shape \(n, 2\), got \(2,\) \(disk"),
+    (np.zeros((3, 3)), np.zeros((3, 3)), r"^positions must have shape \(n, 2\), got \(3, 3\)"),
+    (Z, [[0.0, 0.0]] * 3 + [[0.0, np.inf]], r"^velocities\[3, 1\] = inf is out of range: "
+                                            r"each a finite number \(lab-frame velocities"),
+    (Z, [[0.0, 0.0]] * 3 + [[0.0, False]], rf"^velocities{NOT_NUMBERS}"),
+    (Z, np.zeros((4, 2)).astype(complex), rf"^velocities{NOT_NUMBERS}"),
+    (Z, np.zeros((2, 4)), r"^velocities must have shape \(4, 2\), got \(2, 4\)"),
+    (Z, np.full((4, 2), 1e308), r"^velocities up to 1.+308 against the shear \(gamma = 1.0\) "
+                                r"overflow once seeded"),
+])
+def test_seed_names_a_bad_array(positions, velocities, said):
+    with pytest.raises(gs.ParameterError, match=said):
+        seed(MODE, positions, velocities)
+
+
+@pytest.mark.parametrize("sums, said", [
+    (np.zeros((16, 5)), r"^sums must have shape \(n, 6\), got \(16, 5\) \(take_profile\(\)'s"),
+    (np.zeros(6), r"^sums must have shape \(n, 6\), got \(6,\)"),
+    (np.where(np.eye(16, 6) > 0, np.nan, 1.0), r"^sums\[0, 0\] = nan is out of range"),
+    ([[1.0] * 6] * 15 + [[1.0] * 5 + [True]], rf"^sums{NOT_NUMBERS}"),
+    ("sums", rf"^sums{NOT_NUMBERS}'sums' "),
+    (np.zeros((0, 6)), r"^sums holds no strip: shape \(strips, 6\) with strips >= 1$"),
+    (np.array([[1e-310, 1.0, 1.0, 1e308, 1.0, 1.0]] * 16), r"^the strip fields of these sums "
+                                                          r"overflow in units of gamma d"),
+    (np.array([[1.0, 1e200, 1.0, 1e308, 1.0, 1.0]] * 16), r"^the strip fields of these sums "),
+])
+def test_strip_fields_names_bad_sums(sums, said):
+    with pytest.raises(gs.ParameterError, match=said):
+        strip_fields(sums, 60.0, 1.0)
+
+
+@pytest.mark.parametrize("fields", [np.zeros(5), np.zeros((6, 2, 2)), "abcdef", [1.0] * 5 + ["x"],
+                                    [[1.0]] * 5 + [[1.0, 2.0]], [True] * 6, None])
+def test_the_amplitude_names_bad_fields(fields):
+    with pytest.raises(gs.ParameterError, match=r"^fields must be strip fields \(nu, u, v, K11, "
+                                                r"K12, K22\) from strip_fields: numbers of shape"):
+        MODE.amplitude(fields)
+
+
+def test_the_amplitude_takes_unresolved_fields_and_columns():
+    # Two strips do not resolve n = 1: strip_fields gives NaN, and so does the amplitude.
+    fields = strip_fields(np.ones((2, 6)), 60.0, 1.0)
+    assert np.isnan(fields).all() and np.isnan(MODE.amplitude(fields))
+    both = np.stack([MODE.vector, 2 * MODE.vector], 1)
+    assert MODE.amplitude(both) == pytest.approx([1.0, 2.0])
+
+
+def test_a_mode_beyond_the_theory_s_wave_numbers_is_named():
+    # nu = 0.001: lambda = 277 d, so k = 2 pi / 10 is k lambda = 174, beyond 15.
+    with pytest.raises(gs.ParameterError, match=r"^n = 1 is out of range for L = 10.0: k = 2 pi "
+                                                r"n / L = 0.6283 beyond 0.0541 1/d \(\|k\| lambda "
+                                                r"<= 15 with lambda = 277.2 d"):
+        layering_mode(nu=0.001, e=0.5, L=10.0)
 
 
 @settings(max_examples=60, deadline=None)

@@ -1,6 +1,9 @@
 """Bad input to the spectrum and the pictures is a ParameterError naming what is wrong, never
 a numpy or matplotlib error or a picture of nothing."""
 
+import contextlib
+import signal
+
 import numpy as np
 import pytest
 
@@ -9,13 +12,30 @@ from granshear.spectrum import power_spectrum
 
 P = np.random.default_rng(0).uniform(0.0, 16.0, (60, 2))
 NAN = float("nan")
+P_NAN = np.where(np.arange(120).reshape(60, 2) == 7, NAN, P)  # positions[3, 1] is NaN
+
+
+@contextlib.contextmanager
+def within(seconds):
+    """Fail, rather than hang, a call that takes longer than ``seconds``."""
+    def late(*_):
+        raise TimeoutError(f"took more than {seconds} s")
+
+    old = signal.signal(signal.SIGALRM, late)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
 
 
 @pytest.mark.parametrize("args, kw, words", [
-    ((P, 0.5), {}, "grid = 1 is out of range: 8 <= grid <= 4096"),
+    ((P, 0.5), {}, r"^L = 0.5 is out of range: a finite number, 1 < L <= 1e\+12 \(the side"),
+    ((P, 4.0), {}, "grid = 6 is out of range: 8 <= grid <= 4096"),
     ((P, 16.0), dict(grid=5000), "grid = 5000 is out of range"),
     ((np.zeros((0, 2)), 16.0), {}, "J >= 1 disks"),
-    ((np.full((3, 2), NAN), 16.0), {}, "every coordinate must be finite"),
+    ((np.full((3, 2), NAN), 16.0), {}, r"^positions\[0, 0\] = nan is out of range"),
     ((P, NAN), {}, "L = nan"),
     ((np.zeros((0, 5, 2)), 16.0), {}, "^positions holds no snapshot"),
 ])
@@ -25,7 +45,7 @@ def test_power_spectrum_refuses_bad_input(args, kw, words):
 
 
 @pytest.mark.parametrize("kw, words", [
-    (dict(L=10**400), r"^L = 1\S+ is out of range: a finite number, 0 < L"),
+    (dict(L=10**400), r"^L = 1\S+ is out of range: a finite number, 1 < L <= 1e\+12"),
     (dict(L="16"), r"^L = '16' must be a number"),
     (dict(L=True), r"^L = True must be a number"),
     (dict(cell_width=10**400), r"^cell_width = 1\S+ is out of range"),
@@ -87,6 +107,107 @@ def test_sliding_images_names_a_bad_number(args, words):
         sliding_images(*args)
 
 
+#: (positions, diameters, lo, hi) of sliding_images and the error each is.
+BAD_IMAGES = [
+    (P_NAN, None, 0.0, 16.0, r"^positions\[3, 1\] = nan is out of range: each a finite "
+                             r"number \(disk centres, in d\)"),
+    (np.zeros((5, 3)), None, 0.0, 16.0, r"^positions must have shape \(n, 2\), got \(5, 3\)"),
+    (np.zeros(10), None, 0.0, 16.0, r"^positions must have shape \(n, 2\), got \(10,\)"),
+    ([[1.0, "a"], [2.0, 3.0]], None, 0.0, 16.0, r"^positions must be an array of real "
+                                                r"numbers \(each a finite number\), got"),
+    ([[True, 0.5], [2.0, 3.0]], None, 0.0, 16.0, r"^positions must be an array of real numbers"),
+    ([[1.0, 2.0], [3.0, 4.0]], [1.0, -1.0], 0.0, 16.0,
+     r"^diameters\[1\] = -1.0 is out of range: each a finite number, 0 < x, x <= 16 "
+     r"\(disk diameters"),
+    ([[1.0, 2.0], [3.0, 4.0]], [0.0, 1.0], 0.0, 16.0, r"^diameters\[0\] = 0.0 is out of range"),
+    ([[1.0, 2.0], [3.0, 4.0]], [1.0, NAN], 0.0, 16.0, r"^diameters\[1\] = nan is out of range"),
+    ([[1.0, 2.0], [3.0, 4.0]], [True, 0.5], 0.0, 16.0, r"^diameters must be an array of real "
+                                                       r"numbers \(each a finite number, 0 < x"),
+    ([[1.0, 2.0], [3.0, 4.0]], ["1", "1"], 0.0, 16.0, r"^diameters must be an array of real"),
+    ([[1.0, 2.0], [3.0, 4.0]], [1.0, 1e12], 0.0, 16.0,  # a reach of 1e12: the old hang
+     r"^diameters\[1\] = 1000000000000.0 is out of range: .*x <= 16 \(disk diameters, in d, "
+     r"none wider than the cell\)"),
+    (P, None, 0.0, 1e12, r"^lo = 0.0, hi = 1000000000000.0: the window \[lo, hi\) must have 0 < "
+                         r"hi - lo <= 10 L = 160 \(its width in d"),
+    (P, None, -1e308, 1e308, r"^lo = -1e\+308, hi = 1e\+308: the window"),
+    (P, None, 5.0, 5.0, r"^lo = 5.0, hi = 5.0: the window \[lo, hi\) must have 0 < hi - lo"),
+    (P, None, 5.0, 1.0, r"^lo = 5.0, hi = 1.0: the window"),
+]
+
+
+@pytest.mark.parametrize("positions, diameters, lo, hi, words", BAD_IMAGES)
+def test_sliding_images_refuses_a_bad_array_or_window_at_once(positions, diameters, lo, hi,
+                                                             words):
+    from granshear.plot.microstructure import sliding_images
+
+    with within(5.0), pytest.raises(gs.ParameterError, match=words):
+        sliding_images(positions, 16.0, 0.0, diameters, lo, hi)
+
+
+def test_sliding_images_takes_the_widest_window_it_allows():
+    from granshear.plot.microstructure import MAX_WINDOW_CELLS, sliding_images
+
+    centres, *_ = sliding_images(P, 16.0, 3.0, None, 0.0, MAX_WINDOW_CELLS * 16.0)
+    assert len(centres) >= MAX_WINDOW_CELLS**2 * len(P)
+
+
+@pytest.mark.parametrize("kw, words", [
+    (dict(positions=P_NAN), r"^positions\[3, 1\] = nan is out of range: each a finite number "
+                            r"\(disk centres, in d\)"),
+    (dict(positions=P[:, :1]), r"^positions must have shape \(n, 2\), got \(60, 1\)"),
+    (dict(positions=[[True, 0.5]]), r"^positions must be an array of real numbers"),
+    (dict(positions=[["1", "2"]]), r"^positions must be an array of real numbers"),
+    (dict(values=np.where(np.arange(60) == 4, NAN, 1.0)),
+     r"^values\[4\] = nan is out of range: each a finite number \(a number per disk"),
+    (dict(values=[True] + [0.5] * 59), r"^values must be an array of real numbers"),
+    (dict(values=["a"] * 60), r"^values must be an array of real numbers"),
+    (dict(diameters=-np.ones(60)), r"^diameters\[0\] = -1.0 is out of range: each a finite "
+                                   r"number, 0 < x, x <= 16"),
+])
+def test_snapshot_refuses_a_bad_array(kw, words):
+    pytest.importorskip("matplotlib")
+    from granshear.plot.microstructure import snapshot
+
+    with pytest.raises(gs.ParameterError, match=words):
+        snapshot(**{"positions": P, "L": 16.0, **kw})
+
+
+@pytest.mark.parametrize("pos, vel, words", [
+    (P_NAN, P, r"^positions\[3, 1\] = nan is out of range: each a finite number \(disk "
+               r"centres"),
+    (P, P_NAN, r"^velocities\[3, 1\] = nan is out of range: each a finite number \(lab-frame"),
+    (P[:, :1], P, r"^positions must have shape \(n, 2\), got \(60, 1\)"),
+    (P, P[:59], r"^velocities must have shape \(60, 2\), got \(59, 2\)"),
+    (P, np.zeros((60, 3)), r"^velocities must have shape \(60, 2\), got \(60, 3\)"),
+    ([[True, 0.5]], [[0.0, 0.0]], r"^positions must be an array of real numbers"),
+    ([[1.0, 0.5]], [[False, 0.0]], r"^velocities must be an array of real numbers"),
+    ([[1.0, 0.5]], [["0", 0.0]], r"^velocities must be an array of real numbers"),
+    (np.zeros((0, 2)), np.zeros((0, 2)), r"^positions holds no disk: a snapshot needs J >= 1"),
+])
+def test_profile_snapshot_refuses_a_bad_array(pos, vel, words):
+    pytest.importorskip("matplotlib")
+    from granshear.plot.size import profile_snapshot
+
+    with pytest.raises(gs.ParameterError, match=words):
+        profile_snapshot(pos, vel, 16.0)
+
+
+@pytest.mark.parametrize("diameters, words", [
+    (-np.ones(60), r"^diameters\[0\] = -1.0 is out of range: each a finite number, 0 < x"),
+    ([True] * 60, r"^diameters must be an array of real numbers"),
+    (np.ones(60), r"^diameters has 60 disks, frame 1 has 59 positions"),
+])
+def test_animation_refuses_bad_diameters_before_writing(tmp_path, diameters, words):
+    pytest.importorskip("matplotlib")
+    from granshear.plot import animate
+
+    frames = [dict(positions=P, offset=0.0, time=0.0), dict(positions=P[:59], offset=0.0,
+                                                             time=1.0)]
+    with pytest.raises(gs.ParameterError, match=words):
+        animate(frames, tmp_path / "a.gif", L=16.0, diameters=diameters, dpi=20)
+    assert not (tmp_path / "a.gif").exists()
+
+
 def test_spectrum_picture_needs_a_spectrum():
     pytest.importorskip("matplotlib")
     from granshear.plot.microstructure import spectrum
@@ -102,10 +223,12 @@ def test_pictures_refuse_bad_input(tmp_path):
 
     cases = [
         (lambda: snapshot(P, 16.0, offset=NAN), "offset = nan"),
-        (lambda: snapshot(np.full((3, 2), NAN), 16.0), "every coordinate must be finite"),
+        (lambda: snapshot(np.full((3, 2), NAN), 16.0), r"^positions\[0, 0\] = nan is out of "
+                                                       r"range: each a finite number"),
         (lambda: profile_snapshot(P, P, 16.0, strips=-3), "strips = -3 is out of range"),
         (lambda: profile_snapshot(P, P, 16.0, strips=0), "strips = 0 is out of range"),
-        (lambda: profile_snapshot(np.zeros((0, 2)), np.zeros((0, 2)), 16.0), "J >= 1"),
+        (lambda: profile_snapshot(np.zeros((0, 2)), np.zeros((0, 2)), 16.0),
+         r"^positions holds no disk: a snapshot needs J >= 1 disks"),
         (lambda: profile_snapshot(P, P, NAN), "L = nan"),
         (lambda: profile_snapshot(P, P, 16.0, gamma=0.0), "gamma = 0.0"),
     ]

@@ -331,6 +331,81 @@ def test_spectrum_from_sums_names_a_bad_argument(args, words):
         spectrum_from_sums(*args)
 
 
+NOT_NUMBERS = r" must be an array of real numbers \(each a finite number.*\), got "
+P50 = np.random.default_rng(1).uniform(0.0, L64, (50, 2))
+
+
+@pytest.mark.parametrize("positions, L, words", [
+    (np.where(P50 > 40, np.nan, P50), L64, r"^positions\[\d+, \d\] = nan is out of range: each a "
+                                           r"finite number \(disk centres \(x, y\), in d: shape "
+                                           r"\(J, 2\) or \(n_snapshots, J, 2\)\)$"),
+    (np.where(P50 > 40, -np.inf, P50)[None], L64, r"^positions\[0, \d+, \d\] = -inf is out of"),
+    ([[True, 0.5], [1.0, 2.0]], L64, rf"^positions{NOT_NUMBERS}\[\[True, 0.5\], \[1.0, 2.0\]\] "),
+    ("positions", L64, rf"^positions{NOT_NUMBERS}'positions' "),
+    ([[1.0, 2.0], [1.0]], L64, rf"^positions{NOT_NUMBERS}"),
+    (P50.astype(complex), L64, rf"^positions{NOT_NUMBERS}"),
+    (np.zeros(2), L64, r"^positions must have shape \(n, 2\), got \(2,\) \(disk centres"),
+    (P50[None, None], L64, r"^positions must have shape \(n, 2\), got \(1, 1, 50, 2\)"),
+    (np.zeros((3, 50, 3)), L64, r"^positions must have shape \(n, n, 2\), got \(3, 50, 3\)"),
+    (np.zeros((3, 0, 2)), L64, r"^positions holds no disk: shape \(3, 0, 2\), J >= 1 disks "),
+    (np.zeros((0, 2)), L64, r"^positions holds no disk: shape \(0, 2\), J >= 1 disks \(disk "),
+    (np.zeros((0, 5, 2)), L64, r"^positions holds no snapshot: shape \(0, 5, 2\) \(disk "),
+    (P50, 1.0, r"^L = 1.0 is out of range: a finite number, 1 < L <= 1e\+12 \(the "
+               r"side of the cell, in d: larger than a disk\)$"),
+    (P50 * 1e300, 1e300, r"^L = 1e\+300 is out of range"),
+])
+def test_power_spectrum_names_bad_positions_and_sides(positions, L, words):
+    with pytest.raises(gs.ParameterError, match=words):
+        power_spectrum(positions, L, grid=16)
+
+
+@pytest.mark.parametrize("args, words", [
+    ((np.zeros((0, 0)), 0.0, 1, 16.0), r"^power_sum must be a square \(N, N\) array with 8 <= "
+                                       r"N <= 4096 \(the grid of power_spectrum\), got shape "
+                                       r"\(0, 0\)$"),
+    ((np.zeros((2, 2)), 0.0, 1, 16.0), r"^power_sum must be a square .* got shape \(2, 2\)$"),
+    ((np.zeros(8), 0.0, 1, 16.0), r"^power_sum must have shape \(n, n\), got \(8,\)"),
+    ((np.full((8, 8), np.nan), 0.0, 1, 16.0), r"^power_sum\[0, 0\] = nan is out of range: each a "
+                                              r"finite number, 0 <= x \(a sum of F\^2, in d\^2\)$"),
+    ((-np.eye(8), 0.0, 1, 16.0), r"^power_sum\[0, 0\] = -1.0 is out of range"),
+    (([[True] * 8] * 8, 0.0, 1, 16.0), rf"^power_sum{NOT_NUMBERS}"),
+    (("power", 0.0, 1, 16.0), rf"^power_sum{NOT_NUMBERS}'power' "),
+    ((np.zeros((8, 8)), "x", 1, 16.0), r"^sigma2_sum = 'x' must be a number, 0 <= sigma2_sum "),
+    ((np.zeros((8, 8)), math.nan, 1, 16.0), r"^sigma2_sum = nan is out of range"),
+    ((np.zeros((8, 8)), -1.0, 1, 16.0), r"^sigma2_sum = -1.0 is out of range"),
+    ((np.zeros((8, 8)), 0.0, 1, 1.0), r"^box_length = 1.0 is out of range: a finite number, "
+                                      r"1 < box_length <= 1e\+12 \(L, in d"),
+])
+def test_spectrum_from_sums_names_a_bad_array_or_sum(args, words):
+    with pytest.raises(gs.ParameterError, match=words):
+        spectrum_from_sums(*args)
+
+
+F16 = np.fft.fftshift(np.fft.fftfreq(16))
+
+
+@pytest.mark.parametrize("args, words", [
+    ((np.ones((16, 8)), F16, F16, 1.0, 16, 1.0), r"^power must have shape \(16, 16\), got "
+                                                r"\(16, 8\) \(<F\^2> in d\^2, centred\)$"),
+    ((np.ones((16, 16)), F16[:8], F16, 1.0, 16, 1.0), r"^fx must have shape \(16,\), got \(8,\)"),
+    ((np.ones((16, 16)), F16, F16 * np.nan, 1.0, 16, 1.0), r"^fy\[0\] = nan is out of range"),
+    ((np.where(np.eye(16) > 0, np.nan, 1.0), F16, F16, 1.0, 16, 1.0), r"^power\[0, 0\] = nan"),
+    ((-np.ones((16, 16)), F16, F16, 1.0, 16, 1.0), r"^power\[0, 0\] = -1.0 is out of range"),
+    ((np.ones((16, 16)).tolist()[:-1] + [[True] * 16], F16, F16, 1.0, 16, 1.0),
+     rf"^power{NOT_NUMBERS}"),
+    ((np.ones((16, 16)), F16, "fy", 1.0, 16, 1.0), rf"^fy{NOT_NUMBERS}'fy' "),
+    ((np.ones((16, 16)), F16, F16, math.nan, 16, 1.0), r"^sigma2 = nan is out of range"),
+    ((np.ones((16, 16)), F16, F16, 1.0, 16.0, 1.0), r"^N = 16.0 must be an integer, 1 <= N"),
+    ((np.ones((16, 16)), F16, F16, 1.0, 16, 0.0), r"^a = 0.0 is out of range: a finite number, "
+                                                  r"0.0625 < a <= 6.25e\+10 \(the cell "
+                                                  r"width in d: the box N a, N = 16, larger"),
+    ((np.ones((16, 16)), F16, F16, 1.0, 16, 5e-324), r"^a = 5e-324 is out of range"),
+])
+def test_metrics_name_a_bad_argument(args, words):
+    with pytest.raises(gs.ParameterError, match=words):
+        metrics(*args)
+
+
 def test_plot_snapshot_and_spectrum(tmp_path):
     pytest.importorskip("matplotlib")
     import matplotlib
@@ -376,8 +451,9 @@ def test_snapshot_colours_each_disk_and_its_images_by_its_value(tmp_path):
     np.testing.assert_array_equal(disks.get_array(), values[disk])
     assert disks.get_clim() == (-1.0, 1.0)
     assert fig.axes[1].get_ylabel() == "v"  # the colour bar
-    with pytest.raises(ValueError, match="values must have shape"):
+    with pytest.raises(gs.ParameterError, match=r"^values must have shape \(40,\)"):
         microstructure.snapshot(positions, side, values=values[:-1])
-    with pytest.raises(ValueError, match="values must be finite"):
+    with pytest.raises(gs.ParameterError, match=r"^values\[\d+\] = nan is out of range: each "
+                                                r"a finite number \(a number per disk"):
         microstructure.snapshot(positions, side, values=np.where(values > 0, np.nan, values))
     plt.close("all")

@@ -156,8 +156,17 @@ def test_onset_holds_from_there_on_and_a_band_must_matter():
     assert flagged["band_share"].tolist() == pytest.approx([0.005, 0.03])
 
 
+def test_a_folder_whose_pickle_is_no_study_is_named(tmp_path):
+    import pickle
+
+    (tmp_path / "study.pkl").write_bytes(pickle.dumps({"not": "a study"}))
+    with pytest.raises(gs.ParameterError, match=r"^directory = .*: its study.pkl holds a dict, "
+                                                r"not a SizeStudy"):
+        gs.SizeStudy.load(tmp_path)
+
+
 def test_arguments_are_checked():
-    with pytest.raises(TypeError, match="spectrum=True/False"):
+    with pytest.raises(gs.KeywordError, match="spectrum=True/False"):
         gs.size_study(nu=0.3, e=0.5, L=[10.41], measure=("stress",))
     for bad in (math.nan, 10**400, True):
         with pytest.raises(gs.ParameterError, match="^large_from = "):

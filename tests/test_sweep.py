@@ -64,28 +64,29 @@ def test_run_point_never_raises_for_a_run():
     assert row["error"].startswith("ParameterError: e = 2")
     assert (row["nu_requested"], row["e"], row["seed"]) == (0.3, 2.0, 1)
     row = run_point(dict(nu=0.3, e=0.5, L=20.82, seed=1, bogus=1))
-    assert row["error"].startswith("TypeError")
+    assert row["error"].startswith("KeywordError: bogus: not a keyword")
 
 
 @pytest.mark.parametrize("kwargs, exc, match", [
     (dict(seeds=0), gs.ParameterError, "seeds = 0"),
     (dict(seeds=[]), gs.ParameterError, "seeds"),
     (dict(seeds=[1, -2]), gs.ParameterError, "seeds"),
-    (dict(seeds=1.5), TypeError, "int"),
-    (dict(nu="0.3"), TypeError, "nu must be a number"),
+    (dict(seeds=1.5), gs.ParameterError, "^seeds must be an int or a list of ints, got 1.5"),
+    (dict(nu="0.3"), gs.ParameterError, "^nu must be a number or a list of numbers, got '0.3'"),
+    (dict(e=[0.5, True]), gs.ParameterError, "^e must be a number .*, got True"),
     (dict(nu=[]), gs.ParameterError, "nu is empty"),
-    (dict(checkpoint="x.gsc"), TypeError, "checkpoint"),
-    (dict(client=42), TypeError, "client must be"),
-    (dict(bogus=3), gs.ParameterError, r"bogus: not a keyword of sweep\(\); it takes the "
+    (dict(checkpoint="x.gsc"), gs.KeywordError, "takes no 'checkpoint'"),
+    (dict(client=42), gs.ParameterError, "^client must be"),
+    (dict(bogus=3), gs.KeywordError, r"bogus: not a keyword of sweep\(\); it takes the "
                                        r"scene's fields tolerance, .*options .*max_periods"),
-    (dict(tolerence=0.01), gs.ParameterError, r"tolerence: .* \(did you mean tolerance\?\)"),
+    (dict(tolerence=0.01), gs.KeywordError, r"tolerence: .* \(did you mean tolerance\?\)"),
     (dict(seed=3), gs.ParameterError, "a sweep takes seeds="),
     (dict(seeds=[1, 2, 1]), gs.ParameterError, r"seeds = \[1, 2, 1\]: 1 is given more than once"),
     (dict(e=[0.5, 0.7, 0.5]), gs.ParameterError, "e = .*: 0.5 is given more than once"),
     (dict(seeds=np.int64(0)), gs.ParameterError, "seeds = 0 is out of range"),
     (dict(seeds=10**400), gs.ParameterError, r"^seeds = 1\S+ is out of range: 1 <= seeds <= "),
-    (dict(nu=10**400), gs.ParameterError, r"^nu = inf: the grid's values must be finite"),
-    (dict(L=[20.82, -(10**400)]), gs.ParameterError, r"^L = -inf: the grid's values"),
+    (dict(nu=10**400), gs.ParameterError, r"^nu = 1\S+: the grid's values must be finite"),
+    (dict(L=[20.82, -(10**400)]), gs.ParameterError, r"^L = -1\S+: the grid's values"),
     (dict(max_workers=0), gs.ParameterError, "max_workers = 0 is out of range"),
     (dict(max_workers=-2), gs.ParameterError, "max_workers = -2 is out of range"),
     (dict(e=None), gs.ParameterError, "e = None: give e"),

@@ -1,6 +1,7 @@
 """Tests of granshear.theory against THEORY.md's tables, HL91's printed values and known limits."""
 
 import dataclasses
+import re
 
 import numpy as np
 import pytest
@@ -345,10 +346,17 @@ def test_g0_may_be_a_callable():
 # --- Parameter errors -----------------------------------------------------------------------
 
 
+# A number's message names it as ``e = ...``, an array's element as ``e[1] = ...``.
+AT = r"(\[[\d, ]+\])?"
+NOT_NUMBERS = r" must be an array of real numbers \(each a finite number, .*\), got "
+
+
 @pytest.mark.parametrize("limit", [theory.dilute, theory.dense, theory.full])
-@pytest.mark.parametrize("e", [1.0, -0.1, 1.5, np.nan, np.inf, [0.5, 1.0]])
+@pytest.mark.parametrize("e", [1.0, -0.1, 1.5, np.nan, np.inf, [0.5, 1.0], [[0.5], [np.nan]]])
 def test_bad_e(limit, e):
-    with pytest.raises(ValueError, match=r"^e = .* out of range: 0 <= e < 1") as info:
+    with pytest.raises(ValueError, match=rf"^e{AT} = \S+ is out of range: each a finite number, "
+                                         r"0 <= x, x < 1 \(0 <= e < 1, no steady state at e = 1\)$"
+                       ) as info:
         limit(nu=0.3, e=e)
     assert isinstance(info.value, theory.ParameterError)
 
@@ -356,14 +364,15 @@ def test_bad_e(limit, e):
 @pytest.mark.parametrize("limit", [theory.dilute, theory.dense, theory.full])
 @pytest.mark.parametrize("nu", [0.0, -0.1, 0.9, 1.0, np.nan, -np.inf, [0.3, 0.95]])
 def test_bad_nu(limit, nu):
-    with pytest.raises(ValueError, match=r"^nu = .* out of range: 0 < nu < 0\.9"):
+    with pytest.raises(ValueError, match=rf"^nu{AT} = \S+ is out of range: .*\(0 < nu < 0\.9\)$"):
         limit(nu=nu, e=0.5)
 
 
 def test_error_message_at_e_1():
     with pytest.raises(ValueError) as info:
         theory.dilute(e=1.0, nu=0.1)
-    assert str(info.value) == "e = 1.0 is out of range: 0 <= e < 1 (no steady state at e = 1)"
+    assert re.fullmatch(rf"e{AT} = 1\.0 is out of range: each a finite number, 0 <= x, x < 1 "
+                        r"\(0 <= e < 1, no steady state at e = 1\)", str(info.value))
 
 
 def test_bad_g0_and_non_numbers():
@@ -371,22 +380,35 @@ def test_bad_g0_and_non_numbers():
         theory.dense(nu=0.5, e=0.5, g0="carnahan")
     with pytest.raises(ValueError, match="g0"):
         theory.dense(nu=0.5, e=0.5, g0=_constant_g0(-1.0))
-    with pytest.raises(ValueError, match="^e = 'x' is not a number"):
+    with pytest.raises(ValueError, match=rf"^e{NOT_NUMBERS}'x' \(0 <= e < 1"):
         theory.dense(nu=0.5, e="x")
 
 
 @pytest.mark.parametrize("limit", [theory.dilute, theory.dense, theory.full])
 @pytest.mark.parametrize("kw, said", [
-    (dict(e=False), r"^e = False is not a number: 0 <= e < 1"),
-    (dict(e=np.False_), r"^e = np.False_ is not a number"),
-    (dict(e=[True, False]), r"^e = \[True, False\] is not a number"),
-    (dict(e="0.5"), r"^e = '0.5' is not a number"),
-    (dict(nu=True), r"^nu = True is not a number: 0 < nu < 0.9"),
-    (dict(nu=10**400), r"^nu = 1\S+ is out of range: 0 < nu < 0.9"),
-    (dict(nu=[0.3, 10**400]), r"^nu = \[0.3, 1\S+\] is out of range"),
+    (dict(e=False), rf"^e{NOT_NUMBERS}False \(0 <= e < 1, no steady state at e = 1\)$"),
+    (dict(e=np.False_), rf"^e{NOT_NUMBERS}np.False_ "),
+    (dict(e=[True, False]), rf"^e{NOT_NUMBERS}\[True, False\] "),
+    (dict(e=[True, 0.5]), rf"^e{NOT_NUMBERS}\[True, 0.5\] \(0 <= e < 1"),
+    (dict(nu=[0.3, np.True_]), rf"^nu{NOT_NUMBERS}\[0.3, np.True_\] \(0 < nu < 0.9\)$"),
+    (dict(e="0.5"), rf"^e{NOT_NUMBERS}'0.5' "),
+    (dict(e=0.5 + 0j), rf"^e{NOT_NUMBERS}\(0.5\+0j\) "),
+    (dict(e=None), rf"^e{NOT_NUMBERS}None "),
+    (dict(e=[[0.5], [0.5, 0.6]]), rf"^e{NOT_NUMBERS}\[\[0.5\], \[0.5, 0.6\]\] "),
+    (dict(nu=True), rf"^nu{NOT_NUMBERS}True \(0 < nu < 0.9\)$"),
+    (dict(nu=10**400), rf"^nu{AT} = inf is out of range: .*\(0 < nu < 0.9\)$"),
+    (dict(nu=[0.3, 10**400]), r"^nu\[1\] = inf is out of range"),
+    (dict(nu=np.array([[0.3, 0.3], [0.3, np.nan]])), r"^nu\[1, 1\] = nan is out of range"),
     (dict(nu=[0.3, 0.4], e=[0.2, 0.5, 0.9]), r"^nu and e must broadcast against each other, "
                                              r"got shapes \(2,\) and \(3,\)"),
-    (dict(g0=lambda nu: "x"), r"^g0\(nu\) must be finite and positive"),
+    (dict(g0=lambda nu: "x"), r"^g0\(nu\) must be an array of real numbers .*, got 'x' "
+                              r"\(g0 at contact, for every nu\)$"),
+    (dict(g0=lambda nu: -nu), rf"^g0\(nu\){AT} = -0.3 is out of range: each a finite number, "
+                              r"0 < x \(g0 at contact, for every nu\)$"),
+    (dict(g0=lambda nu: [True]), r"^g0\(nu\) must be an array of real numbers"),
+    (dict(g0=lambda nu: np.ones(3)), r"^g0\(nu\) must have the shape of nu, \(\), got \(3,\)"),
+    (dict(g0=_constant_g0(np.inf)), rf"^g0\(nu\){AT} = inf is out of range"),
+    (dict(g0=len), r"^g0\(nu\) failed: TypeError\(.*\(g0 is called with an array of nu\)$"),
 ])
 def test_a_bool_a_string_or_a_huge_int_is_not_a_number_here(limit, kw, said):
     with pytest.raises(theory.ParameterError, match=said):
@@ -394,21 +416,36 @@ def test_a_bool_a_string_or_a_huge_int_is_not_a_number_here(limit, kw, said):
 
 
 @pytest.mark.parametrize("call, said", [
-    (lambda: theory.g0_henderson("0.5"), r"^nu = '0.5' is not a number: 0 <= nu < 1"),
-    (lambda: theory.g0_henderson(10**400), r"^nu = 1\S+ is out of range: 0 <= nu < 1"),
-    (lambda: theory.g0_henderson(1.0), r"^nu = 1.0 is out of range"),
-    (lambda: theory.g0_verlet_levesque(-0.1), r"^nu = -0.1 is out of range"),
-    (lambda: theory.g0_boltzmann(True), r"^nu = True is not a number"),
-    (lambda: theory.viscosity_dilute_elastic(10**400), r"^T = 1\S+ is out of range: 0 <= T"),
-    (lambda: theory.viscosity_dilute_elastic(-1.0), r"^T = -1.0 is out of range"),
-    (lambda: theory.viscosity_dilute_elastic(1.0, g0=0.0), r"^g0 = 0.0 is out of range: 0 < g0"),
-    (lambda: theory.viscosity_enskog_elastic(1.0, nu="a", g0=1.0), r"^nu = 'a' is not a number"),
-    (lambda: theory.viscosity_enskog_elastic(np.nan, nu=0.3, g0=1.0), r"^T = nan is out of"),
-    (lambda: theory.viscosity_enskog_elastic(1.0, nu=0.3, g0=True), r"^g0 = True is not a"),
+    (lambda: theory.g0_henderson("0.5"), rf"^nu{NOT_NUMBERS}'0.5' \(0 <= nu < 1, an area "
+                                         r"fraction\)$"),
+    (lambda: theory.g0_henderson(10**400), rf"^nu{AT} = inf is out of range: .*\(0 <= nu < 1"),
+    (lambda: theory.g0_henderson(1.0), rf"^nu{AT} = 1.0 is out of range"),
+    (lambda: theory.g0_henderson([0.5, True]), rf"^nu{NOT_NUMBERS}\[0.5, True\] \(0 <= nu < 1"),
+    (lambda: theory.g0_verlet_levesque(-0.1), rf"^nu{AT} = -0.1 is out of range"),
+    (lambda: theory.g0_verlet_levesque([[0.1, 0.2]] * 2 + [[0.1, np.nan]]), r"^nu\[2, 1\] = nan"),
+    (lambda: theory.g0_boltzmann(True), rf"^nu{NOT_NUMBERS}True "),
+    (lambda: theory.g0_boltzmann([0.1, np.inf]), r"^nu\[1\] = inf is out of range"),
+    (lambda: theory.viscosity_dilute_elastic(10**400),
+     rf"^T{AT} = inf is out of range: .*\(0 <= T < inf, a granular temperature\)$"),
+    (lambda: theory.viscosity_dilute_elastic(-1.0), rf"^T{AT} = -1.0 is out of range"),
+    (lambda: theory.viscosity_dilute_elastic([1.0, "2"]), rf"^T{NOT_NUMBERS}\[1.0, '2'\] "),
+    (lambda: theory.viscosity_dilute_elastic(1.0, g0=0.0), rf"^g0{AT} = 0.0 is out of range: "
+                                                           r".*\(0 < g0 < inf"),
+    (lambda: theory.viscosity_enskog_elastic(1.0, nu="a", g0=1.0), rf"^nu{NOT_NUMBERS}'a' "),
+    (lambda: theory.viscosity_enskog_elastic(np.nan, nu=0.3, g0=1.0), rf"^T{AT} = nan is out of"),
+    (lambda: theory.viscosity_enskog_elastic(1.0, nu=0.3, g0=True), rf"^g0{NOT_NUMBERS}True "),
+    (lambda: theory.viscosity_enskog_elastic(1.0, nu=0.3, g0=[2.0, False]), r"^g0 must be an "),
 ])
 def test_the_helpers_name_a_bad_argument(call, said):
     with pytest.raises(theory.ParameterError, match=said):
         call()
+
+
+def test_the_helpers_keep_a_number_a_number_and_an_array_its_shape():
+    assert np.ndim(theory.g0_henderson(0.5)) == 0 and theory.g0_henderson(0.5) == 3.125
+    assert theory.g0_henderson(np.full((2, 3), 0.5)).shape == (2, 3)
+    assert theory.viscosity_dilute_elastic([1, 4], g0=[[1.0], [2.0]]).shape == (2, 2)
+    assert isinstance(theory.full(nu=0.3, e=0.5).temperature, float)
 
 
 def test_parameter_error_is_the_package_one():

@@ -150,15 +150,71 @@ def test_append_mode_and_errors(sim, tmp_path):
     write_gsd(tmp_path / "t.gsd", frames, L=L, mode="wb")
     write_gsd(tmp_path / "t.gsd", frames[:1], L=L, mode="a")
     assert len(read_gsd(tmp_path / "t.gsd")) == 3
-    with pytest.raises(ValueError, match="mode"):
+    with pytest.raises(gs.ParameterError, match=r"^mode = 'r' is not one of"):
         write_gsd(tmp_path / "u.gsd", frames, L=L, mode="r")
     bad = dict(frames[0], positions=np.zeros((3, 3)))
-    with pytest.raises(ValueError, match="positions must have shape"):
+    with pytest.raises(gs.ParameterError, match=r"^positions must have shape \(n, 2\), got "
+                                                r"\(3, 3\)"):
         write_gsd(tmp_path / "u.gsd", [bad], L=L)
-    with pytest.raises(ValueError, match="offset"):
+    with pytest.raises(gs.ParameterError, match=r"^offset = 12.0 is out of range: 0 <= offset "
+                                                r"< L = 12.0"):
         write_gsd(tmp_path / "u.gsd", [dict(frames[0], offset=L)], L=L)
-    with pytest.raises(ValueError, match="needs 'step'"):
+    with pytest.raises(gs.ParameterError, match="^a frame needs 'step'"):
         write_gsd(tmp_path / "u.gsd", [{k: v for k, v in frames[0].items() if k != "step"}], L=L)
+    assert not (tmp_path / "u.gsd").exists()
+
+
+def _with(name, bad):
+    """A frame with its ``name`` made ``bad(frame)``."""
+    return lambda f: dict(f, **{name: bad(f)})
+
+
+def _nan_at(a, i, j):
+    a = np.array(a, dtype=float)
+    a[i, j] = np.nan
+    return a
+
+
+@pytest.mark.parametrize("change, words", [
+    (_with("positions", lambda f: _nan_at(f["positions"], 2, 1)),
+     r"^positions\[2, 1\] = nan is out of range: each a finite number \(disk centres"),
+    (_with("positions", lambda f: f["positions"][:, :1]),
+     r"^positions must have shape \(n, 2\), got \(\d+, 1\)"),
+    (_with("positions", lambda f: [[True, 0.5]] * len(f["positions"])),
+     r"^positions must be an array of real numbers \(each a finite number\)"),
+    (_with("positions", lambda f: [["1", "2"]] * len(f["positions"])),
+     r"^positions must be an array of real numbers"),
+    (_with("velocities", lambda f: _nan_at(f["velocities"], 0, 0)),
+     r"^velocities\[0, 0\] = nan is out of range: each a finite number \(lab-frame disk "
+     r"velocities"),
+    (_with("velocities", lambda f: f["velocities"][:-1]),
+     r"^velocities must have shape \(\d+, 2\), got \(\d+, 2\) \(lab-frame disk velocities, one "
+     r"per position\)"),
+    (_with("velocities", lambda f: [[0.0, "x"]] * len(f["velocities"])),
+     r"^velocities must be an array of real numbers"),
+    (_with("diameters", lambda f: -np.ones(len(f["positions"]))),
+     r"^diameters\[0\] = -1.0 is out of range: each a finite number, 0 < x \(disk diameters, "
+     r"in d\)"),
+    (_with("diameters", lambda f: np.zeros(len(f["positions"]))),
+     r"^diameters\[0\] = 0.0 is out of range"),
+    (_with("diameters", lambda f: [True] * len(f["positions"])),
+     r"^diameters must be an array of real numbers"),
+    (_with("diameters", lambda f: np.ones(len(f["positions"]) + 1)),
+     r"^diameters must have shape \(\d+,\), got \(\d+,\)"),
+    (_with("offset", lambda f: "0"), r"^offset = '0' must be a number, 0 <= offset"),
+    (_with("offset", lambda f: -1.0), r"^offset = -1.0 is out of range"),
+])
+def test_write_gsd_refuses_a_bad_frame_before_touching_the_file(sim, tmp_path, change, words):
+    first, second = snapshots(sim, 2, 10)
+    write_gsd(tmp_path / "old.gsd", [first], L=L)
+    before = (tmp_path / "old.gsd").read_bytes()
+    for mode in ("w", "a"):
+        with pytest.raises(gs.ParameterError, match=words):  # the second frame the bad one
+            write_gsd(tmp_path / "old.gsd", [first, change(second)], L=L, mode=mode)
+        assert (tmp_path / "old.gsd").read_bytes() == before
+    with pytest.raises(gs.ParameterError, match=words):
+        write_gsd(tmp_path / "new.gsd", iter([first, change(second)]), L=L)
+    assert not (tmp_path / "new.gsd").exists()
 
 
 @pytest.mark.parametrize("kw, words", [

@@ -20,6 +20,7 @@ from .bands import Drift, ProfileHistory, fourier_amplitudes
 from .contact import Bidisperse, Rough, Smooth, UniformSizes
 from .errors import (
     CheckpointError,
+    KeywordError,
     NoSteadyStateWarning,
     ParameterError,
     SimulationError,
@@ -59,6 +60,7 @@ __all__ = [
     "NoSteadyStateWarning",
     "ToleranceWarning",
     "ParameterError",
+    "KeywordError",
     "Period",
     "Result",
     "Rough",

@@ -95,17 +95,29 @@ def extrapolate(knob: Any, value: Any, err: Any, *, points: int = 3) -> tuple[fl
     ``points`` smallest knobs (both rules' errors are first order in the tolerance, the classic
     one's much larger), weighted by 1/err^2 where every error is known; its error from the
     fit's covariance, scaled up by the scatter about the line where that exceeds the errors.
-    NaN if fewer than two points are finite (an error of NaN for two points without errors)."""
+    ``knob``, ``value`` and ``err`` are sequences of numbers of one length, NaN where unknown.
+    NaN if fewer than two points are finite or their knobs are all one (an error of NaN for
+    two points without errors)."""
     points = int_option("points", points, 2, why=" (a line needs two)")
-    x, y, e = (np.asarray(a, dtype=float) for a in (knob, value, err))
+    x, y, e = (np.array(check_numbers(name, a, ": one number per point of the ladder, NaN "
+                                      "where unknown"))
+               for name, a in (("knob", knob), ("value", value), ("err", err)))
+    if not len(x) == len(y) == len(e):
+        raise ParameterError(f"knob, value and err must have one length (one number per point "
+                             f"of the ladder), got {len(x)}, {len(y)} and {len(e)}")
     keep = np.isfinite(x) & np.isfinite(y)
     x, y, e = x[keep], y[keep], e[keep]
     order = np.argsort(x)[:points]
     x, y, e = x[order], y[order], e[order]
-    if len(x) < 2:
+    if len(x) < 2 or np.ptp(x) == 0.0:
         return math.nan, math.nan
     weighted = bool(np.all(np.isfinite(e)) and np.all(e > 0))
-    w = 1.0 / e**2 if weighted else np.ones_like(x)
+    # The fit in units of the data (the knob over its largest, the values and errors over
+    # theirs), where no square over- or underflows; the intercept is the same. The weights are
+    # relative to the smallest error, and ``unit`` is that error squared, in the values' unit.
+    sy = max(float(np.abs(y).max()), float(e.max()) if weighted else 0.0) or 1.0
+    x, y = x / np.abs(x).max(), y / sy
+    w, unit = ((e.min() / e) ** 2, (e.min() / sy) ** 2) if weighted else (np.ones_like(x), 1.0)
     a = np.stack([np.ones_like(x), x], axis=1)
     cov = np.linalg.inv(a.T @ (w[:, None] * a))
     coef = cov @ a.T @ (w * y)
@@ -113,10 +125,12 @@ def extrapolate(knob: Any, value: Any, err: Any, *, points: int = 3) -> tuple[fl
     if dof > 0:
         # The fit's own scatter, where it exceeds the errors (chi^2 per degree of freedom).
         chi2 = float(np.sum(w * (y - a @ coef) ** 2)) / dof
-        cov = cov * (max(chi2, 1.0) if weighted else chi2)
+        cov = cov * (max(chi2, unit) if weighted else chi2)
     elif not weighted:
-        return float(coef[0]), math.nan  # two points without errors: no error to give
-    return float(coef[0]), float(math.sqrt(cov[0, 0]))
+        return float(coef[0]) * sy, math.nan  # two points without errors: no error to give
+    else:
+        cov = cov * unit
+    return float(coef[0]) * sy, float(math.sqrt(cov[0, 0])) * sy
 
 
 def _extrapolations(table: Any) -> Any:

@@ -181,22 +181,41 @@ _LABELS = {"total_T11": "T11", "total_T22": "T22", "total_minus_T21": "-T21",
 def assess_drift(batch_period: Any, batch_time: Any, series: dict[str, Any],
                  floors: dict[str, float] | None = None, *, periods: int = DRIFT_PERIODS,
                  rtol: float = DRIFT_RTOL, nsigma: float = DRIFT_NSIGMA) -> Drift:
-    """The drift test of per-batch ``series`` (name -> (B,) values) over the last ``periods``
-    periods of ``batch_period`` (B,), the first period excepted, against ``batch_time`` (B,)."""
+    """The drift test of per-batch ``series`` (name -> (B,) values, NaN where unknown) over the
+    last ``periods`` periods of ``batch_period`` (B,), the periods 1, 2, ... of the batches,
+    the first period excepted, against ``batch_time`` (B,); ``floors``: name -> the smallest
+    change that counts (>= 0)."""
     periods = int_option("periods", periods, 1)
     rtol = real_option("rtol", rtol, 0.0)
     nsigma = real_option("nsigma", nsigma, 0.0)
-    floors = floors or {}
-    bp = np.asarray(batch_period, dtype=int)
-    if len(bp) == 0 or bp.max() < 2:
+    bp = np.array(check_numbers("batch_period", batch_period, " (the period 1, 2, ... of each "
+                                "batch)"))
+    if not all(p >= 1 and p.is_integer() for p in bp.tolist()):
+        raise ParameterError(f"batch_period = {batch_period!r} is out of range: whole numbers "
+                             ">= 1 (the period of each batch)")
+    batches = len(bp)
+    t = np.array(check_numbers("batch_time", batch_time, " (the time of each batch)"))
+    if not isinstance(series, dict) or not isinstance(floors, dict | None):
+        raise ParameterError(f"series and floors must be dicts of name -> values (floors: "
+                             f"name -> number, or None), got {type(series).__name__} and "
+                             f"{type(floors).__name__}")
+    values = {name: np.array(check_numbers(f"series[{name!r}]", v, " (one value per batch)"))
+              for name, v in series.items()}
+    floors = {name: real_option(f"floors[{name!r}]", f, 0.0, why=" (a change that counts)")
+              for name, f in (floors or {}).items()}
+    lengths = {len(t)} | {len(v) for v in values.values()}
+    if lengths - {batches}:
+        raise ParameterError(f"batch_period, batch_time and every series must have one length "
+                             f"(one value per batch): {batches} periods, {len(t)} times, "
+                             f"series of {sorted({len(v) for v in values.values()})}")
+    if batches == 0 or bp.max() < 2:
         return Drift(drifting=False, reason="too few periods to judge a drift", window=None)
     last = int(bp.max())
     first = max(2, last - periods + 1)
     sel = bp >= first
-    t = np.asarray(batch_time, dtype=np.float64)[sel]
-    trends = {name: trend(t, np.asarray(v, dtype=np.float64)[sel], rtol=rtol, nsigma=nsigma,
-                          floor=floors.get(name, 0.0))
-              for name, v in series.items()}
+    t = t[sel]
+    trends = {name: trend(t, v[sel], rtol=rtol, nsigma=nsigma, floor=floors.get(name, 0.0))
+              for name, v in values.items()}
     bad = [name for name, tr in trends.items() if tr.drifting]
     where = f"periods {first}-{last}" if first < last else f"period {last}"
     if bad:

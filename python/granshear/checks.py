@@ -13,8 +13,8 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["int_option", "real_option", "bool_option", "path_option", "check_numbers", "as_float",
-           "shown", "MAX_SEEDS"]
+__all__ = ["int_option", "real_option", "bool_option", "path_option", "check_numbers",
+           "array_option", "as_float", "shown", "MAX_SEEDS"]
 
 #: The most seeds a point of a sweep or a ladder takes (each a run).
 MAX_SEEDS = 10**6
@@ -86,8 +86,14 @@ def shown(value: Any) -> str:
 
 
 def _num(x: float) -> str:
-    """A bound as written: 1000000 rather than 1000000.0, 1e-06 as it is."""
-    return str(int(x)) if float(x).is_integer() else repr(float(x))
+    """A bound as written: 1000000 rather than 1000000.0, 1e-06 and 1e+12 as they are."""
+    x = float(x)
+    if x.is_integer():
+        if abs(x) < 1e7:
+            return str(int(x))
+        mantissa, exponent = f"{x:.15e}".split("e")
+        return f"{mantissa.rstrip('0').rstrip('.')}e{exponent}"
+    return repr(x)
 
 
 def check_numbers(name: str, value: Any, why: str = "") -> tuple[float, ...]:
@@ -102,6 +108,55 @@ def check_numbers(name: str, value: Any, why: str = "") -> tuple[float, ...]:
                                 for x in items):
         raise ParameterError(f"{name} = {value!r} must be a sequence of numbers{why}")
     return tuple(map(as_float, items))
+
+
+def array_option(name: str, value: Any, *, shape: tuple[int | None, ...] | None = None,
+                 lo: float = -math.inf, hi: float = math.inf, lo_open: bool = False,
+                 hi_open: bool = False, why: str = "") -> np.ndarray:
+    """``value``, an array of real numbers (not bools, strings or complex numbers), as a new
+    float64 array, of ``shape`` if given (None in it: any length on that axis), every element
+    finite and in ``lo <= x <= hi`` (``<`` where ``lo_open`` / ``hi_open``); else a
+    ParameterError naming ``name``, the first bad element's index and value, the rule and
+    ``why``."""
+    rule = "each a finite number" + (
+        "" if lo == -math.inf else f", {_num(lo)} {'<' if lo_open else '<='} x") + (
+        "" if hi == math.inf else f", x {'<' if hi_open else '<='} {_num(hi)}")
+    arr = None
+    try:
+        raw = np.asarray(value)
+        if raw.dtype.kind in "iuf" and not isinstance(value, np.ndarray):
+            # A list numpy read as numbers may hold bools ([True, 0.5] is [1.0, 0.5] to it).
+            if any(isinstance(x, (bool, np.bool_)) for x in np.asarray(value, dtype=object).flat):
+                raw = np.asarray(value, dtype=object)
+        if raw.dtype.kind in "iuf":
+            arr = np.array(raw, dtype=np.float64)
+        elif raw.dtype.kind == "O" and all(isinstance(x, numbers.Real) and not isinstance(
+                x, (bool, np.bool_)) for x in raw.flat):  # a huge int among the numbers
+            arr = np.array([as_float(x) for x in raw.flat], dtype=np.float64).reshape(raw.shape)
+    except (TypeError, ValueError):  # ragged
+        pass
+    if arr is None:
+        raise ParameterError(f"{name} must be an array of real numbers ({rule}), got "
+                             f"{_short(value)}{why}")
+    if shape is not None and (arr.ndim != len(shape) or any(
+            want is not None and got != want
+            for got, want in zip(arr.shape, shape, strict=True))):
+        wanted = "(" + ", ".join("n" if w is None else str(w) for w in shape) + (
+            ",)" if len(shape) == 1 else ")")
+        raise ParameterError(f"{name} must have shape {wanted}, got {arr.shape}{why}")
+    bad = ~np.isfinite(arr) | ((arr <= lo) if lo_open else (arr < lo)) | (
+        (arr >= hi) if hi_open else (arr > hi))
+    if bad.any():
+        index = tuple(int(k) for k in np.argwhere(bad)[0])
+        at = f"[{', '.join(map(str, index))}]" if index else ""  # a number: no index
+        raise ParameterError(f"{name}{at} = {float(arr[index])!r} is out of range: "
+                             f"{rule}{why}")
+    return arr
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def as_float(x: Any) -> float:

@@ -5,6 +5,12 @@ class ParameterError(ValueError):
     """A parameter is out of its allowed range; the message names it and the range."""
 
 
+class KeywordError(ParameterError, TypeError):
+    """A keyword the call does not take; the message names it and what it takes. A
+    ParameterError like every bad input, and a TypeError as Python's own for an unexpected
+    keyword."""
+
+
 class SimulationError(RuntimeError):
     """The simulation reached a state it cannot continue from (for example a non-finite value)."""
 

@@ -25,11 +25,10 @@ import numpy as np
 
 from ._arrays import read_only
 from .bands import fourier_modes
-from .checks import real_option
+from .checks import array_option, int_option, real_option
 from .errors import ParameterError
 from .measure.profile import strip_means
-from .stability import _count, linearise
-from .theory import _checked
+from .stability import _wave_range, linearise
 
 __all__ = ["LayeringMode", "layering_mode", "seed", "strip_fields", "DEFAULT_AMPLITUDE"]
 
@@ -67,23 +66,37 @@ class LayeringMode:
 
     def amplitude(self, fields: np.ndarray):
         """The mode's complex amplitude in measured ``fields`` (6,) from :func:`strip_fields`,
-        or one for each column of (6, m)."""
-        return self.left @ np.asarray(fields)
+        or one for each column of (6, m) (NaN where the strips do not resolve the mode)."""
+        return self.left @ _fields(fields)
+
+
+def _fields(value) -> np.ndarray:
+    """Strip fields from :func:`strip_fields`, (6,) or (6, m), real or complex, NaN allowed
+    (array_option takes finite reals only); else a ParameterError."""
+    try:
+        f = np.asarray(value)
+    except ValueError:  # ragged
+        f = None
+    if f is None or f.dtype.kind not in "iufc" or f.ndim not in (1, 2) or len(f) != 6:
+        got = "a ragged sequence" if f is None else f"{f.dtype} of shape {f.shape}"
+        raise ParameterError("fields must be strip fields (nu, u, v, K11, K12, K22) from "
+                             f"strip_fields: numbers of shape (6,) or (6, m), got {got}")
+    return f
 
 
 def _check_gamma(gamma) -> float:
     """A shear rate whose square is a normal number, so that fields in units of gamma d do not
     overflow for ordinary velocities."""
-    return float(_checked("gamma", gamma, low=1e-100, high=1e100, low_inclusive=True,
-                          rule="1e-100 <= gamma < 1e100"))
+    return real_option("gamma", gamma, 1e-100, 1e100, why=" (a shear rate whose square is a "
+                       "normal number)")
 
 
 def _check_cell(L, n) -> tuple[float, int]:
     """A cell side L (the rule of :func:`granshear.stability.stability`) and a wave number n
     whose wavelength L / n is at least a diameter: shorter ones are below the theory's (and
     the strips') resolution."""
-    L = float(_checked("L", L, low=1.0, high=np.inf, low_inclusive=True, rule="1 <= L/d < inf"))
-    n = _count("n", n, 1)
+    L = real_option("L", L, 1.0, why=" (the cell side L/d)")
+    n = int_option("n", n, 1, why=" (the wave number)")
     if n > L:
         raise ParameterError(f"n = {n} is out of range: 1 <= n <= L = {L} (a wavelength L / n "
                              "of at least one diameter)")
@@ -96,6 +109,10 @@ def layering_mode(*, nu: float, e: float, L: float, n: int = 1,
     L, n = _check_cell(L, n)
     lin = linearise(nu=nu, e=e, g0=g0)
     k = 2.0 * math.pi * n / L
+    k_lim, why = _wave_range(lin)
+    if k > k_lim:
+        raise ParameterError(f"n = {n} is out of range for L = {L!r}: k = 2 pi n / L = {k:.4g} "
+                             f"beyond {k_lim:.4g} 1/d ({why})")
     s, V = np.linalg.eig(lin.matrix(0.0, k))
     order = np.argsort(-s.real)
     s, V = s[order], V[:, order]
@@ -133,13 +150,11 @@ def seed(mode: LayeringMode, positions: np.ndarray, velocities: np.ndarray, *,
     amplitude = real_option("amplitude", amplitude, 0.0, MAX_AMPLITUDE, lo_open=True,
                             why=" (a shear-rate modulation)")
     gamma = _check_gamma(gamma)
-    pos = np.array(positions, dtype=float)
-    vel = np.array(velocities, dtype=float)
-    if pos.ndim != 2 or pos.shape[1] != 2 or vel.shape != pos.shape:
-        raise ParameterError("positions and velocities must be arrays of shape (n_disks, 2)")
-    if not (np.isfinite(pos).all() and np.isfinite(vel).all()):
-        raise ParameterError("positions and velocities must be finite")
     L, k = mode.L, mode.wavenumber
+    pos = array_option("positions", positions, shape=(None, 2), lo=0.0, hi=L,
+                       why=f" (disk centres (x, y) in the mode's cell, L = {L!r})")
+    vel = array_option("velocities", velocities, shape=pos.shape,
+                       why=" (lab-frame velocities, one (u, v) per disk of positions)")
     x = mode.vector * (amplitude / k)
     # The seeded state must stay a state: the density and every second moment positive (and
     # the map y -> y + xi(y) one to one) wherever the wave is; keep them within 90% of that.
@@ -149,20 +164,24 @@ def seed(mode: LayeringMode, positions: np.ndarray, velocities: np.ndarray, *,
         raise ParameterError(
             f"amplitude must be below {0.9 * amplitude / reach:.3g} for this mode (got "
             f"{amplitude!r}, which changes the density or temperature by up to {reach:.0%})")
-    y0 = pos[:, 1]
-    c = vel - np.stack([gamma * (y0 - L / 2), np.zeros_like(y0)], 1)
-    pos[:, 1] = y0 - (x[0].real / mode.nu / k) * np.sin(k * y0)
-    y = pos[:, 1]
-    wave = np.exp(1j * k * y)
-    # D K0 + K0 D = K' in units of gamma d (gamma^2 on both sides cancels).
-    a, b, d = mode.second_moment
-    M = np.array([[2 * a, 2 * b, 0.0], [b, a + d, b], [0.0, 2 * b, 2 * d]])
-    Dxx, Dxy, Dyy = np.linalg.solve(M, np.stack([(x[j] * wave).real for j in (3, 4, 5)]))
-    cx = c[:, 0] + Dxx * c[:, 0] + Dxy * c[:, 1] + (x[1] * wave).real * gamma
-    cy = c[:, 1] + Dxy * c[:, 0] + Dyy * c[:, 1] + (x[2] * wave).real * gamma
-    cx -= cx.mean() - c[:, 0].mean()
-    cy -= cy.mean() - c[:, 1].mean()
-    vel = np.stack([gamma * (y - L / 2) + cx, cy], 1)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is named below
+        y0 = pos[:, 1]
+        c = vel - np.stack([gamma * (y0 - L / 2), np.zeros_like(y0)], 1)
+        pos[:, 1] = y0 - (x[0].real / mode.nu / k) * np.sin(k * y0)
+        y = pos[:, 1]
+        wave = np.exp(1j * k * y)
+        # D K0 + K0 D = K' in units of gamma d (gamma^2 on both sides cancels).
+        a, b, d = mode.second_moment
+        M = np.array([[2 * a, 2 * b, 0.0], [b, a + d, b], [0.0, 2 * b, 2 * d]])
+        Dxx, Dxy, Dyy = np.linalg.solve(M, np.stack([(x[j] * wave).real for j in (3, 4, 5)]))
+        cx = c[:, 0] + Dxx * c[:, 0] + Dxy * c[:, 1] + (x[1] * wave).real * gamma
+        cy = c[:, 1] + Dxy * c[:, 0] + Dyy * c[:, 1] + (x[2] * wave).real * gamma
+        cx -= cx.mean() - c[:, 0].mean()
+        cy -= cy.mean() - c[:, 1].mean()
+        vel = np.stack([gamma * (y - L / 2) + cx, cy], 1)
+    if not np.isfinite(vel).all():
+        raise ParameterError(f"velocities up to {np.abs(c).max():.3g} against the shear (gamma = "
+                             f"{gamma!r}) overflow once seeded: give them in smaller units")
     return pos, vel
 
 
@@ -174,16 +193,21 @@ def strip_fields(sums: np.ndarray, L: float, duration: float, n: int = 1,
     shear, ``K`` about each strip's mean velocity, in units of gamma d; NaN if the strips are too
     few for the mode."""
     L, n = _check_cell(L, n)
-    duration = float(_checked("duration", duration, low=0.0, high=np.inf, low_inclusive=False,
-                              rule="0 < duration < inf"))
+    duration = real_option("duration", duration, 0.0, lo_open=True, why=" (of the batch)")
     gamma = _check_gamma(gamma)
-    _, nu, (u, v) = strip_means(sums, L, duration)
-    count, _, _, cxx, cxy, cyy = np.asarray(sums, dtype=float).T
-    per = np.maximum(count, 1e-300)  # an empty strip's sums are 0: its K is 0
-    fields = (nu, u / gamma, v / gamma, (cxx / per - u * u) / gamma**2,
-              (cxy / per - u * v) / gamma**2, (cyy / per - v * v) / gamma**2)
+    sums = array_option("sums", sums, shape=(None, 6), why=" (take_profile()'s per strip "
+                        "sums of count, C_x, C_y, C_x C_x, C_x C_y, C_y C_y)")
+    if len(sums) == 0:
+        raise ParameterError("sums holds no strip: shape (strips, 6) with strips >= 1")
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is named below
+        _, nu, (u, v) = strip_means(sums, L, duration)
+        count, _, _, cxx, cxy, cyy = sums.T
+        per = np.maximum(count, 1e-300)  # an empty strip's sums are 0: its K is 0
+        fields = (nu, u / gamma, v / gamma, (cxx / per - u * u) / gamma**2,
+                  (cxy / per - u * v) / gamma**2, (cyy / per - v * v) / gamma**2)
+    if not all(np.isfinite(f).all() for f in fields):
+        raise ParameterError(f"the strip fields of these sums overflow in units of gamma d "
+                             f"(gamma = {gamma!r}): a strip's count near 0 beside large sums, "
+                             "or too small a shear rate")
     out = np.array([fourier_modes(f, (n,))[0] for f in fields])
-    if np.isinf(out).any():
-        raise ParameterError(f"the strip fields overflow in units of gamma d: gamma = {gamma!r} "
-                             "is too small a shear rate for these sums")
     return out

@@ -14,7 +14,7 @@ import numpy as np
 from . import _core
 from .checks import as_float
 from .contact import Bidisperse, Rough, Smooth, UniformSizes
-from .errors import ParameterError
+from .errors import KeywordError, ParameterError
 
 __all__ = ["Scene", "CLASSIC_L", "STRATEGIES", "KNOBS", "SOFT_CONTACT_FRACTION", "mean_free_time"]
 
@@ -263,7 +263,7 @@ class Scene:
 def as_scene(scene: Scene | None, scene_kwargs: dict[str, Any], entry: Any = None) -> Scene:
     """The scene of an entry point (``entry``, the function) that takes a Scene or its fields
     as keywords; a keyword that is neither a field nor one of the entry's options is a
-    TypeError naming it and what it may have meant."""
+    KeywordError naming it and what it may have meant."""
     fields = [f.name for f in dataclasses.fields(Scene) if f.init]
     unknown = [k for k in scene_kwargs if k not in fields]
     if unknown:
@@ -273,13 +273,13 @@ def as_scene(scene: Scene | None, scene_kwargs: dict[str, Any], entry: Any = Non
             n for n, p in inspect.signature(entry).parameters.items()
             if p.kind is p.KEYWORD_ONLY]
         where = f"{entry.__name__}()" if entry is not None else "this call"
-        raise TypeError(not_a_keyword(unknown[0], where, fields, options))
+        raise KeywordError(not_a_keyword(unknown[0], where, fields, options))
     if scene is None:
         return Scene(**scene_kwargs)
     if scene_kwargs:
-        raise TypeError("give either a Scene or its fields as keywords, not both")
+        raise KeywordError("give either a Scene or its fields as keywords, not both")
     if not isinstance(scene, Scene):
-        raise TypeError(f"scene must be a granshear.Scene, got {type(scene).__name__}")
+        raise ParameterError(f"scene must be a granshear.Scene, got {type(scene).__name__}")
     return scene
 
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .checks import bool_option, int_option, real_option
+from .checks import array_option, bool_option, int_option, real_option
 from .errors import ParameterError
 
 __all__ = [
@@ -35,6 +35,9 @@ __all__ = [
 
 #: Default cell width a of the spectral grid, in d (SPEC.md section 1).
 DEFAULT_CELL_WIDTH = 0.92 / math.sqrt(2.0)
+#: The largest side of the cell, in d: beyond it float64 coordinates in the cell resolve less
+#: than 1e-4 of a diameter.
+_L_MAX = 1e12
 
 
 @dataclass(frozen=True)
@@ -104,24 +107,30 @@ def spectrum_from_sums(
         f_x = k/(N a), f_y = l/(N a), with indices above N/2 standing for negative
         frequencies), as returned by ``granshear._core.concentration_spectrum``.
     sigma2_sum : float
-        Sum over snapshots of sigma^2.
+        Sum over snapshots of sigma^2, >= 0.
     n_snapshots : int
         Number of snapshots in the sums, >= 1.
     box_length : float
-        L, the side of the periodic cell, in d.
+        L, the side of the periodic cell, in d (1 < L <= 1e12).
 
     Returns
     -------
     Spectrum
         The averages <F^2> = power_sum / n_snapshots (centred) and <sigma^2>, with metrics.
     """
+    from ._core import SPECTRUM_GRID_RANGE
+
     n_snapshots = int_option("n_snapshots", n_snapshots, 1)
-    box_length = real_option("box_length", box_length, 0.0, lo_open=True, why=" (L, in d)")
-    power_sum = np.asarray(power_sum, dtype=np.float64)
-    if power_sum.ndim != 2 or power_sum.shape[0] != power_sum.shape[1]:
-        raise ParameterError(f"power_sum must be a square (N, N) array, got shape "
-                             f"{power_sum.shape}")
+    box_length = real_option("box_length", box_length, 1.0, _L_MAX, lo_open=True,
+                             why=" (L, in d: larger than a disk)")
+    sigma2_sum = real_option("sigma2_sum", sigma2_sum, 0.0, why=" (a sum of variances)")
+    power_sum = array_option("power_sum", power_sum, shape=(None, None), lo=0.0,
+                             why=" (a sum of F^2, in d^2)")
     n = power_sum.shape[0]
+    lo, hi = SPECTRUM_GRID_RANGE
+    if power_sum.shape[1] != n or not lo <= n <= hi:
+        raise ParameterError(f"power_sum must be a square (N, N) array with {lo} <= N <= {hi} "
+                             f"(the grid of power_spectrum), got shape {power_sum.shape}")
     a = box_length / n
     power = np.fft.fftshift(power_sum / n_snapshots)
     frequencies = np.fft.fftshift(np.fft.fftfreq(n, d=a))
@@ -129,7 +138,7 @@ def spectrum_from_sums(
     fy = frequencies.copy()
     for array in (power, fx, fy):
         array.flags.writeable = False
-    sigma2 = float(sigma2_sum) / n_snapshots
+    sigma2 = sigma2_sum / n_snapshots
     return Spectrum(
         power=power,
         fx=fx,
@@ -157,11 +166,11 @@ def power_spectrum(
     Parameters
     ----------
     positions : array_like, shape (n_snapshots, J, 2) or (J, 2)
-        Centres (x, y) of J disks of diameter d = 1 in each snapshot, in d. They are taken
-        modulo L, so any periodic image will do. Take snapshots when the Lees-Edwards offset
-        is zero, where the field is exactly periodic.
+        Centres (x, y) of J >= 1 disks of diameter d = 1 in each snapshot, in d, finite. They
+        are taken modulo L, so any periodic image will do. Take snapshots when the Lees-Edwards
+        offset is zero, where the field is exactly periodic.
     L : float
-        Side of the square periodic cell, in d (L > 1).
+        Side of the square periodic cell, in d (1 < L <= 1e12).
     grid : int, optional
         N, the number of cells along each side (N >= 8). Default: round(L / cell_width).
     cell_width : float, optional
@@ -192,7 +201,8 @@ def power_spectrum(
     from ._core import SPECTRUM_GRID_RANGE, concentration_spectrum
     from .measure.spectrum import IC_RANGE
 
-    box_length = real_option("L", L, 0.0, lo_open=True, why=" (the side of the cell, in d)")
+    box_length = real_option("L", L, 1.0, _L_MAX, lo_open=True,
+                             why=" (the side of the cell, in d: larger than a disk)")
     derived = ""
     if grid is None:
         cell_width = real_option("cell_width", cell_width, 0.0, lo_open=True, why=" (in d)")
@@ -204,17 +214,18 @@ def power_spectrum(
                                    f" cells (less than half the grid, N = {grid})")
     ic = real_option("ic", ic, *IC_RANGE)
     exact = bool_option("exact", exact)
-    positions = np.ascontiguousarray(positions, dtype=np.float64)
-    if positions.ndim not in (2, 3) or positions.shape[-1] != 2 or positions.shape[-2] == 0:
-        raise ParameterError(f"positions: shape (J, 2) or (S, J, 2) with J >= 1 disks, got "
-                             f"{positions.shape}")
-    if not np.isfinite(positions).all():
-        raise ParameterError("positions: every coordinate must be finite")
+    why = " (disk centres (x, y), in d: shape (J, 2) or (n_snapshots, J, 2))"
+    positions = array_option("positions", positions, why=why)
+    shape = (None, None, 2) if positions.ndim == 3 else (None, 2)
+    positions = array_option("positions", positions, shape=shape, why=why)
+    if positions.ndim == 3 and len(positions) == 0:
+        raise ParameterError(f"positions holds no snapshot: shape {positions.shape}{why}")
+    if positions.shape[-2] == 0:
+        raise ParameterError(f"positions holds no disk: shape {positions.shape}, J >= 1 disks"
+                             f"{why}")
     power_sum, sigma2_sum, n_snapshots = concentration_spectrum(
         positions, box_length, grid, filter_half_width, ic, exact
     )
-    if n_snapshots == 0:
-        raise ParameterError("positions holds no snapshot")
     return spectrum_from_sums(power_sum, sigma2_sum, n_snapshots, box_length)
 
 
@@ -236,15 +247,15 @@ def metrics(
     Parameters
     ----------
     power : ndarray, shape (N, N)
-        <F^2> in d^2, centred (axis 0: f_y, axis 1: f_x; f = 0 at index N // 2).
+        <F^2> in d^2, centred (axis 0: f_y, axis 1: f_x; f = 0 at index N // 2), >= 0.
     fx, fy : ndarray, shape (N,)
         Centred frequencies in 1/d.
     sigma2 : float
-        <sigma^2>, the total power: (1/(N a))^2 sum <F^2>.
+        <sigma^2>, the total power: (1/(N a))^2 sum <F^2>, >= 0.
     N : int
-        Number of cells along each side.
+        Number of cells along each side, >= 1.
     a : float
-        Cell width in d.
+        Cell width in d: the box N a in 1 < N a <= 1e12, as the L of :func:`power_spectrum`.
 
     Returns
     -------
@@ -274,11 +285,14 @@ def metrics(
 
         Every value is NaN (F2max is 0) when the spectrum has no power away from f = 0.
     """
-    power = np.asarray(power, dtype=np.float64)
-    fx = np.asarray(fx, dtype=np.float64)
-    fy = np.asarray(fy, dtype=np.float64)
-    n = int(N)
-    df = 1.0 / (n * float(a))
+    n = int_option("N", N, 1, why=" (cells per side)")
+    a = real_option("a", a, 1.0 / n, _L_MAX / n, lo_open=True,
+                    why=f" (the cell width in d: the box N a, N = {n}, larger than a disk)")
+    sigma2 = real_option("sigma2", sigma2, 0.0, why=" (a variance)")
+    power = array_option("power", power, shape=(n, n), lo=0.0, why=" (<F^2> in d^2, centred)")
+    fx = array_option("fx", fx, shape=(n,), why=" (centred frequencies, in 1/d)")
+    fy = array_option("fy", fy, shape=(n,), why=" (centred frequencies, in 1/d)")
+    df = 1.0 / (n * a)
     peak = _peak_index(power)
     if peak is None:
         result = dict.fromkeys(_METRIC_KEYS, math.nan)

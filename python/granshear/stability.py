@@ -40,6 +40,7 @@ from .theory import (
     _checked,
     _half_moments,
     _parameters,
+    _Rule,
     full,
 )
 
@@ -91,9 +92,9 @@ def conductivity_enskog_elastic(T, *, nu, g0):
     numpy.ndarray
         ``kappa / (rho d^2 gamma)``.
     """
-    T = _checked("T", T, low=0.0, high=np.inf, low_inclusive=True, rule=_T_RULE)
-    nu = _checked("nu", nu, low=0.0, high=1.0, low_inclusive=True, rule=_NU_RULE)
-    g0 = _checked("g0", g0, low=0.0, high=np.inf, low_inclusive=False, rule=_G0_RULE)
+    T = _checked("T", T, _T_RULE)
+    nu = _checked("nu", nu, _NU_RULE)
+    g0 = _checked("g0", g0, _G0_RULE)
     return 0.5 * np.sqrt(np.pi * T) * (1.0 / g0 + 3.0 * nu + (2.25 + 4.0 / np.pi) * nu**2 * g0)
 
 
@@ -179,7 +180,9 @@ class LinearisedShear:
         return 0.5 * (self.second_moment[0] + self.second_moment[2])
 
     def matrix(self, kx, ky):
-        """``A(kx, ky)``, (n, n) complex, for the wave vector ``(kx, ky)`` in units of 1/d."""
+        """``A(kx, ky)``, (n, n) complex, for the wave vector ``(kx, ky)`` in units of 1/d,
+        ``|k| lambda <= K_LAMBDA_LIMIT``."""
+        kx, ky, _, _ = _wave_vector(self, kx, ky)
         A0, Ax, Ay, Axx, Axy, Ayy = self.coefficients
         return A0 + kx * Ax + ky * Ay + kx * kx * Axx + kx * ky * Axy + ky * ky * Ayy
 
@@ -348,7 +351,8 @@ def linearise(*, nu, e, g0="henderson", closure="second-moment", at_rest_tempera
         ``"second-moment"`` (consistent with :func:`granshear.theory.full`, the default) or
         ``"navier-stokes"`` (Enskog hydrodynamics, for comparison); see docs/theory.md.
     at_rest_temperature : float, optional
-        ``T > 0`` of the fluid at rest; ``None`` (the default) for uniform shear.
+        ``T`` of the fluid at rest, ``1e-100 <= T <= 1e100``; ``None`` (the default) for
+        uniform shear.
 
     Returns
     -------
@@ -364,7 +368,7 @@ def linearise(*, nu, e, g0="henderson", closure="second-moment", at_rest_tempera
     if at_rest_temperature is None:
         # Below nu = 1e-3 the slow layering rates, O(nu) in units of the mean free path, are lost
         # in the rounding of the fast ones; full itself overflows below nu ~ 1e-150.
-        _checked("nu", nu, low=NU_MIN, high=0.9, low_inclusive=True, rule=f"{NU_MIN} <= nu < 0.9")
+        _checked("nu", nu, _Rule(NU_MIN, 0.9, False, f"{NU_MIN} <= nu < 0.9"))
         base = full(nu=nu, e=e, g0=g0)
         if np.ndim(base.nu) != 0:
             raise ParameterError("nu and e must be scalars here")
@@ -377,19 +381,12 @@ def linearise(*, nu, e, g0="henderson", closure="second-moment", at_rest_tempera
             K0 = np.array([T_ns, 0.0, T_ns])
         shear = 1.0
     else:
-        T = float(
-            _checked(
-                "at_rest_temperature",
-                at_rest_temperature,
-                low=0.0,
-                high=np.inf,
-                low_inclusive=False,
-                rule="0 < at_rest_temperature < inf",
-            )
-        )
-        e_f = float(_checked("e", e, low=0.0, high=2.0, low_inclusive=True, rule="e = 1 at rest"))
-        if e_f != 1.0:
-            raise ParameterError(f"e = {e_f!r} is out of range: e = 1 at rest (steady only then)")
+        # T sets the unit of time at rest: beyond these its powers in the closures (T^(3/2),
+        # 1 / T in the scaled amplitudes) and the rates (~ sqrt(T)) over- or underflow.
+        T = real_option("at_rest_temperature", at_rest_temperature, *AT_REST_TEMPERATURE_RANGE,
+                        why=" (K = T I, in the unit of the rates squared)")
+        e_f = real_option("e", e, 1.0, 1.0, why=" (e = 1 at rest: only elastic disks are steady "
+                          "without shear)")
         nu_a, _, g_a = _parameters(nu, 0.5, g0)  # validates nu and g0 (e checked above)
         if nu_a.ndim != 0:
             raise ParameterError("nu must be a scalar here")
@@ -429,8 +426,8 @@ def mean_free_path(nu, g0):
     ``lambda = <|C|> / omega`` with the Maxwellian ``<|C|> = sqrt(pi T / 2)`` and the
     collision frequency ``omega = 2 g0 n d sqrt(pi T)`` per disk (``n = 4 nu / (pi d^2)``).
     """
-    nu = _checked("nu", nu, low=0.0, high=1.0, low_inclusive=False, rule="0 < nu < 1")
-    g0 = _checked("g0", g0, low=0.0, high=np.inf, low_inclusive=False, rule=_G0_RULE)
+    nu = _checked("nu", nu, _Rule(0.0, 1.0, True, "0 < nu < 1"))
+    g0 = _checked("g0", g0, _G0_RULE)
     return np.pi / (8.0 * np.sqrt(2.0) * nu * g0)
 
 
@@ -439,9 +436,30 @@ def _check_linearised(lin):
         raise ParameterError(f"lin = {lin!r} must be a LinearisedShear (from linearise)")
 
 
+def _wave_range(lin):
+    """The largest ``|k|`` (1/d) of a wave of ``lin``, ``K_LAMBDA_LIMIT / lambda``, and the
+    reason, for a message."""
+    lam = float(mean_free_path(lin.nu, lin.g0))
+    why = (f"|k| lambda <= {K_LAMBDA_LIMIT:g} with lambda = {lam:.4g} d, the mean free path: "
+           "beyond, the linearised theory means nothing and its rates, ~ k^2, overflow")
+    return K_LAMBDA_LIMIT / lam, why
+
+
+def _wave_vector(lin, kx, ky, ky_name="ky"):
+    """``(kx, ky)`` as floats, each finite and ``|k| <= K_LAMBDA_LIMIT / lambda``; else a
+    ParameterError naming the one beyond it."""
+    k_lim, why = _wave_range(lin)
+    kx = real_option("kx", kx, -k_lim, k_lim, why=f" (in 1/d: {why})")
+    room = math.sqrt((k_lim - abs(kx)) * (k_lim + abs(kx)))  # the largest |ky| at this kx
+    ky = real_option(ky_name, ky, -room, room, why=f" (in 1/d at kx = {kx!r}: {why})")
+    return kx, ky, k_lim, why
+
+
 def _expm(M):
-    """``exp(M)`` for a stack of small matrices (n, m, m): scaling and squaring of a degree-12
-    Taylor polynomial (relative error below 1e-14 once ``|M| / 2^s <= 1/2``)."""
+    """``exp(M) = exp(c) E`` for a stack of small matrices (n, m, m), as ``(E, c)`` with ``E``
+    of order 1 (so that neither a fast decay nor a fast growth under- or overflows): scaling
+    and squaring of a degree-12 Taylor polynomial (relative error below 1e-14 once
+    ``|M| / 2^s <= 1/2``), ``E`` rescaled after each squaring."""
     norm = np.abs(M).sum(-2).max(-1)  # 1-norm of each matrix
     s = np.maximum(0, np.ceil(np.log2(np.maximum(norm, 1e-300) / 0.5))).astype(int)
     X = M / (2.0**s)[:, None, None]
@@ -451,26 +469,33 @@ def _expm(M):
     for j in range(1, 13):
         term = term @ X / j
         E = E + term
+    log_size = np.zeros(len(M))
     for level in range(s.max()):
         square = s > level
-        E[square] = E[square] @ E[square]
-    return E
+        E2 = E[square] @ E[square]
+        size = np.abs(E2).max((-2, -1))
+        E[square] = E2 / size[:, None, None]
+        log_size[square] = 2.0 * log_size[square] + np.log(size)
+    return E, log_size
 
 
 def _propagator(lin, kx, ky0, strain, steps):
-    """Propagator of ``dx/dt = A(kx, ky0 - t kx) x`` over ``0 <= t <= strain`` (gamma = 1).
+    """Propagator of ``dx/dt = A(kx, ky0 - t kx) x`` over ``0 <= t <= strain`` (gamma = 1), in
+    the scaled amplitudes of :meth:`LinearisedShear.scale` (which keep the matrices balanced
+    however hot the base state), as ``exp(log_scale) P`` with ``P`` of order 1.
 
     Exponential midpoint rule (second-order Magnus): ``steps`` factors
     ``exp(h A(t_j + h/2))``, exact for a layering mode (``kx = 0``).
     """
     h = strain / steps
     ky = ky0 - (np.arange(steps) + 0.5) * h * kx
-    A0, Ax, Ay, Axx, Axy, Ayy = lin.coefficients
+    D = lin.scale()
+    A0, Ax, Ay, Axx, Axy, Ayy = (D[:, None] * M / D[None, :] for M in lin.coefficients)
     A = (A0 + kx * Ax + kx * kx * Axx)[None] + ky[:, None, None] * (Ay + kx * Axy)[None]
     A = A + (ky * ky)[:, None, None] * Ayy[None]
-    factors = _expm(h * A)
+    factors, log_sizes = _expm(h * A)
     P = np.eye(len(A0), dtype=complex)
-    log_scale = 0.0  # P is kept of order 1; the propagator is exp(log_scale) P
+    log_scale = float(log_sizes.sum())
     for F in factors:
         P = F @ P
         size = np.abs(P).max()
@@ -479,10 +504,9 @@ def _propagator(lin, kx, ky0, strain, steps):
     return P, log_scale
 
 
-def _log_growth(lin, P, log_scale):
-    """``ln`` of the largest singular value of ``exp(log_scale) P`` in the scaled amplitudes."""
-    D = lin.scale()
-    s_max = np.linalg.svd(D[:, None] * P / D[None, :], compute_uv=False)[0]
+def _log_growth(P, log_scale):
+    """``ln`` of the largest singular value of ``exp(log_scale) P`` (scaled amplitudes)."""
+    s_max = np.linalg.svd(P, compute_uv=False)[0]
     return float(np.log(s_max) + log_scale)
 
 
@@ -498,22 +522,33 @@ def shearing_wave_growth(lin, kx, ky0, *, strain=1.0, steps=64):
     ----------
     lin : LinearisedShear
     kx, ky0 : float
-        Wave vector at the start, in 1/d.
+        Wave vector at the start, in 1/d, ``|k| lambda <= K_LAMBDA_LIMIT``.
     strain : float, optional
-        ``gamma t`` over which the wave is followed; 1 is one period of the cell's offset.
+        ``gamma t`` over which the wave is followed, in ``STRAIN_RANGE`` and short enough that
+        ``ky(t)`` stays in ``|k| lambda <= K_LAMBDA_LIMIT``; 1 is one period of the cell's
+        offset.
     steps : int, optional
-        Steps of the exponential midpoint rule (error O(steps^-2)).
+        Steps of the exponential midpoint rule (error O(steps^-2)), ``1 <= steps <= STEPS_MAX``.
 
     Returns
     -------
     float
     """
     _check_linearised(lin)
-    kx = real_option("kx", kx, -math.inf, why=" (in 1/d)")
-    ky0 = real_option("ky0", ky0, -math.inf, why=" (in 1/d)")
-    strain = real_option("strain", strain, 0.0, lo_open=True, why=" (gamma t)")
+    kx, ky0, k_lim, why = _wave_vector(lin, kx, ky0, "ky0")
+    strain_lo, strain_hi = STRAIN_RANGE
+    why_strain = " (gamma t)"
+    if kx != 0.0:
+        # ky(t) = ky0 - t kx must stay inside |k| <= k_lim too.
+        room = math.sqrt((k_lim - abs(kx)) * (k_lim + abs(kx)))
+        leaves = (math.copysign(1.0, kx) * ky0 + room) / abs(kx)
+        if leaves < strain_hi:
+            strain_hi = leaves
+            why_strain = (f" (gamma t: beyond it ky = ky0 - strain kx leaves the range "
+                          f"|ky| <= {room:.6g} at kx = {kx!r}, {why})")
+    strain = real_option("strain", strain, strain_lo, strain_hi, why=why_strain)
     steps = int_option("steps", steps, 1, STEPS_MAX)
-    return _log_growth(lin, *_propagator(lin, kx, ky0, strain, steps)) / strain
+    return _log_growth(*_propagator(lin, kx, ky0, strain, steps)) / strain
 
 
 def shearing_wave_history(lin, kx, *, k_max, steps=64):
@@ -530,7 +565,7 @@ def shearing_wave_history(lin, kx, *, k_max, steps=64):
     kx : float
         ``kx > 0`` of the wave, in 1/d.
     k_max : float
-        Largest ``|k|`` followed, in 1/d.
+        Largest ``|k|`` followed, in 1/d, ``k_max lambda <= K_LAMBDA_LIMIT``.
     steps : int, optional
         Steps per unit strain.
 
@@ -541,8 +576,9 @@ def shearing_wave_history(lin, kx, *, k_max, steps=64):
         strain ``W``; ``(nan, 0)`` if ``kx >= k_max``.
     """
     _check_linearised(lin)
+    k_lim, why = _wave_range(lin)
     kx = real_option("kx", kx, 0.0, lo_open=True, why=" (in 1/d)")
-    k_max = real_option("k_max", k_max, 0.0, lo_open=True, why=" (in 1/d)")
+    k_max = real_option("k_max", k_max, 0.0, k_lim, lo_open=True, why=f" (in 1/d: {why})")
     steps = int_option("steps", steps, 1, STEPS_MAX)
     if kx >= k_max:
         return float("nan"), 0.0
@@ -554,7 +590,7 @@ def shearing_wave_history(lin, kx, *, k_max, steps=64):
                              f"than STEPS_MAX = {STEPS_MAX} steps (take a larger kx or fewer "
                              "steps)")
     P, log_scale = _propagator(lin, kx, ky0, W, max(4, math.ceil(steps * W)))
-    return _log_growth(lin, P, log_scale), float(W)
+    return _log_growth(P, log_scale), float(W)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -563,6 +599,15 @@ def shearing_wave_history(lin, kx, *, k_max, steps=64):
 
 #: Wave numbers ``k lambda`` above this are outside the hydrodynamic range of the closure.
 K_LAMBDA_MAX = 0.5
+#: The largest ``|k| lambda`` at which the linearised theory is evaluated: far outside the
+#: hydrodynamic range, far enough to see its short-wave artefact (CriticalSize.short_wave_edge).
+#: Beyond it the theory means nothing, and its rates (~ k^2) overflow long before k does.
+K_LAMBDA_LIMIT = 30 * K_LAMBDA_MAX
+#: The strains a shearing wave is followed over: below, ln(s_max) (known to rounding) over the
+#: strain is noise; above, a million periods of the offset, more than any run.
+STRAIN_RANGE = (1e-6, 1e6)
+#: The temperatures of a fluid at rest that :func:`linearise` takes.
+AT_REST_TEMPERATURE_RANGE = (1e-100, 1e100)
 #: The largest counts :func:`stability` takes: layering modes ``n_max``, shearing waves
 #: ``shearing_n`` and ``shearing_m``, and integration steps (per unit strain).
 N_MAX = 100_000
@@ -591,7 +636,7 @@ class CriticalSize:
         ``s / (k lambda)^2`` of the least stable layering mode at ``k ell = 1e-4``, the
         long-wave limit: its sign decides whether a band of growing layering waves exists.
     short_wave_edge : float
-        Smallest ``k lambda`` (up to ``30 K_LAMBDA_MAX``) of a growing layering mode above the
+        Smallest ``k lambda`` (up to ``K_LAMBDA_LIMIT``) of a growing layering mode above the
         long-wave band: the short-wave artefact of docs/theory.md; ``nan`` if none.
     verdict : str
         One sentence: what the theory predicts.
@@ -620,9 +665,9 @@ def _critical(lin, lam, ell):
     """``(k_c, long-wave coefficient, short-wave edge)`` from the layering rates of ``lin``.
 
     The rates are sampled from ``k ell = 1e-4`` (``ell`` the conduction length, the scale of the
-    band) to ``k lambda = 30 K_LAMBDA_MAX``; ``k_c`` is refined by Brent's method.
+    band) to ``k lambda = K_LAMBDA_LIMIT``; ``k_c`` is refined by Brent's method.
     """
-    k = np.geomspace(1e-4 / ell, 30.0 * K_LAMBDA_MAX / lam, 321)
+    k = np.geomspace(1e-4 / ell, K_LAMBDA_LIMIT / lam, 321)
     r = _layering_rate(lin, k)
     coefficient = r[0] / (k[0] * lam) ** 2
     k_c = 0.0
@@ -771,19 +816,6 @@ class StabilityResult:
         return float(rates.max()) if rates.size else -np.inf
 
 
-def _count(name, value, low, high=None):
-    """An integer ``low <= value <= high`` (an integral float too; no upper bound if ``high``
-    is None), else a ParameterError."""
-    rule = f"integer >= {low}" + ("" if high is None else f", <= {high}")
-    if isinstance(value, bool | np.bool_):  # an int to Python, but never a count
-        raise ParameterError(f"{name} = {value!r} is out of range: {rule}, not a bool")
-    x = _checked(name, value, low=low, high=np.inf if high is None else high + 1,
-                 low_inclusive=True, rule=rule)
-    if x.ndim != 0 or x != int(x):
-        raise ParameterError(f"{name} = {value!r} is out of range: {rule}")
-    return int(x)
-
-
 def stability(
     *,
     nu,
@@ -829,12 +861,12 @@ def stability(
     ParameterError
         If a parameter is out of range; the message names it and the range.
     """
-    L = float(_checked("L", L, low=1.0, high=np.inf, low_inclusive=True, rule="1 <= L/d < inf"))
-    shearing_n = _count("shearing_n", shearing_n, 0, SHEARING_MAX)
-    shearing_m = _count("shearing_m", shearing_m, 0, SHEARING_MAX)
-    steps = _count("steps", steps, 4, STEPS_MAX)
+    L = real_option("L", L, 1.0, why=" (the cell side L/d)")
+    shearing_n = int_option("shearing_n", shearing_n, 0, SHEARING_MAX)
+    shearing_m = int_option("shearing_m", shearing_m, 0, SHEARING_MAX)
+    steps = int_option("steps", steps, 4, STEPS_MAX, why=" per unit strain")
     if n_max is not None:
-        n_max = _count("n_max", n_max, 1, N_MAX)
+        n_max = int_option("n_max", n_max, 1, N_MAX)
     lin = linearise(nu=nu, e=e, g0=g0, closure=closure)
     lam = float(mean_free_path(lin.nu, lin.g0))
     k1 = 2.0 * np.pi / L

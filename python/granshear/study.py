@@ -37,7 +37,7 @@ from .bands import (
     band_share,
 )
 from .checks import bool_option, path_option, real_option
-from .errors import ParameterError
+from .errors import KeywordError, ParameterError
 from .run import BATCHES
 from .store import STATE_COLUMNS
 from .sweep import _check_keywords, _seeds, _values, sweep
@@ -134,7 +134,8 @@ class SizeStudy:
         with open(Path(path_option("directory", directory)) / "study.pkl", "rb") as f:
             study = pickle.load(f)
         if not isinstance(study, cls):
-            raise TypeError(f"{directory}/study.pkl holds a {type(study).__name__}")
+            raise ParameterError(f"directory = {directory!r}: its study.pkl holds a "
+                                 f"{type(study).__name__}, not a SizeStudy")
         return study
 
     @classmethod
@@ -287,7 +288,7 @@ def size_study(nu: Any, e: Any, *, L: Any = LADDER, seeds: Any = 2, seeds_large:
     import pandas as pd
 
     if "measure" in simulate_kwargs:
-        raise TypeError("size_study() chooses its measurements: use spectrum=True/False")
+        raise KeywordError("size_study() chooses its measurements: use spectrum=True/False")
     _check_keywords(simulate_kwargs, "size_study()", besides=_SIZE_STUDY_OWN)
     spectrum = bool_option("spectrum", spectrum)
     snapshot = bool_option("snapshot", snapshot)

@@ -18,8 +18,8 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from .checks import MAX_SEEDS, as_float, bool_option, int_option
-from .errors import RUN_WARNINGS, CheckpointError, ParameterError
+from .checks import MAX_SEEDS, as_float, bool_option, int_option, shown
+from .errors import RUN_WARNINGS, CheckpointError, KeywordError, ParameterError
 from .result import Stress
 from .run import check_protocol, check_run_options, check_threads, resume, simulate
 from .store import STATE_COLUMNS, Store, point_key, sweep_settings
@@ -36,10 +36,10 @@ def _values(name: str, value: Any) -> list[float]:
         raise ParameterError(f"{name} is empty: give a number or a non-empty list of numbers")
     for v in items:
         if isinstance(v, bool) or not isinstance(v, numbers.Real):
-            raise TypeError(f"{name} must be a number or a list of numbers, got {v!r}")
-        x = as_float(v)  # an int beyond the floats is inf
-        if not math.isfinite(x):
-            raise ParameterError(f"{name} = {x}: the grid's values must be finite numbers")
+            raise ParameterError(f"{name} must be a number or a list of numbers, got {v!r}")
+        if not math.isfinite(as_float(v)):  # an int beyond the floats is inf
+            raise ParameterError(f"{name} = {shown(v)}: the grid's values must be finite "
+                                 "numbers")
     values = [float(v) for v in items]
     _once(name, value, values)
     return values
@@ -50,7 +50,7 @@ def _seeds(seeds: Any, name: str = "seeds") -> list[int]:
     if isinstance(seeds, numbers.Integral) and not isinstance(seeds, bool):
         return list(range(1, int_option(name, seeds, 1, MAX_SEEDS, why=" (seeds 1..n)") + 1))
     if not isinstance(seeds, Iterable) or isinstance(seeds, str):
-        raise TypeError(f"{name} must be an int or a list of ints, got {seeds!r}")
+        raise ParameterError(f"{name} must be an int or a list of ints, got {seeds!r}")
     items = list(seeds)
     if not items or any(isinstance(s, bool) or not isinstance(s, numbers.Integral) or s < 0
                         for s in items):
@@ -101,7 +101,7 @@ def _check_keywords(simulate_kwargs: dict[str, Any], entry: str = "sweep()",
         if name == "seed":
             raise ParameterError("seed: a sweep takes seeds= (n for 1..n, or a list)")
         if name not in fields and name not in options:
-            raise ParameterError(not_a_keyword(name, entry, fields, options, besides=besides))
+            raise KeywordError(not_a_keyword(name, entry, fields, options, besides=besides))
     from .measure import parse_measure
 
     for name in parse_measure(simulate_kwargs.get("measure", ("stress",))):
@@ -204,8 +204,9 @@ def _dask(client: Any) -> tuple[Any, Any, bool]:
         return distributed, distributed.Client(client), True
     if isinstance(client, distributed.Client):
         return distributed, client, False
-    raise TypeError("client must be None, a dask.distributed.Client or a scheduler address "
-                    f"such as 'tcp://scheduler-host:8786', got {type(client).__name__}")
+    raise ParameterError("client must be None, a dask.distributed.Client or a scheduler "
+                         f"address such as 'tcp://scheduler-host:8786', got "
+                         f"{type(client).__name__}")
 
 
 def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
@@ -288,7 +289,7 @@ def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
     """
     for name in ("progress", "checkpoint", "trajectory"):
         if name in simulate_kwargs:
-            raise TypeError(f"sweep() runs many points: it takes no {name!r} for simulate")
+            raise KeywordError(f"sweep() runs many points: it takes no {name!r} for simulate")
     _check_keywords(simulate_kwargs)
     _check_workers(max_workers)
     int_option("retries", retries, 0, 100)

@@ -39,14 +39,8 @@ import numpy as np
 from scipy.special import ndtr
 
 from ._arrays import float_or_read_only
-
-try:
-    from .errors import ParameterError
-except ImportError:  # the package's error module is not there: stay usable on our own
-
-    class ParameterError(ValueError):
-        """A parameter is outside its allowed range."""
-
+from .checks import array_option
+from .errors import ParameterError
 
 __all__ = [
     "G0_FUNCTIONS",
@@ -70,10 +64,23 @@ __all__ = [
 # ---------------------------------------------------------------------------------------------
 
 
+class _Rule(NamedTuple):
+    """An argument's range, ``lo <= x < hi`` (``lo < x`` if ``lo_open``), and ``text``, the
+    range as the user reads it (in the message of a value outside)."""
+
+    lo: float
+    hi: float
+    lo_open: bool
+    text: str
+
+
 # The rules of the helpers' arguments (the theories' own ranges are narrower: see _parameters).
-_NU_RULE = "0 <= nu < 1 (an area fraction)"
-_T_RULE = "0 <= T < inf (a granular temperature)"
-_G0_RULE = "0 < g0 < inf (a value of g0 at contact)"
+_NU_RULE = _Rule(0.0, 1.0, False, "0 <= nu < 1, an area fraction")
+_T_RULE = _Rule(0.0, np.inf, False, "0 <= T < inf, a granular temperature")
+_G0_RULE = _Rule(0.0, np.inf, True, "0 < g0 < inf, a value of g0 at contact")
+# The theories' own ranges.
+_E_THEORY = _Rule(0.0, 1.0, False, "0 <= e < 1, no steady state at e = 1")
+_NU_THEORY = _Rule(0.0, 0.9, True, "0 < nu < 0.9")
 
 
 def g0_henderson(nu):
@@ -92,7 +99,7 @@ def g0_henderson(nu):
     numpy.ndarray
         ``g0(nu)``, same shape as ``nu``.
     """
-    nu = _checked("nu", nu, low=0.0, high=1.0, low_inclusive=True, rule=_NU_RULE)
+    nu = _checked("nu", nu, _NU_RULE)
     return (1.0 - 7.0 * nu / 16.0) / (1.0 - nu) ** 2
 
 
@@ -112,7 +119,7 @@ def g0_verlet_levesque(nu):
     numpy.ndarray
         ``g0(nu)``, same shape as ``nu``.
     """
-    nu = _checked("nu", nu, low=0.0, high=1.0, low_inclusive=True, rule=_NU_RULE)
+    nu = _checked("nu", nu, _NU_RULE)
     return g0_henderson(nu) - nu**3 / (128.0 * (1.0 - nu) ** 4)
 
 
@@ -129,7 +136,7 @@ def g0_boltzmann(nu):
     numpy.ndarray
         Ones, same shape as ``nu``.
     """
-    return np.ones_like(_checked("nu", nu, low=0.0, high=1.0, low_inclusive=True, rule=_NU_RULE))
+    return np.ones_like(_checked("nu", nu, _NU_RULE))
 
 
 G0_FUNCTIONS: dict[str, Callable] = {
@@ -160,8 +167,8 @@ def viscosity_dilute_elastic(T, *, g0=1.0):
         ``mu * gamma`` compares directly with :attr:`TheoryResult.shear_stress`. (With
         ``m = d = gamma = 1`` the viscosity itself is ``rho`` times this, ``rho = 4 / pi``.)
     """
-    T = _checked("T", T, low=0.0, high=np.inf, low_inclusive=True, rule=_T_RULE)
-    g0 = _checked("g0", g0, low=0.0, high=np.inf, low_inclusive=False, rule=_G0_RULE)
+    T = _checked("T", T, _T_RULE)
+    g0 = _checked("g0", g0, _G0_RULE)
     return np.sqrt(np.pi * T) / (8.0 * g0)
 
 
@@ -188,9 +195,9 @@ def viscosity_enskog_elastic(T, *, nu, g0):
     numpy.ndarray
         ``mu / (rho d^2 gamma)``, in the units of :func:`viscosity_dilute_elastic`.
     """
-    T = _checked("T", T, low=0.0, high=np.inf, low_inclusive=True, rule=_T_RULE)
-    nu = _checked("nu", nu, low=0.0, high=1.0, low_inclusive=True, rule=_NU_RULE)
-    g0 = _checked("g0", g0, low=0.0, high=np.inf, low_inclusive=False, rule=_G0_RULE)
+    T = _checked("T", T, _T_RULE)
+    nu = _checked("nu", nu, _NU_RULE)
+    g0 = _checked("g0", g0, _G0_RULE)
     mu0 = viscosity_dilute_elastic(T)
     return mu0 * ((1.0 + nu * g0) ** 2 / g0 + 8.0 / np.pi * nu**2 * g0)
 
@@ -289,32 +296,17 @@ def _result(limit, nu, e, g0, K, stress, dissipation, kinetic=None, collisional=
 # ---------------------------------------------------------------------------------------------
 
 
-def _checked(name, value, *, low, high, low_inclusive, rule):
-    """``value`` as a float array, or ParameterError naming ``name`` and the allowed ``rule``.
-    Bools, strings and complex numbers are not numbers here (numpy would read True as 1 and
-    "0.5" as 0.5); an int beyond the floats is out of range."""
-    try:
-        kind = np.asarray(value).dtype.kind
-        x = np.asarray(value, dtype=float) if kind in "iufO" else None
-    except OverflowError:  # an int beyond the floats, among other numbers
-        raise ParameterError(f"{name} = {value!r} is out of range: {rule}") from None
-    except (TypeError, ValueError):
-        x = None
-    if x is None:
-        raise ParameterError(f"{name} = {value!r} is not a number: {rule}")
-    too_low = x < low if low_inclusive else x <= low
-    bad = ~np.isfinite(x) | too_low | (x >= high)
-    if bad.any():
-        raise ParameterError(f"{name} = {float(x[bad].flat[0])!r} is out of range: {rule}")
-    return x
+def _checked(name, value, rule):
+    """``value``, a number or an array of them, as a float64 array (0-d for a number) in
+    ``rule``: :func:`granshear.checks.array_option` with the rule's text in its message."""
+    return array_option(name, value, lo=rule.lo, hi=rule.hi, lo_open=rule.lo_open,
+                        hi_open=True, why=f" ({rule.text})")
 
 
 def _parameters(nu, e, g0):
     """Validate and broadcast ``nu`` and ``e``; evaluate ``g0(nu)``."""
-    e = _checked(
-        "e", e, low=0.0, high=1.0, low_inclusive=True, rule="0 <= e < 1 (no steady state at e = 1)"
-    )
-    nu = _checked("nu", nu, low=0.0, high=0.9, low_inclusive=False, rule="0 < nu < 0.9")
+    e = _checked("e", e, _E_THEORY)
+    nu = _checked("nu", nu, _NU_THEORY)
     try:
         nu, e = np.broadcast_arrays(nu, e)
     except ValueError:
@@ -329,11 +321,19 @@ def _parameters(nu, e, g0):
     if not callable(g0):
         raise ParameterError(f"g0 = {g0!r} must be a name from G0_FUNCTIONS or a callable g0(nu)")
     try:
-        g = np.broadcast_to(np.asarray(g0(nu), dtype=float), nu.shape)
-    except (TypeError, ValueError, OverflowError):
-        g = np.full(nu.shape, np.nan)
-    if not np.all(np.isfinite(g) & (g > 0)):
-        raise ParameterError("g0(nu) must be finite and positive for every nu")
+        values = g0(nu)
+    except ParameterError:
+        raise
+    except (TypeError, ValueError, ArithmeticError) as err:
+        raise ParameterError(f"g0(nu) failed: {err!r} (g0 is called with an array of nu)") \
+            from err
+    g = array_option("g0(nu)", values, lo=0.0, lo_open=True,
+                     why=" (g0 at contact, for every nu)")
+    try:
+        g = np.broadcast_to(g, nu.shape)
+    except ValueError:
+        raise ParameterError(f"g0(nu) must have the shape of nu, {nu.shape}, got "
+                             f"{g.shape}") from None
     return nu, e, g
 
 

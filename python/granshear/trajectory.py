@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from .checks import int_option, path_option, real_option
+from .checks import array_option, int_option, path_option, real_option
 from .errors import ParameterError
 
 __all__ = ["write_gsd", "read_gsd", "Trajectory", "frame_of", "cell_to_box", "box_to_cell",
@@ -58,15 +58,8 @@ def _field(frame: Any, name: str, default: Any = None) -> Any:
     else:
         value = getattr(frame, name, default)
     if value is None and default is None:
-        raise ValueError(f"a frame needs {name!r}")
+        raise ParameterError(f"a frame needs {name!r}")
     return value
-
-
-def _pairs(name: str, a: Any) -> np.ndarray:
-    a = np.asarray(a, dtype=np.float64)
-    if a.ndim != 2 or a.shape[1] != 2:
-        raise ValueError(f"{name} must have shape (n_disks, 2), got {a.shape}")
-    return a
 
 
 def frame_of(sim: Any) -> dict[str, Any]:
@@ -122,38 +115,45 @@ def _shear_rate(shear_rate: Any) -> float:
     return real_option("shear_rate", shear_rate, 0.0, why=" (gamma)")
 
 
+def _checked(frame: Any, L: float) -> dict[str, Any]:
+    """A frame's arrays and numbers, checked: a ParameterError naming the first bad one."""
+    pos = array_option("positions", _field(frame, "positions"), shape=(None, 2),
+                       why=" (disk centres, in d)")
+    n = len(pos)
+    vel = array_option("velocities", _field(frame, "velocities"), shape=(n, 2),
+                       why=" (lab-frame disk velocities, one per position)")
+    offset = real_option("offset", _field(frame, "offset"), 0.0,
+                         why=" (the Lees-Edwards offset D, in d)")
+    if not offset < L:
+        raise ParameterError(f"offset = {offset} is out of range: 0 <= offset < L = {L}")
+    sizes = (frame.get("diameters") if isinstance(frame, Mapping)
+             else getattr(frame, "diameters", None))
+    if sizes is not None:
+        sizes = array_option("diameters", sizes, shape=(n,), lo=0.0, lo_open=True,
+                             why=" (disk diameters, in d)")
+    return dict(positions=pos, velocities=vel, offset=offset, diameters=sizes,
+                step=int(_field(frame, "step")), time=float(_field(frame, "time", np.nan)))
+
+
 def _frame(frame: Any, L: float, shear_rate: float):
+    c = _checked(frame, L)
     hoomd = _gsd()
-    pos = _pairs("positions", _field(frame, "positions"))
-    vel = _pairs("velocities", _field(frame, "velocities"))
-    if len(vel) != len(pos):
-        raise ValueError("positions and velocities must have the same length")
-    offset = float(_field(frame, "offset"))
-    if not 0.0 <= offset < L:
-        raise ValueError(f"offset = {offset} is out of range: 0 <= offset < L = {L}")
-    step = int(_field(frame, "step"))
+    pos, offset, n = c["positions"], c["offset"], len(c["positions"])
     f = hoomd.Frame()
-    f.configuration.step = step
+    f.configuration.step = c["step"]
     f.configuration.dimensions = 2
     f.configuration.box = [L, L, 0.0, offset / L, 0.0, 0.0]
-    n = len(pos)
     f.particles.N = n
     f.particles.types = ["disk"]
     f.particles.typeid = np.zeros(n, dtype=np.uint32)
-    sizes = (frame.get("diameters") if isinstance(frame, Mapping)
-             else getattr(frame, "diameters", None))
-    if sizes is None:
-        f.particles.diameter = np.ones(n, dtype=np.float32)
-    elif np.shape(sizes) != (n,):
-        raise ValueError(f"diameters must have shape ({n},), got {np.shape(sizes)}")
-    else:
-        f.particles.diameter = np.asarray(sizes, dtype=np.float32)
+    sizes = c["diameters"]
+    f.particles.diameter = np.asarray(np.ones(n) if sizes is None else sizes, dtype=np.float32)
     f.particles.position = cell_to_box(pos, L, offset)
     v3 = np.zeros((n, 3))
-    v3[:, :2] = vel
+    v3[:, :2] = c["velocities"]
     f.particles.velocity = v3
     f.log["granshear/offset"] = np.array([offset])
-    f.log["granshear/time"] = np.array([float(_field(frame, "time", np.nan))])
+    f.log["granshear/time"] = np.array([c["time"]])
     f.log["granshear/shear_rate"] = np.array([float(shear_rate)])
     return f
 
@@ -170,7 +170,8 @@ def write_gsd(path: str | os.PathLike, frames: Iterable[Any], *, L: float | None
     frames : iterable
         A run's ``Result.snapshots``, or dicts (or objects with these attributes):
         ``positions`` (J, 2) in [0, L)^2, ``velocities`` (J, 2) lab-frame, ``offset`` D in
-        [0, L), ``step``; optionally ``time`` and ``diameters`` (J,) in d.
+        [0, L), ``step``; optionally ``time`` and ``diameters`` (J,) in d. All are checked
+        (a ParameterError naming the first bad array) before the file is opened.
     L : float, optional
         Side of the cell, in d; by default that of ``frames`` (``Result.snapshots`` knows it).
     shear_rate : float, optional
@@ -205,12 +206,13 @@ def write_gsd(path: str | os.PathLike, frames: Iterable[Any], *, L: float | None
     if shear_rate is None:
         shear_rate = getattr(frames, "shear_rate", 1.0)
     shear_rate = _shear_rate(shear_rate)
-    count = 0
+    frames = list(frames)
+    for frame in frames:  # all checked before the file is touched; the checked copies dropped
+        _checked(frame, L)
     with _open(path, mode, precision) as traj:
         for frame in frames:
             traj.append(_frame(frame, L, shear_rate))
-            count += 1
-    return count
+    return len(frames)
 
 
 def read_gsd(path: str | os.PathLike) -> list[dict[str, Any]]:

@@ -12,7 +12,6 @@ from .. import _core
 from .._arrays import read_only
 from ..bands import MODES, Drift, ProfileHistory, assess_drift, fourier_amplitudes
 from ..checks import int_option
-from ..errors import ParameterError
 from .base import Measurement, RunView
 
 #: The fewest strips: the band modes k = 1, 2, 3 (MODES) are resolved only by n > 2k strips.
@@ -89,12 +88,10 @@ class ProfileMeasure(Measurement):
                                int_option("strips", self.strips, MIN_STRIPS, MAX_STRIPS, why))
 
     def check(self, scene: Any) -> None:
-        most = max(MIN_STRIPS, scene.n_disks)
-        if self.strips is not None and self.strips > most:
-            raise ParameterError(
-                f"strips = {self.strips} is out of range for this scene: at most {most} (its "
-                f"{scene.n_disks} disks: a strip's mean needs disks, and every strip is kept "
-                "for every batch)")
+        if self.strips is not None:
+            int_option("strips", self.strips, MIN_STRIPS, max(MIN_STRIPS, scene.n_disks),
+                       why=f" for this scene (its {scene.n_disks} disks: a strip's mean needs "
+                       "disks, and every strip is kept for every batch)")
 
     def resolved_strips(self, L: float) -> int:
         return self.strips if self.strips is not None else max(MIN_STRIPS, round(L / 2))

@@ -99,7 +99,7 @@ def animate(frames: Iterable[Any], path: str | os.PathLike, *, L: float | None =
     from matplotlib.figure import Figure
     from matplotlib.patches import Rectangle
 
-    from ..checks import bool_option, path_option, real_option
+    from ..checks import array_option, bool_option, path_option, real_option
     from ..errors import ParameterError
 
     path = check_animation("path =", path_option("path", path))
@@ -121,6 +121,16 @@ def animate(frames: Iterable[Any], path: str | os.PathLike, *, L: float | None =
     side = real_option("L", L, 0.0, lo_open=True, why=" (give the side of the cell, in d)")
     gamma = 1.0 if shear_rate is None else real_option("shear_rate", shear_rate, 0.0,
                                                        why=" (gamma)")
+    if diameters is not None:
+        diameters = array_option("diameters", diameters, shape=(None,), lo=0.0, hi=side,
+                                 lo_open=True, why=" (disk diameters, in d, none wider than "
+                                 "the cell)")
+        for k, frame in enumerate(frames):
+            pos = _get(frame, "positions")
+            n = len(pos) if hasattr(pos, "__len__") else None
+            if n != len(diameters):
+                raise ParameterError(f"diameters has {len(diameters)} disks, frame {k} has "
+                                     f"{'no' if n is None else n} positions")
     lo, hi = -margin * side, (1.0 + margin) * side
 
     fig = Figure(figsize=(5.0, 5.4))

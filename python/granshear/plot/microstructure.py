@@ -10,11 +10,15 @@ import math
 
 import numpy as np
 
-from ..checks import check_numbers, path_option, real_option
+from ..checks import array_option, check_numbers, path_option, real_option
 from ..errors import ParameterError
 from ..spectrum import Spectrum
 
-__all__ = ["snapshot", "spectrum", "sliding_images"]
+__all__ = ["snapshot", "spectrum", "sliding_images", "MAX_WINDOW_CELLS"]
+
+#: The widest window of `sliding_images`, in cell sides: a snapshot spans 1, an animation at
+#: most 3 (margin <= 1); the images, and the time, grow as its square.
+MAX_WINDOW_CELLS = 10
 
 
 def sliding_images(positions, L: float, offset: float, diameters, lo: float, hi: float):
@@ -22,6 +26,8 @@ def sliding_images(positions, L: float, offset: float, diameters, lo: float, hi:
 
     The images of a disk at r are r + n a1 + m a2 with a1 = (L, 0) and a2 = (D, L), D the
     offset (SPEC section 2): the row of cells above slides by +D, the one below by -D.
+    ``positions`` is (n, 2), ``diameters`` (n,) in 0 < d <= L (None: all 1), and the window
+    0 < hi - lo <= MAX_WINDOW_CELLS L; else a ParameterError.
 
     Returns
     -------
@@ -32,11 +38,15 @@ def sliding_images(positions, L: float, offset: float, diameters, lo: float, hi:
     offset = real_option("offset", offset, -math.inf, why=" (the Lees-Edwards offset D, in d)")
     lo = real_option("lo", lo, -math.inf, why=" (the window's lower edge, in d)")
     hi = real_option("hi", hi, -math.inf, why=" (the window's upper edge, in d)")
-    positions = np.asarray(positions, dtype=np.float64) % side
-    sizes = np.ones(len(positions)) if diameters is None else np.asarray(diameters, float)
-    if sizes.shape != (len(positions),):
-        raise ParameterError(f"diameters must have shape ({len(positions)},), got "
-                             f"{sizes.shape}")
+    if not 0.0 < hi - lo <= MAX_WINDOW_CELLS * side:
+        raise ParameterError(f"lo = {lo!r}, hi = {hi!r}: the window [lo, hi) must have "
+                             f"0 < hi - lo <= {MAX_WINDOW_CELLS} L = {MAX_WINDOW_CELLS * side:g}"
+                             " (its width in d; L the side of the cell)")
+    positions = array_option("positions", positions, shape=(None, 2),
+                             why=" (disk centres, in d)") % side
+    sizes = np.ones(len(positions)) if diameters is None else array_option(
+        "diameters", diameters, shape=(len(positions),), lo=0.0, hi=side, lo_open=True,
+        why=" (disk diameters, in d, none wider than the cell)")
     reach = 0.5 * (sizes.max() if len(sizes) else 1.0)
     offset %= side
     centres, radii, own, disk = [], [], [], []
@@ -110,23 +120,15 @@ def snapshot(
         if len(value_range) != 2 or not all(map(math.isfinite, value_range)):
             raise ParameterError(f"value_range = {value_range} must be two finite numbers "
                                  "(lo, hi)")
+    positions = array_option("positions", positions, shape=(None, 2),
+                             why=" (disk centres, in d)")
+    if values is not None:
+        values = array_option("values", values, shape=(len(positions),),
+                              why=" (a number per disk, its colour)")
+    images, sizes, _, disk = sliding_images(positions, side, offset, diameters, 0.0, side)
     import matplotlib.pyplot as plt
     from matplotlib.collections import EllipseCollection
     from matplotlib.patches import Rectangle
-
-    positions = np.asarray(positions, dtype=np.float64)
-    if positions.ndim != 2 or positions.shape[1] != 2:
-        raise ParameterError(f"positions must have shape (J, 2), got {positions.shape}")
-    if not np.isfinite(positions).all():
-        raise ParameterError("positions: every coordinate must be finite")
-    images, sizes, _, disk = sliding_images(positions, side, offset, diameters, 0.0, side)
-    if values is not None:
-        values = np.asarray(values, dtype=np.float64)
-        if values.shape != (len(positions),):
-            raise ParameterError(f"values must have shape ({len(positions)},), got "
-                                 f"{values.shape}")
-        if not np.isfinite(values).all():
-            raise ParameterError("values must be finite numbers, one per disk")
 
     if ax is None:
         fig, ax = plt.subplots(figsize=(6.0, 6.6))

@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import _core
 from ..bands import BAND_THRESHOLD
-from ..checks import int_option, path_option, real_option
+from ..checks import array_option, int_option, path_option, real_option
 from ..errors import ParameterError
 from ..measure import ProfileMeasure
 
@@ -194,13 +194,12 @@ def profile_snapshot(positions, velocities, L: float, *, gamma: float = 1.0, str
 
     L = real_option("L", L, 0.0, lo_open=True, why=" (the side of the cell, in d)")
     gamma = real_option("gamma", gamma, 0.0, lo_open=True, why=" (the shear rate)")
-    pos = np.mod(np.asarray(positions, dtype=np.float64), L)
-    vel = np.asarray(velocities, dtype=np.float64)
-    if pos.ndim != 2 or pos.shape[1] != 2 or vel.shape != pos.shape or len(pos) == 0:
-        raise ParameterError(f"positions and velocities must both have shape (J, 2) with J >= 1, "
-                             f"got {pos.shape} and {vel.shape}")
-    if not (np.isfinite(pos).all() and np.isfinite(vel).all()):
-        raise ParameterError("positions and velocities: every coordinate must be finite")
+    pos = np.mod(array_option("positions", positions, shape=(None, 2),
+                              why=" (disk centres, in d)"), L)
+    if len(pos) == 0:
+        raise ParameterError("positions holds no disk: a snapshot needs J >= 1 disks")
+    vel = array_option("velocities", velocities, shape=(len(pos), 2),
+                       why=" (lab-frame disk velocities, one per position)")
     n = (ProfileMeasure().resolved_strips(L) if strips is None
          else int_option("strips", strips, 1, _core.PROFILE_MAX_STRIPS))
     du = (vel[:, 0] - gamma * (pos[:, 1] - L / 2)) / gamma
