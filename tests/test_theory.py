@@ -2,10 +2,11 @@
 
 import dataclasses
 import re
+import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from granshear import theory
@@ -352,27 +353,31 @@ NOT_NUMBERS = r" must be an array of real numbers \(each a finite number, .*\), 
 
 
 @pytest.mark.parametrize("limit", [theory.dilute, theory.dense, theory.full])
-@pytest.mark.parametrize("e", [1.0, -0.1, 1.5, np.nan, np.inf, [0.5, 1.0], [[0.5], [np.nan]]])
+@pytest.mark.parametrize("e", [1.0, 1 - 1e-11, -0.1, 1.5, np.nan, np.inf, [0.5, 1.0],
+                               [[0.5], [np.nan]]])
 def test_bad_e(limit, e):
     with pytest.raises(ValueError, match=rf"^e{AT} = \S+ is out of range: each a finite number, "
-                                         r"0 <= x, x < 1 \(0 <= e < 1, no steady state at e = 1\)$"
-                       ) as info:
+                                         r"0 <= x, x < 0\.999999999 \(0 <= e < 1 - 1e-9: no "
+                                         r"steady state at e = 1, and the balances do not "
+                                         r"converge nearer\)$") as info:
         limit(nu=0.3, e=e)
     assert isinstance(info.value, theory.ParameterError)
 
 
 @pytest.mark.parametrize("limit", [theory.dilute, theory.dense, theory.full])
-@pytest.mark.parametrize("nu", [0.0, -0.1, 0.9, 1.0, np.nan, -np.inf, [0.3, 0.95]])
+@pytest.mark.parametrize("nu", [0.0, 1e-150, -0.1, 0.9, 1.0, np.nan, -np.inf, [0.3, 0.95]])
 def test_bad_nu(limit, nu):
-    with pytest.raises(ValueError, match=rf"^nu{AT} = \S+ is out of range: .*\(0 < nu < 0\.9\)$"):
+    with pytest.raises(ValueError, match=rf"^nu{AT} = \S+ is out of range: .*\(1e-12 <= nu < "
+                                         r"0\.9\)$"):
         limit(nu=nu, e=0.5)
 
 
 def test_error_message_at_e_1():
     with pytest.raises(ValueError) as info:
         theory.dilute(e=1.0, nu=0.1)
-    assert re.fullmatch(rf"e{AT} = 1\.0 is out of range: each a finite number, 0 <= x, x < 1 "
-                        r"\(0 <= e < 1, no steady state at e = 1\)", str(info.value))
+    assert re.fullmatch(rf"e{AT} = 1\.0 is out of range: each a finite number, 0 <= x, "
+                        r"x < 0\.999999999 \(0 <= e < 1 - 1e-9: no steady state at e = 1, "
+                        r"and the balances do not converge nearer\)", str(info.value))
 
 
 def test_bad_g0_and_non_numbers():
@@ -386,17 +391,17 @@ def test_bad_g0_and_non_numbers():
 
 @pytest.mark.parametrize("limit", [theory.dilute, theory.dense, theory.full])
 @pytest.mark.parametrize("kw, said", [
-    (dict(e=False), rf"^e{NOT_NUMBERS}False \(0 <= e < 1, no steady state at e = 1\)$"),
+    (dict(e=False), rf"^e{NOT_NUMBERS}False \(0 <= e < 1 - 1e-9: no steady state at e = 1, "),
     (dict(e=np.False_), rf"^e{NOT_NUMBERS}np.False_ "),
     (dict(e=[True, False]), rf"^e{NOT_NUMBERS}\[True, False\] "),
     (dict(e=[True, 0.5]), rf"^e{NOT_NUMBERS}\[True, 0.5\] \(0 <= e < 1"),
-    (dict(nu=[0.3, np.True_]), rf"^nu{NOT_NUMBERS}\[0.3, np.True_\] \(0 < nu < 0.9\)$"),
+    (dict(nu=[0.3, np.True_]), rf"^nu{NOT_NUMBERS}\[0.3, np.True_\] \(1e-12 <= nu < 0.9\)$"),
     (dict(e="0.5"), rf"^e{NOT_NUMBERS}'0.5' "),
     (dict(e=0.5 + 0j), rf"^e{NOT_NUMBERS}\(0.5\+0j\) "),
     (dict(e=None), rf"^e{NOT_NUMBERS}None "),
     (dict(e=[[0.5], [0.5, 0.6]]), rf"^e{NOT_NUMBERS}\[\[0.5\], \[0.5, 0.6\]\] "),
-    (dict(nu=True), rf"^nu{NOT_NUMBERS}True \(0 < nu < 0.9\)$"),
-    (dict(nu=10**400), rf"^nu{AT} = inf is out of range: .*\(0 < nu < 0.9\)$"),
+    (dict(nu=True), rf"^nu{NOT_NUMBERS}True \(1e-12 <= nu < 0.9\)$"),
+    (dict(nu=10**400), rf"^nu{AT} = inf is out of range: .*\(1e-12 <= nu < 0.9\)$"),
     (dict(nu=[0.3, 10**400]), r"^nu\[1\] = inf is out of range"),
     (dict(nu=np.array([[0.3, 0.3], [0.3, np.nan]])), r"^nu\[1, 1\] = nan is out of range"),
     (dict(nu=[0.3, 0.4], e=[0.2, 0.5, 0.9]), r"^nu and e must broadcast against each other, "
@@ -478,3 +483,22 @@ def test_henderson_equation_of_state():
     nu = np.linspace(0.01, 0.89, 50)
     z = (1 + nu**2 / 8) / (1 - nu) ** 2
     np.testing.assert_allclose(1 + 2 * nu * theory.g0_henderson(nu), z, rtol=1e-14)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(limit=st.sampled_from([theory.dilute, theory.dense, theory.full]),
+       nu=st.one_of(st.floats(1e-12, 0.9, exclude_max=True),
+                    st.floats(-1.0, 2.0), st.sampled_from([1e-12, 0.8999999999])),
+       e=st.one_of(st.floats(0.0, 1.0 - 1e-9, exclude_max=True),
+                   st.floats(1.0 - 1e-9, 1.0), st.floats(-1.0, 2.0)),
+       g0=st.sampled_from(sorted(theory.G0_FUNCTIONS)))
+def test_every_theory_is_finite_or_a_named_error_over_its_whole_range(limit, nu, e, g0):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no overflow of numpy's on the way either
+        try:
+            r = limit(nu=nu, e=e, g0=g0)
+        except theory.ParameterError as err:
+            assert re.match(r"^(nu|e) = ", str(err)), str(err)
+            return
+    assert np.all(np.isfinite([r.temperature, r.shear_stress, r.T11, r.T22]))
+    assert r.temperature > 0 and r.shear_stress > 0

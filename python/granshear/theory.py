@@ -78,9 +78,11 @@ class _Rule(NamedTuple):
 _NU_RULE = _Rule(0.0, 1.0, False, "0 <= nu < 1, an area fraction")
 _T_RULE = _Rule(0.0, np.inf, False, "0 <= T < inf, a granular temperature")
 _G0_RULE = _Rule(0.0, np.inf, True, "0 < g0 < inf, a value of g0 at contact")
-# The theories' own ranges.
-_E_THEORY = _Rule(0.0, 1.0, False, "0 <= e < 1, no steady state at e = 1")
-_NU_THEORY = _Rule(0.0, 0.9, True, "0 < nu < 0.9")
+# The theories' own ranges. Nearer e = 1 (T ~ 1 / (1 - e^2) beyond 1e9) the dense balance
+# does not converge, and below nu = 1e-12 the temperatures and rates overflow.
+_E_THEORY = _Rule(0.0, 1.0 - 1e-9, False, "0 <= e < 1 - 1e-9: no steady state at e = 1, and the "
+                  "balances do not converge nearer")
+_NU_THEORY = _Rule(1e-12, 0.9, False, "1e-12 <= nu < 0.9")
 
 
 def g0_henderson(nu):
@@ -502,9 +504,9 @@ def dilute(*, e, nu, g0="henderson"):
     Parameters
     ----------
     e : array_like
-        Coefficient of normal restitution, ``0 <= e < 1``.
+        Coefficient of normal restitution, ``0 <= e < 1 - 1e-9``.
     nu : array_like
-        Area fraction, ``0 < nu < 0.9``; broadcast against ``e``.
+        Area fraction, ``1e-12 <= nu < 0.9``; broadcast against ``e``.
     g0 : str or callable, optional
         Radial distribution function at contact: a name from :data:`G0_FUNCTIONS` or a callable
         ``g0(nu)``. ``"boltzmann"`` (``g0 = 1``) is the strict Boltzmann limit; HL91's numbers
@@ -567,9 +569,9 @@ def dense(*, nu, e, g0="henderson"):
     Parameters
     ----------
     nu : array_like
-        Area fraction, ``0 < nu < 0.9``; broadcast against ``e``.
+        Area fraction, ``1e-12 <= nu < 0.9``; broadcast against ``e``.
     e : array_like
-        Coefficient of normal restitution, ``0 <= e < 1``.
+        Coefficient of normal restitution, ``0 <= e < 1 - 1e-9``.
     g0 : str or callable, optional
         Radial distribution function at contact: a name from :data:`G0_FUNCTIONS` or a callable
         ``g0(nu)``. Henderson's (the default) reproduces HL91's Table I.
@@ -634,9 +636,9 @@ def full(*, nu, e, g0="henderson"):
     Parameters
     ----------
     nu : array_like
-        Area fraction, ``0 < nu < 0.9``; broadcast against ``e``.
+        Area fraction, ``1e-12 <= nu < 0.9``; broadcast against ``e``.
     e : array_like
-        Coefficient of normal restitution, ``0 <= e < 1``.
+        Coefficient of normal restitution, ``0 <= e < 1 - 1e-9``.
     g0 : str or callable, optional
         Radial distribution function at contact: a name from :data:`G0_FUNCTIONS` or a callable
         ``g0(nu)``.
