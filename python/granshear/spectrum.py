@@ -215,8 +215,10 @@ def power_spectrum(
     ic = real_option("ic", ic, *IC_RANGE)
     exact = bool_option("exact", exact)
     why = " (disk centres (x, y), in d: shape (J, 2) or (n_snapshots, J, 2))"
-    positions = array_option("positions", positions, why=why)
-    shape = (None, None, 2) if positions.ndim == 3 else (None, 2)
+    try:
+        shape = (None, None, 2) if np.ndim(positions) == 3 else (None, 2)
+    except ValueError:  # ragged: array_option names it
+        shape = None
     positions = array_option("positions", positions, shape=shape, why=why)
     if positions.ndim == 3 and len(positions) == 0:
         raise ParameterError(f"positions holds no snapshot: shape {positions.shape}{why}")
