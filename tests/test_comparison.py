@@ -58,3 +58,11 @@ def test_a_run_the_theory_does_not_describe_gets_a_caveat(kw, words):
 
 def test_smooth_equal_disks_get_no_caveat(dilute_run):
     assert dilute_run.theory().caveat is None
+
+
+@pytest.mark.filterwarnings("ignore::granshear.NoSteadyStateWarning")  # e = 1 heats for ever
+def test_an_elastic_run_has_no_theory_to_compare_with():
+    r = gs.simulate(nu=0.3, e=1.0, L=14.0, seed=1, strategy="event", collisions_per_disk=10,
+                    max_periods=2, progress=False)
+    with pytest.raises(gs.ParameterError, match=r"^e = 1 has no steady state"):
+        r.theory()

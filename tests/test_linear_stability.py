@@ -262,7 +262,7 @@ NOT_NUMBERS = r" must be an array of real numbers \(each a finite number, .*\), 
     [
         ({"nu": 0.95}, r"^nu = 0\.95 is out of range: .*\(0\.001 <= nu < 0\.9\)$"),
         ({"nu": 1e-4}, r"^nu = 0\.0001 is out of range: .*\(0\.001 <= nu < 0\.9\)$"),
-        ({"e": 1.0}, r"^e = 1\.0 is out of range: .*\(0 <= e < 1 - 1e-9: no steady state"),
+        ({"e": 1.0}, r"^e = 1\.0 is out of range: .*\(0 <= e < 1 - 1e-6: no steady state"),
         ({"e": -0.1}, r"^e = -0\.1 is out of range"),
         ({"L": 0.5}, r"^L = 0\.5 is out of range: a finite number, 1 <= L \(the cell side L/d\)$"),
         ({"L": float("nan")}, r"^L = nan is out of range"),
@@ -431,8 +431,8 @@ def test_shearing_waves_name_a_bad_argument(call, match):
         call(lin)
 
 
-@pytest.mark.parametrize(("nu", "e", "T"), [(0.001, 0.0, None), (0.001, 1 - 2e-9, None),
-                                          (0.5, 1 - 2e-9, None), (0.8999999, 0.0, None),
+@pytest.mark.parametrize(("nu", "e", "T"), [(0.001, 0.0, None), (0.001, 1 - 2e-6, None),
+                                          (0.5, 1 - 2e-6, None), (0.8999999, 0.0, None),
                                           (0.3, 1.0, 1e100)])
 @pytest.mark.parametrize("closure", stability.CLOSURES)
 def test_shearing_waves_at_the_edges_of_the_ranges_are_finite(nu, e, T, closure):

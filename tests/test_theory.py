@@ -353,11 +353,11 @@ NOT_NUMBERS = r" must be an array of real numbers \(each a finite number, .*\), 
 
 
 @pytest.mark.parametrize("limit", [theory.dilute, theory.dense, theory.full])
-@pytest.mark.parametrize("e", [1.0, 1 - 1e-11, -0.1, 1.5, np.nan, np.inf, [0.5, 1.0],
+@pytest.mark.parametrize("e", [1.0, 1 - 1e-11, 1 - 1e-8, -0.1, 1.5, np.nan, np.inf, [0.5, 1.0],
                                [[0.5], [np.nan]]])
 def test_bad_e(limit, e):
     with pytest.raises(ValueError, match=rf"^e{AT} = \S+ is out of range: each a finite number, "
-                                         r"0 <= x, x < 0\.999999999 \(0 <= e < 1 - 1e-9: no "
+                                         r"0 <= x, x < 0\.999999 \(0 <= e < 1 - 1e-6: no "
                                          r"steady state at e = 1, and the balances do not "
                                          r"converge nearer\)$") as info:
         limit(nu=0.3, e=e)
@@ -376,7 +376,7 @@ def test_error_message_at_e_1():
     with pytest.raises(ValueError) as info:
         theory.dilute(e=1.0, nu=0.1)
     assert re.fullmatch(rf"e{AT} = 1\.0 is out of range: each a finite number, 0 <= x, "
-                        r"x < 0\.999999999 \(0 <= e < 1 - 1e-9: no steady state at e = 1, "
+                        r"x < 0\.999999 \(0 <= e < 1 - 1e-6: no steady state at e = 1, "
                         r"and the balances do not converge nearer\)", str(info.value))
 
 
@@ -391,7 +391,7 @@ def test_bad_g0_and_non_numbers():
 
 @pytest.mark.parametrize("limit", [theory.dilute, theory.dense, theory.full])
 @pytest.mark.parametrize("kw, said", [
-    (dict(e=False), rf"^e{NOT_NUMBERS}False \(0 <= e < 1 - 1e-9: no steady state at e = 1, "),
+    (dict(e=False), rf"^e{NOT_NUMBERS}False \(0 <= e < 1 - 1e-6: no steady state at e = 1, "),
     (dict(e=np.False_), rf"^e{NOT_NUMBERS}np.False_ "),
     (dict(e=[True, False]), rf"^e{NOT_NUMBERS}\[True, False\] "),
     (dict(e=[True, 0.5]), rf"^e{NOT_NUMBERS}\[True, 0.5\] \(0 <= e < 1"),
@@ -489,8 +489,8 @@ def test_henderson_equation_of_state():
 @given(limit=st.sampled_from([theory.dilute, theory.dense, theory.full]),
        nu=st.one_of(st.floats(1e-12, 0.9, exclude_max=True),
                     st.floats(-1.0, 2.0), st.sampled_from([1e-12, 0.8999999999])),
-       e=st.one_of(st.floats(0.0, 1.0 - 1e-9, exclude_max=True),
-                   st.floats(1.0 - 1e-9, 1.0), st.floats(-1.0, 2.0)),
+       e=st.one_of(st.floats(0.0, 1.0 - 1e-6, exclude_max=True),
+                   st.floats(1.0 - 1e-6, 1.0), st.floats(-1.0, 2.0)),
        g0=st.sampled_from(sorted(theory.G0_FUNCTIONS)))
 def test_every_theory_is_finite_or_a_named_error_over_its_whole_range(limit, nu, e, g0):
     with warnings.catch_warnings():

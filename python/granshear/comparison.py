@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 from . import theory
 from .contact import Rough
+from .errors import ParameterError
 
 if TYPE_CHECKING:
     from .result import Result
@@ -55,7 +56,8 @@ def compare_with_theory(result: Result, *, g0: str = "henderson") -> TheoryCompa
     a test."""
     nu, e = result.nu, result.e
     if not e < 1.0:
-        raise ValueError("e = 1 has no steady state: the kinetic theory has nothing to predict")
+        raise ParameterError("e = 1 has no steady state: the kinetic theory has nothing to "
+                             "predict")
     caveat = _caveat(result.scene)
     if caveat is not None:
         warnings.warn(f"Result.theory(): {caveat}", UserWarning, stacklevel=3)

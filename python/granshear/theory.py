@@ -78,9 +78,10 @@ class _Rule(NamedTuple):
 _NU_RULE = _Rule(0.0, 1.0, False, "0 <= nu < 1, an area fraction")
 _T_RULE = _Rule(0.0, np.inf, False, "0 <= T < inf, a granular temperature")
 _G0_RULE = _Rule(0.0, np.inf, True, "0 < g0 < inf, a value of g0 at contact")
-# The theories' own ranges. Nearer e = 1 (T ~ 1 / (1 - e^2) beyond 1e9) the dense balance
-# does not converge, and below nu = 1e-12 the temperatures and rates overflow.
-_E_THEORY = _Rule(0.0, 1.0 - 1e-9, False, "0 <= e < 1 - 1e-9: no steady state at e = 1, and the "
+# The theories' own ranges. Nearer e = 1 (T ~ 1 / (1 - e^2)) the balances' Newton iteration
+# stops converging (4 of 300 random points with 1 - e from 1e-9 to 1e-8, every nu at 1e-11;
+# none of 3,000 from 1e-8 to 1e-6), and below nu = 1e-12 the temperatures and rates overflow.
+_E_THEORY = _Rule(0.0, 1.0 - 1e-6, False, "0 <= e < 1 - 1e-6: no steady state at e = 1, and the "
                   "balances do not converge nearer")
 _NU_THEORY = _Rule(1e-12, 0.9, False, "1e-12 <= nu < 0.9")
 
@@ -504,7 +505,7 @@ def dilute(*, e, nu, g0="henderson"):
     Parameters
     ----------
     e : array_like
-        Coefficient of normal restitution, ``0 <= e < 1 - 1e-9``.
+        Coefficient of normal restitution, ``0 <= e < 1 - 1e-6``.
     nu : array_like
         Area fraction, ``1e-12 <= nu < 0.9``; broadcast against ``e``.
     g0 : str or callable, optional
@@ -571,7 +572,7 @@ def dense(*, nu, e, g0="henderson"):
     nu : array_like
         Area fraction, ``1e-12 <= nu < 0.9``; broadcast against ``e``.
     e : array_like
-        Coefficient of normal restitution, ``0 <= e < 1 - 1e-9``.
+        Coefficient of normal restitution, ``0 <= e < 1 - 1e-6``.
     g0 : str or callable, optional
         Radial distribution function at contact: a name from :data:`G0_FUNCTIONS` or a callable
         ``g0(nu)``. Henderson's (the default) reproduces HL91's Table I.
@@ -638,7 +639,7 @@ def full(*, nu, e, g0="henderson"):
     nu : array_like
         Area fraction, ``1e-12 <= nu < 0.9``; broadcast against ``e``.
     e : array_like
-        Coefficient of normal restitution, ``0 <= e < 1 - 1e-9``.
+        Coefficient of normal restitution, ``0 <= e < 1 - 1e-6``.
     g0 : str or callable, optional
         Radial distribution function at contact: a name from :data:`G0_FUNCTIONS` or a callable
         ``g0(nu)``.
