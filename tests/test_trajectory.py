@@ -203,6 +203,8 @@ def _nan_at(a, i, j):
      r"^diameters must have shape \(\d+,\), got \(\d+,\)"),
     (_with("offset", lambda f: "0"), r"^offset = '0' must be a number, 0 <= offset"),
     (_with("offset", lambda f: -1.0), r"^offset = -1.0 is out of range"),
+    (_with("step", lambda f: 1.5), r"^step = 1.5 must be an integer, 0 <= step"),
+    (_with("step", lambda f: -1), r"^step = -1 is out of range"),
 ])
 def test_write_gsd_refuses_a_bad_frame_before_touching_the_file(sim, tmp_path, change, words):
     first, second = snapshots(sim, 2, 10)

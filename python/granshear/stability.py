@@ -446,13 +446,14 @@ def _wave_range(lin):
 
 
 def _wave_vector(lin, kx, ky, ky_name="ky"):
-    """``(kx, ky)`` as floats, each finite and ``|k| <= K_LAMBDA_LIMIT / lambda``; else a
+    """``(kx, ky)`` as floats, each finite and ``|k| <= K_LAMBDA_LIMIT / lambda``, with
+    ``room``, the largest ``|ky|`` at this kx, and the reason, for a message; else a
     ParameterError naming the one beyond it."""
     k_lim, why = _wave_range(lin)
     kx = real_option("kx", kx, -k_lim, k_lim, why=f" (in 1/d: {why})")
-    room = math.sqrt((k_lim - abs(kx)) * (k_lim + abs(kx)))  # the largest |ky| at this kx
+    room = math.sqrt((k_lim - abs(kx)) * (k_lim + abs(kx)))
     ky = real_option(ky_name, ky, -room, room, why=f" (in 1/d at kx = {kx!r}: {why})")
-    return kx, ky, k_lim, why
+    return kx, ky, room, why
 
 
 def _expm(M):
@@ -535,12 +536,11 @@ def shearing_wave_growth(lin, kx, ky0, *, strain=1.0, steps=64):
     float
     """
     _check_linearised(lin)
-    kx, ky0, k_lim, why = _wave_vector(lin, kx, ky0, "ky0")
+    kx, ky0, room, why = _wave_vector(lin, kx, ky0, "ky0")
     strain_lo, strain_hi = STRAIN_RANGE
     why_strain = " (gamma t)"
     if kx != 0.0:
-        # ky(t) = ky0 - t kx must stay inside |k| <= k_lim too.
-        room = math.sqrt((k_lim - abs(kx)) * (k_lim + abs(kx)))
+        # ky(t) = ky0 - t kx must stay inside |ky| <= room too.
         leaves = (math.copysign(1.0, kx) * ky0 + room) / abs(kx)
         if leaves < strain_hi:
             strain_hi = leaves

@@ -132,11 +132,17 @@ def _checked(frame: Any, L: float) -> dict[str, Any]:
         sizes = array_option("diameters", sizes, shape=(n,), lo=0.0, lo_open=True,
                              why=" (disk diameters, in d)")
     return dict(positions=pos, velocities=vel, offset=offset, diameters=sizes,
-                step=int(_field(frame, "step")), time=float(_field(frame, "time", np.nan)))
+                step=int_option("step", _field(frame, "step"), 0, why=" (the frame's step)"),
+                time=float(_field(frame, "time", np.nan)))
 
 
 def _frame(frame: Any, L: float, shear_rate: float):
-    c = _checked(frame, L)
+    """A frame as gsd writes it, checked first."""
+    return _gsd_frame(_checked(frame, L), L, shear_rate)
+
+
+def _gsd_frame(c: dict[str, Any], L: float, shear_rate: float):
+    """A frame that `_checked` returned, as gsd writes it."""
     hoomd = _gsd()
     pos, offset, n = c["positions"], c["offset"], len(c["positions"])
     f = hoomd.Frame()
@@ -206,13 +212,11 @@ def write_gsd(path: str | os.PathLike, frames: Iterable[Any], *, L: float | None
     if shear_rate is None:
         shear_rate = getattr(frames, "shear_rate", 1.0)
     shear_rate = _shear_rate(shear_rate)
-    frames = list(frames)
-    for frame in frames:  # all checked before the file is touched; the checked copies dropped
-        _checked(frame, L)
+    checked = [_checked(frame, L) for frame in frames]  # all, before the file is touched
     with _open(path, mode, precision) as traj:
-        for frame in frames:
-            traj.append(_frame(frame, L, shear_rate))
-    return len(frames)
+        for c in checked:
+            traj.append(_gsd_frame(c, L, shear_rate))
+    return len(checked)
 
 
 def read_gsd(path: str | os.PathLike) -> list[dict[str, Any]]:
