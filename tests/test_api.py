@@ -51,11 +51,20 @@ def test_bad_scene_names_the_parameter_and_range(kwargs, name):
     assert isinstance(info.value, ValueError)
 
 
-def test_an_int_beyond_the_floats_is_out_of_the_range_it_names():
-    with pytest.raises(gs.ParameterError, match=r"^L = inf is out of range: 4 <= L <= 1e5"):
+def test_an_int_beyond_the_floats_is_shown_as_given_and_out_of_the_range_it_names():
+    with pytest.raises(gs.ParameterError,
+                       match=r"^L = 1\.000e\+400 is out of range: 4 <= L <= 1e5 \(in units"):
         gs.Scene(nu=0.3, e=0.5, L=10**400)
-    with pytest.raises(gs.ParameterError, match=r"^contact_time = inf is out of range: "):
+    with pytest.raises(gs.ParameterError, match=r"^e = -1\.000e\+400 is out of range: 0 <= e"):
+        gs.Scene(nu=0.3, e=-(10**400), L=20)
+    with pytest.raises(gs.ParameterError, match=r"^contact_time = 1\.000e\+400 is out of range: "):
         gs.Scene(nu=0.3, e=0.5, L=20).with_strategy("soft", contact_time=10**400)
+    with pytest.raises(gs.ParameterError, match=r"^beta0 = -1\.000e\+400 is out of range: -1 <="):
+        gs.Scene(nu=0.3, L=20, contact=gs.Rough(0.5, 0.1, -(10**400)))
+    with pytest.raises(gs.ParameterError, match=r"^ratio = 1\.000e\+400 is out of range: 1 <="):
+        gs.Scene(nu=0.3, e=0.5, L=20, diameters=gs.Bidisperse(10**400))
+    with pytest.raises(gs.ParameterError, match=r"^L = inf is out of range: "):  # a float's inf
+        gs.Scene(nu=0.3, e=0.5, L=float("inf"))
 
 
 def test_any_real_number_is_a_number_of_the_scene():

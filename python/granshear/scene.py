@@ -6,13 +6,14 @@ import dataclasses
 import inspect
 import math
 import numbers
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from . import _core
-from .checks import as_float
+from .checks import as_float, shown
 from .contact import Bidisperse, Rough, Smooth, UniformSizes
 from .errors import KeywordError, ParameterError
 
@@ -196,9 +197,9 @@ class Scene:
     def __repr__(self) -> str:
         """The fields, without the other strategies' knobs (all at their defaults)."""
         others = {n for s, names in KNOBS.items() if s != self.strategy for n in names}
-        shown = [f"{f.name}={getattr(self, f.name)!r}" for f in dataclasses.fields(self)
-                 if f.repr and f.name not in others]
-        return f"Scene({', '.join(shown)})"
+        fields = [f"{f.name}={getattr(self, f.name)!r}" for f in dataclasses.fields(self)
+                  if f.repr and f.name not in others]
+        return f"Scene({', '.join(fields)})"
 
     def with_strategy(self, strategy: str, **knobs: Any) -> Scene:
         """The same flow simulated another way: ``strategy`` with ``knobs`` (its own:
@@ -329,7 +330,18 @@ def _new_core_scene(kw: dict[str, Any]) -> _core.Scene:
     """``_core.Scene(**kw)`` (which checks every range and combination), after the keywords are
     turned into the types the core takes, so that a wrong type is a ParameterError naming its
     field rather than pyo3's TypeError naming none."""
-    return _core.Scene(**{k: _typed(k, v) for k, v in kw.items()})
+    typed = {k: _typed(k, v) for k, v in kw.items()}
+    try:
+        return _core.Scene(**typed)
+    except ParameterError as err:
+        # An int beyond the floats reached the core as inf: its message shows it as given.
+        said = re.match(r"(\w+) = (-?inf)\b", str(err))
+        given = [] if said is None else [
+            v for k, v in kw.items() if isinstance(v, numbers.Integral)
+            and str(typed[k]) == said[2] and k.endswith(said[1])]
+        if said is None or len(given) != 1:
+            raise
+        raise ParameterError(f"{said[1]} = {shown(given[0])}{str(err)[said.end():]}") from None
 
 
 #: The core keywords that take None (not given), from the core's own signature.
