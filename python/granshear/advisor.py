@@ -330,9 +330,9 @@ def _best(strategy: str, knob: str | None, grid: np.ndarray, bias_of, cost_of,
         cpd = min(_round_up(max(cpd, MIN_CPD)), cap)
         wall = PERIODS * cpd * half_disks * cost_of(k)
         if best is None or wall < best[0]:
-            se = {q: math.sqrt(s[q] / cpd) for q, *_ in _STRESSES}
-            worst = max((math.hypot(bias[q], se[q]), q) for q, *_ in _STRESSES)[1]
-            best = (wall, k, cpd, bias[worst], se[worst])
+            errs = {q: math.sqrt(s[q] / cpd) for q, *_ in _STRESSES}
+            worst = max((math.hypot(bias[q], errs[q]), q) for q, *_ in _STRESSES)[1]
+            best = (wall, k, cpd, bias[worst], errs[worst])
     if best is None:
         at = "" if knob is None else f" at every {knob} tried"
         note = (f"the target needs periods longer than simulate runs ({cap:,} collisions per "
@@ -452,6 +452,7 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
     threads = check_threads(threads)
     if pilot_tolerances is None:
         classic = scene.with_strategy("overlap", tolerance=None).tolerance
+        assert classic is not None  # an overlap scene's tolerance=None is the classic value
         pilot_tolerances = [min(0.1, m * classic) for m in PILOT_TOLERANCES]
     tols = sorted(set(check_numbers("pilot_tolerances", pilot_tolerances,
                                     ": at least two tolerances, each in (0, 0.1]")))
@@ -549,7 +550,7 @@ def advise(scene: Scene | None = None, *, target: float = 0.01, seeds: int = 2,
             "larger target")
     advised = _scene_of(scene, pick)
     warnings = []
-    if scene.real_nu >= DENSE_INELASTIC[0] and scene.e <= DENSE_INELASTIC[1] and scene.tc is None:
+    if scene.real_nu >= DENSE_INELASTIC[0] and scene._e <= DENSE_INELASTIC[1] and scene.tc is None:
         warnings.append(
             "dense and strongly inelastic: the event-driven pilot, the bias's anchor, uses the "
             "default TC time, up to 2% off in such flows (docs/dense_inelastic.md); give the "
@@ -571,7 +572,7 @@ def _soft(scene: Scene, target: float, seeds: int, cpd: int, threads: int | None
     """Soft disks: their cost at the coarsest knob first (one short run); their bias only when,
     with no bias at all, they could beat ``best_wall``."""
     frac = PILOT_SOFT_FRACTION
-    soft = dict(strategy="soft", contact_time=frac * scene.free_time)
+    soft: dict[str, Any] = dict(strategy="soft", contact_time=frac * scene.free_time)
     try:
         probe = _pilot(scene.with_strategy(**soft), max(20, cpd // 10), threads)
     except ParameterError as err:
@@ -603,6 +604,7 @@ def _scene_of(scene: Scene, pick: Candidate) -> Scene:
     if pick.strategy == "event":
         return scene.with_strategy("event")
     if pick.strategy == "soft":
+        assert pick.value is not None  # a ladder's pick (finite wall time) has its knob's value
         return scene.with_strategy("soft", contact_time=float(pick.value) * scene.free_time)
     correction = _LADDERS[pick.strategy][1]
     return scene.with_strategy("overlap", tolerance=pick.value, correction=correction)

@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 
@@ -27,9 +27,10 @@ def int_option(name: str, value: Any, lo: int, hi: int | None = None, why: str =
     bounds = f"{lo} <= {name}" + ("" if hi is None else f" <= {hi}")
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise ParameterError(f"{name} = {value!r} must be an integer, {bounds}{why}")
-    if not (lo <= value and (hi is None or value <= hi)):
+    n = int(value)  # exact for any integral type
+    if not (lo <= n and (hi is None or n <= hi)):
         raise ParameterError(f"{name} = {shown(value)} is out of range: {bounds}{why}")
-    return int(value)
+    return n
 
 
 def real_option(name: str, value: Any, lo: float, hi: float | None = None, *,
@@ -49,6 +50,11 @@ def real_option(name: str, value: Any, lo: float, hi: float | None = None, *,
     return x
 
 
+# Without ``none``, None is refused: the result is a bool.
+@overload
+def bool_option(name: str, value: Any, *, why: str = "") -> bool: ...
+@overload
+def bool_option(name: str, value: Any, *, none: str, why: str = "") -> bool | None: ...
 def bool_option(name: str, value: Any, *, none: str = "", why: str = "") -> bool | None:
     """``value``, True or False (a Python or numpy bool), or None where ``none`` says what None
     means; else a ParameterError naming ``name`` and ``why`` (a string such as "no" is not
@@ -61,6 +67,11 @@ def bool_option(name: str, value: Any, *, none: str = "", why: str = "") -> bool
                          + (f" (or None: {none})" if none else "") + why)
 
 
+# Without ``none``, None is refused: the result is a str.
+@overload
+def path_option(name: str, value: Any, *, why: str = "") -> str: ...
+@overload
+def path_option(name: str, value: Any, *, none: str, why: str = "") -> str | None: ...
 def path_option(name: str, value: Any, *, none: str = "", why: str = "") -> str | None:
     """``value``, a path (a str, or an os.PathLike naming a str), as a str; or None where
     ``none`` says what None means; else a ParameterError naming ``name`` and ``why``."""

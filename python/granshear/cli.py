@@ -520,7 +520,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from .sweep import sweep
 
     nu, e, L = _flat(args.nu), _flat(args.e), _flat(args.L)
-    extra = scene_kwargs(args, e=e[0] if len(e) == 1 else None)
+    extra = scene_kwargs(args, e=e[0] if e is not None and len(e) == 1 else None)
     if args.threads is not None:
         extra["threads"] = args.threads
     _check_outputs(args, out_file=True)
@@ -609,14 +609,15 @@ def _cmd_study_size(args: argparse.Namespace) -> int:
     from .study import LADDER, size_study
 
     _check_outputs(args)
+    e = _flat(args.e)
     study = size_study(
-        nu=_flat(args.nu), e=_flat(args.e), L=_flat(args.L) or list(LADDER), seeds=args.seeds,
+        nu=_flat(args.nu), e=e, L=_flat(args.L) or list(LADDER), seeds=args.seeds,
         seeds_large=args.seeds_large, large_from=args.large_from, client=args.scheduler,
         max_workers=args.workers, threads=args.threads,
         collisions_per_disk=args.collisions_per_disk, max_periods=args.max_periods,
         spectrum=not args.no_spectrum, snapshot=not args.no_snapshot,
         progress=False if args.no_progress else None, **_store_args(args),
-        **scene_kwargs(args, e=_flat(args.e)[0] if len(_flat(args.e)) == 1 else None))
+        **scene_kwargs(args, e=e[0] if e is not None and len(e) == 1 else None))
     print(study.report())
     failed, runs = int(study.runs["error"].notna().sum()), len(study.runs)
     where = (f"the error column of {args.out / 'runs.csv'}" if args.out is not None

@@ -279,11 +279,11 @@ class Result:
 
     @property
     def L(self) -> float:  # noqa: N802 (the paper's symbol)
-        return self.scene.L
+        return self.scene._L
 
     @property
     def e(self) -> float:
-        return self.scene.e
+        return self.scene._e
 
     def __repr__(self) -> str:
         return (f"Result(nu={self.nu:.4f}, e={self.e}, L={self.L}, n_disks={self.n_disks}, "
@@ -295,9 +295,10 @@ class Result:
         s = self.scene
         state = (f"steady ({self.steady_reason}); measured over period {self.measured_period}"
                  if self.steady else f"NOT STEADY: {self.steady_reason}; values of the last period")
-        if self.strategy == "overlap":
+        tolerance = s.tolerance  # None only for the other strategies
+        if self.strategy == "overlap" and tolerance is not None:
             rule = "" if s.correction is None else ", contact-time correction"
-            knob = f"tolerance = {100 * s.tolerance:.3g}% of d{rule}"
+            knob = f"tolerance = {100 * tolerance:.3g}% of d{rule}"
         elif self.strategy == "soft":
             knob = f"soft disks, contact time {s.resolved_contact_time():.3g} / gamma"
         else:

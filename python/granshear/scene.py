@@ -128,18 +128,20 @@ class Scene:
     def __post_init__(self) -> None:
         if self.L is None:
             raise ParameterError("L: the scene needs L, the side of the cell in d")
-        if self.contact is None:
+        contact = self.contact
+        if contact is None:
             if self.e is None:
                 raise ParameterError("e: the scene needs e, or a contact law: "
                                      "contact=granshear.Smooth(e)")
-            object.__setattr__(self, "contact", Smooth(self.e))
-        elif not isinstance(self.contact, (Smooth, Rough)):
+            contact = Smooth(self.e)
+            object.__setattr__(self, "contact", contact)
+        elif not isinstance(contact, (Smooth, Rough)):
             raise ParameterError(f"contact: must be granshear.Smooth or granshear.Rough, got "
-                                 f"{type(self.contact).__name__}")
-        elif self.e is not None and self.e != self.contact.e:
+                                 f"{type(contact).__name__}")
+        elif self.e is not None and self.e != contact.e:
             raise ParameterError(f"e = {self.e} contradicts the contact law's e = "
-                                 f"{self.contact.e}")
-        object.__setattr__(self, "e", self.contact.e)
+                                 f"{contact.e}")
+        object.__setattr__(self, "e", contact.e)
         if self.diameters is not None and not isinstance(self.diameters,
                                                          (Bidisperse, UniformSizes)):
             raise ParameterError(f"diameters: must be granshear.Bidisperse or UniformSizes, "
@@ -155,14 +157,30 @@ class Scene:
         object.__setattr__(self, "n_disks", core.n_disks)
         object.__setattr__(self, "real_nu", core.real_nu)
 
+    # L, e and contact as typed for the rest of the package: never None once built
+    # (__post_init__ refuses None or fills it in).
+    @property
+    def _L(self) -> float:
+        assert self.L is not None
+        return self.L
+
+    @property
+    def _e(self) -> float:
+        assert self.e is not None
+        return self.e
+
+    @property
+    def _contact(self) -> Smooth | Rough:
+        assert self.contact is not None
+        return self.contact
+
     def _keywords(self) -> dict[str, Any]:
         kw: dict[str, Any] = dict(
             nu=self.nu, e=self.e, L=self.L, gamma=self.gamma, seed=self.seed,
             strategy=self.strategy, tolerance=self.tolerance, overlap_rule=self.overlap_rule,
             dt_floor=self.dt_floor, contact_time=self.contact_time,
             steps_per_contact=self.steps_per_contact, tc=self.tc, correction=self.correction)
-        assert self.contact is not None
-        kw.update(self.contact.core_keywords())
+        kw.update(self._contact.core_keywords())
         if self.diameters is not None:
             kw.update(self.diameters.core_keywords())
         return kw
@@ -178,7 +196,7 @@ class Scene:
                 # The same disks as an overlap scene (the soft knobs its defaults).
                 probe = _new_core_scene({**kw, "strategy": "overlap",
                                          **{k: _DEFAULTS[k] for k in KNOBS["soft"]}})
-                kw["contact_time"] = _default_contact_time(probe.real_nu, self.e, self.gamma)
+                kw["contact_time"] = _default_contact_time(probe.real_nu, self._e, self.gamma)
             try:
                 return _new_core_scene(kw)
             except ParameterError as err:
@@ -244,21 +262,19 @@ class Scene:
     @property
     def steady_possible(self) -> bool:
         """False for e = 1: nothing dissipates the viscous heating."""
-        assert self.e is not None
-        return self.e < 1.0
+        return self._e < 1.0
 
     @property
     def free_time(self) -> float:
         """The kinetic theory's mean free time of this scene, in 1/gamma (e taken at most 0.99):
         the unit of the soft disks' contact-time ladders."""
-        assert self.e is not None
-        return _free_time(self.real_nu, self.e, self.gamma)
+        return _free_time(self.real_nu, self._e, self.gamma)
 
     def resolved_contact_time(self) -> float:
         """Soft disks: the contact time in 1/gamma (``contact_time``, or the default)."""
         if self.contact_time is not None:
             return self.contact_time
-        return _default_contact_time(self.real_nu, self.e, self.gamma)
+        return _default_contact_time(self.real_nu, self._e, self.gamma)
 
 
 def as_scene(scene: Scene | None, scene_kwargs: dict[str, Any], entry: Any = None) -> Scene:

@@ -191,7 +191,8 @@ class Store:
 
             def save_state(tmp: str) -> None:
                 with open(tmp, "wb") as f:
-                    np.savez(f, **arrays)
+                    # The stubs cannot say that no ** key is savez's allow_pickle (none is).
+                    np.savez(f, **arrays)  # type: ignore[arg-type]
 
             atomic_write(self._file(key, ".npz"), save_state)
         flat = {k: v for k, v in row.items() if k not in STATE_COLUMNS}

@@ -363,7 +363,7 @@ def _flag(runs):
     return runs
 
 
-def _aggregate(runs):
+def _aggregate(runs: Any) -> Any:
     import pandas as pd
 
     rows = []

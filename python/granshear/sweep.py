@@ -298,9 +298,10 @@ def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
         keep_state = bool_option("keep_state", keep_state,
                                  why=" (or a function keep_state(nu, e, L, seed) -> bool)")
     common = {"threads": 1, **simulate_kwargs, "progress": False}
-    tasks = [dict(common, nu=a, e=b, L=c, seed=s) for a, b, c, s in itertools.product(
-        _values("nu", nu), _grid_e(e, simulate_kwargs.get("contact")), _values("L", L),
-        _seeds(seeds))]
+    tasks: list[dict[str, Any]] = [
+        dict(common, nu=a, e=b, L=c, seed=s) for a, b, c, s in itertools.product(
+            _values("nu", nu), _grid_e(e, simulate_kwargs.get("contact")), _values("L", L),
+            _seeds(seeds))]
     for t in tasks:
         if keep_state is True or (callable(keep_state)
                                   and keep_state(t["nu"], t["e"], t["L"], t["seed"])):
@@ -343,12 +344,14 @@ def sweep(*, nu: Any, e: Any, L: Any, seeds: int | Iterable[int] = 1,
             bar.close()
     if kept is not None:  # every finished row as the store holds it
         for k, t in enumerate(tasks):
-            if rows[k] is None or rows[k]["error"] is None:
+            ran = rows[k]
+            if ran is None or ran["error"] is None:
                 row = kept.read(keys[k])
                 rows[k] = row if t.get("keep_state") else _without_state(row)
     df = _table(rows)
     if kept is not None:
-        finished = [r for k, r in enumerate(rows) if k in todo]
+        # Every point of todo has its row (an error's if it failed).
+        finished = [r for k, r in enumerate(rows) if k in todo and r is not None]
         df.attrs["store"] = dict(
             path=os.fspath(kept.path), loaded=len(tasks) - len(todo),
             computed=sum(r["error"] is None for r in finished),

@@ -127,11 +127,11 @@ class ZeroOffsetMeasurement(Measurement):
 
     def on_zero_offset(self, state: dict[str, Any], run: RunView) -> None:
         sim, sc = run.sim, run.scene
-        self.sample(state["open"], sim.positions(), sim.velocities(), sim.time, sc.L, sc.gamma)
+        self.sample(state["open"], sim.positions(), sim.velocities(), sim.time, sc._L, sc.gamma)
 
     def on_period_end(self, state: dict[str, Any], run: RunView) -> None:
         state["last"], state["open"] = state["open"], self.new_accumulator()
 
     def result(self, state: dict[str, Any], run: RunView) -> dict[str, Any]:
         acc = state["last"] if state["last"] is not None else self.new_accumulator()
-        return {self.name: self.summarize(acc, L=run.scene.L)}
+        return {self.name: self.summarize(acc, L=run.scene._L)}

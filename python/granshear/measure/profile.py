@@ -112,7 +112,7 @@ class ProfileMeasure(Measurement):
             return
         state["open"] = (sums if state["open"] is None
                          else np.asarray(state["open"]) + sums).tolist()
-        p = self.from_core(sums, sc.L, sc.gamma, batch.duration)
+        p = self.from_core(sums, sc._L, sc.gamma, batch.duration)
         k, ki = p.kinetic_stress, p.kinetic_stress_imposed
         state["batches"].append(dict(
             period=run.period, time=float(run.sim.time * sc.gamma), duration=batch.duration,
@@ -141,7 +141,7 @@ class ProfileMeasure(Measurement):
         sc = run.scene
         if not state["periods"] or state["periods"][-1] is None:
             return {}
-        periods = [self.from_core(sums, sc.L, sc.gamma, sum(b.duration for b in batches))
+        periods = [self.from_core(sums, sc._L, sc.gamma, sum(b.duration for b in batches))
                    for sums, batches in zip(state["periods"], run.periods, strict=False)
                    if sums is not None]
         out: dict[str, Any] = {"profile": periods[-1]}

@@ -51,7 +51,7 @@ def parse_measure(measure: Any) -> dict[str, Measurement]:
             out[m.name] = m
         elif isinstance(m, str) and m in KINDS:
             out[m] = KINDS[m]()
-        elif isinstance(m, type) and m in KINDS.values():
+        elif isinstance(m, type) and issubclass(m, Measurement) and m in KINDS.values():
             raise ParameterError(f"measure = {m.__name__}: give an option object, "
                                  f"{m.__name__}(...), or its name {m.name!r}")
         elif not (isinstance(m, str) and m == "stress"):

@@ -100,5 +100,5 @@ class SnapshotsMeasure(ZeroOffsetMeasurement):
         acc = state["last"] if state["last"] is not None else self.new_accumulator()
         sizes = run.scene.diameters is not None
         return {self.name: self.summarize(
-            acc, L=run.scene.L, gamma=run.scene.gamma,
+            acc, L=run.scene._L, gamma=run.scene.gamma,
             diameters=read_only(run.sim.diameters()) if sizes else None)}

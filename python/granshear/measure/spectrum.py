@@ -98,7 +98,7 @@ class SpectrumMeasure(Measurement):
         if sums is None or sums[2] == 0:
             return {}
         return {self.name: spectrum_from_sums(np.asarray(sums[0]), sums[1], sums[2],
-                                              run.scene.L)}
+                                              run.scene._L)}
 
 
 def fft_friendly(n: int) -> int:

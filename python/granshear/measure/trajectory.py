@@ -70,13 +70,18 @@ class TrajectoryMeasure(Measurement):
     watches_steps: ClassVar[bool] = True
 
     def check(self, scene) -> None:
-        if not path_option("trajectory", self.path, why=GSD_HINT):
+        path = self._path()
+        if not path:
             raise ParameterError(f"trajectory = {self.path!r}: an empty path{GSD_HINT}")
-        check_writable("trajectory", self.path)
+        check_writable("trajectory", path)
         check_every(self.every)
         from ..trajectory import _gsd
 
         _gsd()  # the gsd package, before anything is computed
+
+    def _path(self) -> str:
+        """``path`` as a str (a ParameterError for None, which ``check`` refuses first)."""
+        return path_option("trajectory", self.path, why=GSD_HINT)
 
     def new_state(self) -> dict[str, Any]:
         # Frames written so far, the time of the next one, and the (time, steps) of the last
@@ -107,7 +112,7 @@ class TrajectoryMeasure(Measurement):
 
         traj = self.__dict__.get("_file")
         if traj is None:  # the first frame of this process: a new file, or one to go on with
-            path = os.fspath(self.path)
+            path = self._path()
             frames = state["frames"]
             if frames == 0:
                 traj = _open(path, "w", "single")
@@ -119,7 +124,7 @@ class TrajectoryMeasure(Measurement):
                     traj = _open(path, "a", "single")
             object.__setattr__(self, "_file", traj)  # not a field: the options stay as given
             object.__setattr__(self, "_flushed", time.monotonic())
-        traj.append(_frame(frame_of(run.sim), run.scene.L, run.scene.gamma))
+        traj.append(_frame(frame_of(run.sim), run.scene._L, run.scene.gamma))
         state["frames"] += 1
         if time.monotonic() - self.__dict__["_flushed"] >= FLUSH_EVERY:
             self.before_checkpoint(state)
@@ -133,10 +138,10 @@ class TrajectoryMeasure(Measurement):
     def result(self, state: dict[str, Any], run: RunView) -> dict[str, Any]:
         traj = self.__dict__.pop("_file", None)
         if traj is None and state["frames"]:  # a finished run read back: is its file there?
-            traj = _whole(os.fspath(self.path), state["frames"])
+            traj = _whole(self._path(), state["frames"])
         if traj is not None:
             traj.close()
-        return {self.name: TrajectoryFile(path=os.fspath(self.path), frames=state["frames"],
+        return {self.name: TrajectoryFile(path=self._path(), frames=state["frames"],
                                           every=float(self.every))}
 
 

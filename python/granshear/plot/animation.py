@@ -183,7 +183,8 @@ def animate(frames: Iterable[Any], path: str | os.PathLike, *, L: float | None =
         bar = tqdm(total=len(frames), unit="frame", desc=f"granshear animate {path.name}",
                    leave=False)
     try:
-        anim.save(os.fspath(path), writer=writer, fps=fps, dpi=dpi,
+        # matplotlib's stubs say an int fps; its writers take a float (its default is one).
+        anim.save(os.fspath(path), writer=writer, fps=fps, dpi=dpi,  # type: ignore[arg-type]
                   progress_callback=None if bar is None else lambda i, n: bar.update(1))
     finally:
         if bar is not None:

@@ -7,6 +7,7 @@ its Figure and, given ``path``, also saves it as a PNG.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -73,7 +74,7 @@ def snapshot(
     diameters=None,
     values=None,
     cmap=None,
-    value_range: tuple[float, float] | None = None,
+    value_range: Sequence[float] | None = None,
     label: str | None = None,
     ax=None,
     path=None,

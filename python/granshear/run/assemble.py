@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 
@@ -52,7 +52,7 @@ def spin(scene: Scene, batches: Sequence[_core.Batch], diameters: np.ndarray
     and the spin temperature (1/J) sum I (w - mean)^2."""
     if not isinstance(scene.contact, Rough):
         return None
-    g, L = scene.gamma, scene.L
+    g, L = scene.gamma, scene._L
     tot = total(batches)
     dur = tot.duration
     n = len(diameters)
@@ -74,35 +74,46 @@ def spin(scene: Scene, batches: Sequence[_core.Batch], diameters: np.ndarray
             "stress_antisymmetric": float(0.5 * (col[1, 0] - col[0, 1]))}
 
 
-def overlap_counts(tot: _core.Batch, n: int, *, overlaps: bool) -> dict[str, float | None]:
+class OverlapCounts(TypedDict):
+    """The fields of the Result that ``overlap_counts`` gives."""
+
+    steps_per_collision: float | None
+    mean_overlap: float | None
+    mean_overlap_first: float | None
+    max_overlap: float | None
+    repeat_fraction: float | None
+
+
+def overlap_counts(tot: _core.Batch, n: int, *, overlaps: bool) -> OverlapCounts:
     """The step and overlap statistics of the measured period; None where the strategy has
     no steps and no overlaps (event-driven)."""
     if not overlaps:
-        return dict.fromkeys(("steps_per_collision", "mean_overlap", "mean_overlap_first",
-                              "max_overlap", "repeat_fraction"))
+        return OverlapCounts(steps_per_collision=None, mean_overlap=None,
+                             mean_overlap_first=None, max_overlap=None, repeat_fraction=None)
     n_coll = tot.collisions
-    return dict(steps_per_collision=tot.steps * n / (2.0 * n_coll),
-                mean_overlap=tot.overlap_all / n_coll,
-                mean_overlap_first=tot.overlap_first / max(tot.first_contacts, 1),
-                max_overlap=float(tot.overlap_max),
-                repeat_fraction=1.0 - tot.first_contacts / n_coll)
+    return OverlapCounts(steps_per_collision=tot.steps * n / (2.0 * n_coll),
+                         mean_overlap=tot.overlap_all / n_coll,
+                         mean_overlap_first=tot.overlap_first / max(tot.first_contacts, 1),
+                         max_overlap=float(tot.overlap_max),
+                         repeat_fraction=1.0 - tot.first_contacts / n_coll)
 
 
 #: A mean overlap beyond this many tolerances is the step controller losing hold of it.
 TOLERANCE_HELD = 1.5
 
 
-def held_tolerance(scene: Scene, counts: dict[str, float | None], diag: Diagnostics) -> None:
+def held_tolerance(scene: Scene, counts: OverlapCounts, diag: Diagnostics) -> None:
     """Warns ``ToleranceWarning`` where the measured period's mean overlap (of the collisions
     the controller averages over) is beyond ``TOLERANCE_HELD`` times the overlap method's
     tolerance."""
-    if not isinstance(diag, OverlapDiagnostics):
+    tolerance = scene.tolerance  # None only where another strategy ran
+    if not isinstance(diag, OverlapDiagnostics) or tolerance is None:
         return
     mean = counts["mean_overlap_first" if scene.overlap_rule == "first" else "mean_overlap"]
-    if mean is None or not mean > TOLERANCE_HELD * scene.tolerance:
+    if mean is None or not mean > TOLERANCE_HELD * tolerance:
         return
     warnings.warn(
-        f"{scene}: the mean overlap was {mean:.3g} d, {mean / scene.tolerance:.1f} times the "
+        f"{scene}: the mean overlap was {mean:.3g} d, {mean / tolerance:.1f} times the "
         f"tolerance (dt at its floor in {diag.floor_bound} of {diag.retunes} retunes): the "
         "stresses carry the overlap method's error beyond its knob; strategy='event' has none, "
         "and a lower dt_floor lets the step follow", ToleranceWarning, stacklevel=5)
@@ -138,7 +149,7 @@ def assemble(scene: Scene, sim: _core.Simulation, st: RunState,
              measures: Sequence[Measurement], view: RunView, *, wall: float) -> Result:
     """The Result of the finished run (warns ``NoSteadyStateWarning`` when not steady)."""
     n = sim.n_disks
-    scale = stress_scale(scene.L, scene.gamma)
+    scale = stress_scale(scene._L, scene.gamma)
     diag = diagnostics(sim.diagnostics(), st.dt_history)
     periods = [period_record(i + 1, b, scale=scale, n_disks=n, gamma=scene.gamma, wall=w,
                              overlaps=diag.overlaps)

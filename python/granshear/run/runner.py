@@ -127,7 +127,7 @@ class Run:
             m.on_period_end(st.states[m.name], view)
         drifts = [m.drift(st.states[m.name], view) for m in self.measures]
         st.steady_at, st.done = after_period(
-            st.periods, st.steady_at, scale=stress_scale(sc.L, sc.gamma),
+            st.periods, st.steady_at, scale=stress_scale(sc._L, sc.gamma),
             max_periods=st.max_periods, steady_possible=sc.steady_possible,
             drifting=any(d is not None and d.drifting for d in drifts))
 

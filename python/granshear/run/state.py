@@ -68,7 +68,7 @@ def _jsonable(x: Any) -> Any:
 def scene_fields(scene: Scene) -> dict[str, Any]:
     """The scene's inputs, JSON-friendly (the contact law and sizes as tagged dicts)."""
     out = {f.name: getattr(scene, f.name) for f in dataclasses.fields(scene) if f.init}
-    out["contact"] = {"law": type(scene.contact).__name__, **dataclasses.asdict(scene.contact)}
+    out["contact"] = {"law": type(scene._contact).__name__, **dataclasses.asdict(scene._contact)}
     if scene.diameters is not None:
         out["diameters"] = {"kind": type(scene.diameters).__name__,
                             **dataclasses.asdict(scene.diameters)}
