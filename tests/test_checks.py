@@ -1,5 +1,7 @@
 """The shared checks of a user's numbers: how a value is shown in their messages."""
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -62,5 +64,12 @@ def test_an_array_is_checked_for_its_shape_and_range():
     with pytest.raises(gs.ParameterError, match=r"^d\[0, 1\] = 2\.0 is out of range: .*x <= 1"):
         array_option("d", [[1.0, 2.0]], hi=1.0)
     assert array_option("d", [1.0, 1.0], lo=0.0, hi=1.0).tolist() == [1.0, 1.0]
+    # An int beyond the floats is named as given, a float's inf as inf.
+    with pytest.raises(gs.ParameterError, match=r"^d\[1\] = -1\.000e\+400 is out of range"):
+        array_option("d", [1.0, -(10**400)])
+    with pytest.raises(gs.ParameterError, match=r"^d = 1\.000e\+400 is out of range"):
+        array_option("d", 10**400)
+    with pytest.raises(gs.ParameterError, match=r"^d\[1\] = inf is out of range"):
+        array_option("d", [1.0, math.inf])
     out = array_option("d", a := np.ones(3))
     assert out is not a and out.dtype == np.float64

@@ -336,7 +336,7 @@ def test_linearise_names_a_bad_argument(kwargs, match, closure):
     ("call", "match"),
     [
         (lambda: stability.conductivity_enskog_elastic(1.0, nu=10**400, g0=1.0),
-         r"^nu = inf is out of range: .*\(0 <= nu < 1, an area fraction\)$"),
+         r"^nu = 1\.000e\+400 is out of range: .*\(0 <= nu < 1, an area fraction\)$"),
         (lambda: stability.conductivity_enskog_elastic("1", nu=0.3, g0=1.0),
          rf"^T{NOT_NUMBERS}'1'"),
         (lambda: stability.conductivity_enskog_elastic([1.0, np.nan], nu=0.3, g0=1.0),

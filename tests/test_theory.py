@@ -401,8 +401,9 @@ def test_bad_g0_and_non_numbers():
     (dict(e=None), rf"^e{NOT_NUMBERS}None "),
     (dict(e=[[0.5], [0.5, 0.6]]), rf"^e{NOT_NUMBERS}\[\[0.5\], \[0.5, 0.6\]\] "),
     (dict(nu=True), rf"^nu{NOT_NUMBERS}True \(1e-12 <= nu < 0.9\)$"),
-    (dict(nu=10**400), rf"^nu{AT} = inf is out of range: .*\(1e-12 <= nu < 0.9\)$"),
-    (dict(nu=[0.3, 10**400]), r"^nu\[1\] = inf is out of range"),
+    (dict(nu=10**400), rf"^nu{AT} = 1\.000e\+400 is out of range: .*\(1e-12 <= nu < 0.9\)$"),
+    (dict(nu=[0.3, 10**400]), r"^nu\[1\] = 1\.000e\+400 is out of range"),
+    (dict(nu=np.inf), rf"^nu{AT} = inf is out of range"),  # a float's inf stays inf
     (dict(nu=np.array([[0.3, 0.3], [0.3, np.nan]])), r"^nu\[1, 1\] = nan is out of range"),
     (dict(nu=[0.3, 0.4], e=[0.2, 0.5, 0.9]), r"^nu and e must broadcast against each other, "
                                              r"got shapes \(2,\) and \(3,\)"),
@@ -423,7 +424,8 @@ def test_a_bool_a_string_or_a_huge_int_is_not_a_number_here(limit, kw, said):
 @pytest.mark.parametrize("call, said", [
     (lambda: theory.g0_henderson("0.5"), rf"^nu{NOT_NUMBERS}'0.5' \(0 <= nu < 1, an area "
                                          r"fraction\)$"),
-    (lambda: theory.g0_henderson(10**400), rf"^nu{AT} = inf is out of range: .*\(0 <= nu < 1"),
+    (lambda: theory.g0_henderson(10**400),
+     rf"^nu{AT} = 1\.000e\+400 is out of range: .*\(0 <= nu < 1"),
     (lambda: theory.g0_henderson(1.0), rf"^nu{AT} = 1.0 is out of range"),
     (lambda: theory.g0_henderson([0.5, True]), rf"^nu{NOT_NUMBERS}\[0.5, True\] \(0 <= nu < 1"),
     (lambda: theory.g0_verlet_levesque(-0.1), rf"^nu{AT} = -0.1 is out of range"),
@@ -431,7 +433,7 @@ def test_a_bool_a_string_or_a_huge_int_is_not_a_number_here(limit, kw, said):
     (lambda: theory.g0_boltzmann(True), rf"^nu{NOT_NUMBERS}True "),
     (lambda: theory.g0_boltzmann([0.1, np.inf]), r"^nu\[1\] = inf is out of range"),
     (lambda: theory.viscosity_dilute_elastic(10**400),
-     rf"^T{AT} = inf is out of range: .*\(0 <= T < inf, a granular temperature\)$"),
+     rf"^T{AT} = 1\.000e\+400 is out of range: .*\(0 <= T < inf, a granular temperature\)$"),
     (lambda: theory.viscosity_dilute_elastic(-1.0), rf"^T{AT} = -1.0 is out of range"),
     (lambda: theory.viscosity_dilute_elastic([1.0, "2"]), rf"^T{NOT_NUMBERS}\[1.0, '2'\] "),
     (lambda: theory.viscosity_dilute_elastic(1.0, g0=0.0), rf"^g0{AT} = 0.0 is out of range: "

@@ -160,8 +160,9 @@ def array_option(name: str, value: Any, *, shape: tuple[int | None, ...] | None 
     if bad.any():
         index = tuple(int(k) for k in np.argwhere(bad)[0])
         at = f"[{', '.join(map(str, index))}]" if index else ""  # a number: no index
-        raise ParameterError(f"{name}{at} = {float(arr[index])!r} is out of range: "
-                             f"{rule}{why}")
+        given = raw[index] if raw.dtype.kind == "O" else None  # an int beyond the floats
+        said = shown(given) if isinstance(given, numbers.Integral) else repr(float(arr[index]))
+        raise ParameterError(f"{name}{at} = {said} is out of range: {rule}{why}")
     return arr
 
 
